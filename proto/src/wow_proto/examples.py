@@ -1,0 +1,301 @@
+"""One example payload per message model. Each is validated by a test and written to proto/examples/."""
+
+from __future__ import annotations
+
+from datetime import UTC, datetime
+
+import numpy as np
+from pydantic import BaseModel
+
+from wow_proto.clips import (
+    FeatureSource,
+    FlashPattern,
+    GainStage,
+    GradientEffect,
+    IntensityParams,
+    JetParams,
+    LightParams,
+    MotionParams,
+    SmoothStage,
+    StarShape,
+    TransitionParams,
+    TriggerSource,
+)
+from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarget, StartAtArgs, sign_command
+from wow_proto.curves import Curve, Keyframe
+from wow_proto.events import AudioAnalyzed, Event
+from wow_proto.geo import GeoPoint, Polygon
+from wow_proto.project import (
+    AudioRef,
+    FleetConfig,
+    IntensityClip,
+    JetClip,
+    LightClip,
+    Marker,
+    MotionClip,
+    Project,
+    Tracks,
+    TransitionClip,
+)
+from wow_proto.rest import (
+    CheckResult,
+    Health,
+    JobStatus,
+    Problem,
+    ProblemFieldError,
+    Readiness,
+    ServiceInfo,
+    ValidationReport,
+    Violation,
+)
+from wow_proto.rtk import RtkCorrection, rtcm3_frame
+from wow_proto.show import ShowFile, ShowHeader
+from wow_proto.show_codec import VesselArrays, build_show
+from wow_proto.telemetry import (
+    BatteryState,
+    ClockStatus,
+    JetState,
+    LightState,
+    LinkStats,
+    PoseState,
+    StateUncertainty,
+    Telemetry,
+    VesselMode,
+    VesselStatus,
+    ZoneLight,
+)
+
+EXAMPLE_HASH = "9f2c" + "0" * 60
+EXAMPLE_KEY = b"example-signing-key"
+_GPS_T = 1_450_000_000.0
+
+
+def telemetry() -> Telemetry:
+    warm = ZoneLight(r=255, g=140, b=20, intensity=0.8)
+    return Telemetry(
+        vessel_id="vessel-01",
+        seq=1234,
+        gps_time_s=_GPS_T + 42.0,
+        show_time_s=42.0,
+        state=PoseState(
+            x_m=3.2, y_m=-1.5, heading_rad=1.5708, surge_mps=0.3, sway_mps=0.01, yaw_rate_radps=0.0
+        ),
+        uncertainty=StateUncertainty(position_std_m=0.012, heading_std_rad=0.01),
+        thrust_n=(4.1, 4.0, 3.9, 4.2),
+        lights=LightState(
+            internal=warm, waterline=warm, submersible=ZoneLight(r=0, g=0, b=255, intensity=0.5)
+        ),
+        jet=JetState(on=True, height_m=3.5),
+        battery=BatteryState(voltage_v=24.6, state_of_charge=0.82, current_a=6.5),
+        mode=VesselMode.RUNNING,
+        clock=ClockStatus.SYNCED,
+        link=LinkStats(rtt_ms=120.0, tx_msgs=4310, rx_msgs=55, dropped_msgs=0, reconnects=1),
+        show_hash=EXAMPLE_HASH,
+    )
+
+
+def vessel_status() -> VesselStatus:
+    return VesselStatus(
+        vessel_id="vessel-01",
+        availability="online",
+        mode=VesselMode.ARMED,
+        show_hash=EXAMPLE_HASH,
+        agent_version="0.1.0",
+        gps_time_s=_GPS_T,
+        home_x_m=-20.0,
+        home_y_m=-15.0,
+    )
+
+
+def command() -> Command:
+    cmd = Command(
+        target=CommandTarget.fleet(),
+        kind=CommandKind.START_AT,
+        seq=17,
+        issued_at_gps_s=_GPS_T,
+        expires_at_gps_s=_GPS_T + 30.0,
+        nonce="a1b2c3d4e5f60718",
+        issuer="operator",
+        args=StartAtArgs(start_gps_time_s=_GPS_T + 20.0),
+    )
+    return sign_command(cmd, EXAMPLE_KEY)
+
+
+def ack() -> Ack:
+    return Ack(
+        vessel_id="vessel-01",
+        command_seq=17,
+        nonce="a1b2c3d4e5f60718",
+        kind=CommandKind.START_AT,
+        result=AckResult.ACCEPTED,
+        gps_time_s=_GPS_T + 0.12,
+        show_hash=EXAMPLE_HASH,
+    )
+
+
+def rtk_correction() -> RtkCorrection:
+    # Message type 1005 (station coordinates) is 19 bytes; the body here is a placeholder of that length.
+    body = bytes([0x3E, 0xD0]) + bytes(17)
+    return RtkCorrection(seq=99, gps_time_s=_GPS_T, source="BASE1", rtcm=rtcm3_frame(body))
+
+
+def event() -> Event:
+    data = AudioAnalyzed(audio_id=EXAMPLE_HASH, ok=True, duration_s=180.0, tempo_bpm=120.0)
+    return Event.of("audio", "evt-0001", datetime(2026, 12, 13, 12, 0, tzinfo=UTC), data)
+
+
+def problem() -> Problem:
+    return Problem(
+        type="https://wayofwater.dev/problems/validation",
+        title="Request validation failed",
+        status=422,
+        detail="1 field is invalid",
+        instance="/v1/compile",
+        errors=[
+            ProblemFieldError(
+                loc=["body", "tracks", "motion", 0, "duration_s"],
+                pointer="/tracks/motion/0/duration_s",
+                msg="Input should be greater than 0",
+                type="greater_than",
+            )
+        ],
+    )
+
+
+def readiness() -> Readiness:
+    return Readiness(
+        ready=True, service="planner", checks={"redis": CheckResult(ok=True), "mqtt": CheckResult(ok=True)}
+    )
+
+
+def validation_report() -> ValidationReport:
+    v = Violation(
+        kind="separation",
+        vessel_ids=["vessel-03", "vessel-04"],
+        t_start_s=31.2,
+        t_end_s=32.0,
+        magnitude=0.61,
+        limit=0.75,
+        unit="m",
+        clip_id="tr-2",
+        message="vessel-03 and vessel-04 come within 0.61 m (need 0.75 m)",
+    )
+    return ValidationReport(
+        ok=False,
+        violations=[v],
+        min_separation_m=0.61,
+        max_speed_mps=0.7,
+        max_accel_mps2=0.4,
+        elapsed_s=0.004,
+    )
+
+
+def show_file() -> ShowFile:
+    header = ShowHeader(
+        show_id="example-show",
+        vessel_ids=["vessel-01", "vessel-02"],
+        origin=GeoPoint(lat_deg=45.4593, lon_deg=12.2750),
+        area=Polygon.rectangle(20.0, 20.0),
+        duration_s=1.0,
+        motion_rate_hz=10.0,
+        light_rate_hz=5.0,
+        jet_rate_hz=5.0,
+        compiler_version="example",
+    )
+    t = np.linspace(0.0, 1.0, 11)
+    vessels = [
+        VesselArrays(
+            vessel_id=vid,
+            x_m=side * 2.0 + 0.2 * t,
+            y_m=np.zeros_like(t),
+            heading_rad=np.full_like(t, np.pi / 2),
+            vx_mps=np.full_like(t, 0.2),
+            vy_mps=np.zeros_like(t),
+            yaw_rate_radps=np.zeros_like(t),
+            lights_rgbi=np.full((6, 3, 4), 200, dtype=np.uint8),
+            jet_height_m=np.linspace(0.0, 2.0, 6),
+            jet_on=np.array([0, 1, 1, 1, 1, 0], dtype=bool),
+        )
+        for vid, side in (("vessel-01", -1.0), ("vessel-02", 1.0))
+    ]
+    return build_show(header, vessels)
+
+
+def project() -> Project:
+    tracks = Tracks(
+        motion=[
+            MotionClip(
+                id="m-1", start_s=0.0, duration_s=20.0, label="Circle", params=MotionParams(scale_m=12.0)
+            ),
+            MotionClip(
+                id="m-2",
+                start_s=30.0,
+                duration_s=30.0,
+                label="Star",
+                params=MotionParams(
+                    shape=StarShape(points=5),
+                    scale_m=16.0,
+                    curves={
+                        "rotation_rad": Curve(
+                            keyframes=[Keyframe(t_s=0, value=0), Keyframe(t_s=30, value=1.0)]
+                        )
+                    },
+                ),
+            ),
+        ],
+        transition=[TransitionClip(id="tr-1", start_s=20.0, duration_s=10.0, params=TransitionParams())],
+        light=[
+            LightClip(
+                id="l-1", start_s=0.0, duration_s=60.0, params=LightParams(effect=GradientEffect(by="path"))
+            )
+        ],
+        jet=[JetClip(id="j-1", start_s=30.0, duration_s=30.0, params=JetParams(height_m=4.0))],
+        intensity=[
+            IntensityClip(
+                id="i-1",
+                start_s=0.0,
+                duration_s=30.0,
+                params=IntensityParams(
+                    source=FeatureSource(feature="rms"),
+                    chain=[GainStage(gain=1.5), SmoothStage(attack_s=0.02, release_s=0.25)],
+                ),
+            ),
+            IntensityClip(
+                id="i-2",
+                start_s=30.0,
+                duration_s=30.0,
+                params=IntensityParams(source=TriggerSource(trigger="beats"), pattern=FlashPattern()),
+            ),
+        ],
+    )
+    return Project(
+        id="example-project",
+        name="Example",
+        duration_s=60.0,
+        fleet=FleetConfig(vessel_count=12),
+        audio=AudioRef(audio_id=EXAMPLE_HASH, filename="audio.wav", duration_s=60.0, sample_rate_hz=48000),
+        tracks=tracks,
+        markers=[Marker(t_s=30.0, label="chorus")],
+    )
+
+
+def all_examples() -> dict[str, BaseModel]:
+    """Model name → example instance, for every model in the registry."""
+    return {
+        "Telemetry": telemetry(),
+        "VesselStatus": vessel_status(),
+        "Command": command(),
+        "Ack": ack(),
+        "RtkCorrection": rtk_correction(),
+        "Event": event(),
+        "Problem": problem(),
+        "Health": Health(service="planner"),
+        "Readiness": readiness(),
+        "ServiceInfo": ServiceInfo(
+            service="planner", version="0.1.0", api_version="v1", proto_version="1.0.0"
+        ),
+        "JobStatus": JobStatus(job_id="job-1", kind="compile", state="running", fraction=0.4),
+        "ValidationReport": validation_report(),
+        "ShowFile": show_file(),
+        "Project": project(),
+    }

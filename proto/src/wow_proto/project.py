@@ -1,0 +1,130 @@
+"""The project (timeline) document the Studio edits and the compiler reads."""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import Field, model_validator
+
+from wow_proto.base import WowModel
+from wow_proto.clips import IntensityParams, JetParams, LightParams, MotionParams, TransitionParams
+from wow_proto.geo import GeoPoint, Polygon
+from wow_proto.ids import ObjectId, Sha256Hex
+from wow_proto.vessel import REFERENCE_VESSEL, VesselConstants
+
+PROJECT_SCHEMA_VERSION = 1
+TRACK_NAMES = ("motion", "transition", "light", "jet", "intensity")
+
+
+class FleetLimits(WowModel):
+    max_speed_mps: float = Field(default=0.8, gt=0, le=3, description="Speed limit [m/s]")
+    max_accel_mps2: float | None = Field(
+        default=None, gt=0, description="Acceleration limit; None derives it from the vessel [m/s²]"
+    )
+    max_yaw_rate_radps: float = Field(default=1.0, gt=0, description="Yaw-rate limit [rad/s]")
+    area_margin_m: float = Field(default=1.0, ge=0, description="Keep-in margin inside the show area [m]")
+    safety_buffer_m: float = Field(default=0.25, ge=0, description="Clearance added to the hull diameter [m]")
+
+
+class FleetConfig(WowModel):
+    vessel_count: int = Field(ge=1, le=2000, description="Number of vessels [1]")
+    hull_diameter_m: float = Field(default=0.5, gt=0, le=5, description="Hull diameter [m]")
+    area: Polygon = Field(default_factory=lambda: Polygon.rectangle(60.0, 40.0))
+    origin: GeoPoint = Field(default_factory=lambda: GeoPoint(lat_deg=47.3667, lon_deg=8.5500))
+    limits: FleetLimits = Field(default_factory=FleetLimits)
+    vessel: VesselConstants = Field(default_factory=lambda: REFERENCE_VESSEL)
+
+    @property
+    def separation_m(self) -> float:
+        """Required centre-to-centre distance: hull plus buffer [m]."""
+        return self.hull_diameter_m + self.limits.safety_buffer_m
+
+
+class AudioRef(WowModel):
+    audio_id: Sha256Hex
+    filename: str = Field(default="", max_length=255)
+    duration_s: float | None = Field(default=None, gt=0, description="Track length [s]")
+    sample_rate_hz: int | None = Field(default=None, gt=0, description="Native sample rate [Hz]")
+    offset_s: float = Field(default=0.0, description="Show time at which the track starts [s; show time]")
+
+
+class ClipBase(WowModel):
+    id: ObjectId
+    start_s: float = Field(ge=0, description="Clip start [s; show time]")
+    duration_s: float = Field(gt=0, le=7200, description="Clip length [s]")
+    label: str = Field(default="", max_length=120)
+    muted: bool = False
+    layer: int = Field(default=0, ge=0, le=15, description="Stacking order inside the track; higher wins [1]")
+
+    @property
+    def end_s(self) -> float:
+        return self.start_s + self.duration_s
+
+
+class MotionClip(ClipBase):
+    type: Literal["motion"] = "motion"
+    params: MotionParams = Field(default_factory=MotionParams)
+
+
+class TransitionClip(ClipBase):
+    type: Literal["transition"] = "transition"
+    params: TransitionParams = Field(default_factory=TransitionParams)
+
+
+class LightClip(ClipBase):
+    type: Literal["light"] = "light"
+    params: LightParams = Field(default_factory=LightParams)
+
+
+class JetClip(ClipBase):
+    type: Literal["jet"] = "jet"
+    params: JetParams = Field(default_factory=JetParams)
+
+
+class IntensityClip(ClipBase):
+    type: Literal["intensity"] = "intensity"
+    params: IntensityParams = Field(default_factory=IntensityParams)
+
+
+Clip = Annotated[
+    MotionClip | TransitionClip | LightClip | JetClip | IntensityClip, Field(discriminator="type")
+]
+
+
+class Tracks(WowModel):
+    motion: list[MotionClip] = Field(default_factory=list, max_length=10_000)
+    transition: list[TransitionClip] = Field(default_factory=list, max_length=10_000)
+    light: list[LightClip] = Field(default_factory=list, max_length=10_000)
+    jet: list[JetClip] = Field(default_factory=list, max_length=10_000)
+    intensity: list[IntensityClip] = Field(default_factory=list, max_length=10_000)
+
+    def all_clips(self) -> list[MotionClip | TransitionClip | LightClip | JetClip | IntensityClip]:
+        return [*self.motion, *self.transition, *self.light, *self.jet, *self.intensity]
+
+
+class Marker(WowModel):
+    t_s: float = Field(ge=0, description="Marker time [s; show time]")
+    label: str = Field(default="", max_length=120)
+
+
+class Project(WowModel):
+    schema_version: Literal[1] = Field(default=1, description="Project document schema version [1]")
+    id: ObjectId
+    name: str = Field(min_length=1, max_length=200)
+    duration_s: float = Field(gt=0, le=7200, description="Show length [s; show time]")
+    fleet: FleetConfig
+    audio: AudioRef | None = None
+    tracks: Tracks = Field(default_factory=Tracks)
+    markers: list[Marker] = Field(default_factory=list, max_length=10_000)
+
+    @model_validator(mode="after")
+    def _clips_sane(self) -> Project:
+        ids = [c.id for c in self.tracks.all_clips()]
+        if len(set(ids)) != len(ids):
+            raise ValueError("clip ids must be unique across tracks")
+        for clip in self.tracks.all_clips():
+            if clip.end_s > self.duration_s + 1e-9:
+                raise ValueError(
+                    f"clip {clip.id} ends at {clip.end_s:.3f} s, after the show ({self.duration_s} s)"
+                )
+        return self

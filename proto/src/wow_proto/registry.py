@@ -1,0 +1,33 @@
+"""Every model that crosses a process boundary, by name."""
+
+from __future__ import annotations
+
+from pydantic import BaseModel
+
+from wow_proto.commands import Ack, Command
+from wow_proto.events import Event
+from wow_proto.project import Project
+from wow_proto.rest import Health, JobStatus, Problem, Readiness, ServiceInfo, ValidationReport
+from wow_proto.rtk import RtkCorrection
+from wow_proto.show import ShowFile
+from wow_proto.telemetry import Telemetry, VesselStatus
+
+MODELS: dict[str, type[BaseModel]] = {
+    m.__name__: m
+    for m in (
+        Telemetry,
+        VesselStatus,
+        Command,
+        Ack,
+        RtkCorrection,
+        Event,
+        Problem,
+        Health,
+        Readiness,
+        ServiceInfo,
+        JobStatus,
+        ValidationReport,
+        ShowFile,
+        Project,
+    )
+}

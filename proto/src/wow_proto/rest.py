@@ -1,0 +1,89 @@
+"""REST payloads that more than one service (or the Studio) shares."""
+
+from __future__ import annotations
+
+from typing import Literal
+
+from pydantic import Field
+
+from wow_proto.base import WowModel
+from wow_proto.events import JobState
+from wow_proto.ids import ObjectId, VesselId
+
+
+class ProblemFieldError(WowModel):
+    """One field-level fault inside a problem document."""
+
+    loc: list[str | int] = Field(description="Path to the bad field in the request")
+    pointer: str = Field(description="RFC 6901 JSON pointer to the bad field, e.g. /tracks/motion/0/start_s")
+    msg: str
+    type: str
+
+
+class Problem(WowModel):
+    """RFC 9457 problem details, served as application/problem+json."""
+
+    type: str = Field(default="about:blank")
+    title: str
+    status: int = Field(ge=400, le=599, description="HTTP status code [1]")
+    detail: str | None = None
+    instance: str | None = None
+    errors: list[ProblemFieldError] | None = None
+
+
+class Health(WowModel):
+    status: Literal["ok"] = "ok"
+    service: str
+
+
+class CheckResult(WowModel):
+    ok: bool
+    detail: str | None = None
+
+
+class Readiness(WowModel):
+    ready: bool
+    service: str
+    checks: dict[str, CheckResult]
+
+
+class ServiceInfo(WowModel):
+    service: str
+    version: str
+    api_version: str
+    proto_version: str
+
+
+class JobStatus(WowModel):
+    job_id: ObjectId
+    kind: str = Field(max_length=32)
+    state: JobState
+    fraction: float = Field(ge=0.0, le=1.0, description="Completed fraction [1; 0–1]")
+    message: str | None = None
+    result_id: str | None = Field(default=None, description="What the job produced, e.g. a show id")
+
+
+ViolationType = Literal["speed", "accel", "yaw_rate", "boundary", "separation", "continuity", "payload"]
+
+
+class Violation(WowModel):
+    """One feasibility fault, located precisely enough for the Studio to highlight it."""
+
+    kind: ViolationType
+    vessel_ids: list[VesselId] = Field(min_length=1, max_length=2)
+    t_start_s: float = Field(description="Start of the violating span [s; show time]")
+    t_end_s: float = Field(description="End of the violating span [s; show time]")
+    magnitude: float = Field(description="Worst value reached, in `unit` [–]")
+    limit: float = Field(description="The limit it breaks, in `unit` [–]")
+    unit: str = Field(max_length=16, description="Unit of magnitude and limit, e.g. m/s")
+    clip_id: ObjectId | None = Field(default=None, description="The clip that produced the motion")
+    message: str = Field(max_length=500)
+
+
+class ValidationReport(WowModel):
+    ok: bool
+    violations: list[Violation]
+    min_separation_m: float | None = Field(default=None, description="Smallest pairwise distance [m]")
+    max_speed_mps: float | None = Field(default=None, description="Largest speed [m/s]")
+    max_accel_mps2: float | None = Field(default=None, description="Largest acceleration [m/s²]")
+    elapsed_s: float = Field(ge=0, description="Time the validation took [s]")

@@ -1,0 +1,154 @@
+"""One sampling API for planner, Studio preview and vessel: ``Show.state_at(vessel_id, t)``.
+
+Motion is interpolated with cubic Hermite splines through pose and velocity feedforward, so the sampled path
+is C¹ and agrees with the feedforward the controller uses. Lights and the jet valve hold their last sample
+(a strobe must stay crisp); jet height is interpolated linearly. Times outside the show clamp to its ends:
+before the start a vessel holds its first pose.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from wow_proto.show import PackedArray, ShowFile, ShowHeader, VesselTrack
+from wow_proto.show_codec import decode_show, unpack
+
+F64 = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True, slots=True)
+class VesselSample:
+    """The expected state of one vessel at one show time."""
+
+    t_s: float
+    """[s; show time]"""
+    x_m: float
+    """[m; local ENU]"""
+    y_m: float
+    """[m; local ENU]"""
+    heading_rad: float
+    """[rad; ENU, CCW from east]"""
+    vx_mps: float
+    """[m/s; local ENU]"""
+    vy_mps: float
+    """[m/s; local ENU]"""
+    yaw_rate_radps: float
+    """[rad/s]"""
+    lights_rgbi: npt.NDArray[np.uint8]
+    """[3 zones × (r, g, b, intensity·255)]"""
+    jet_height_m: float
+    """[m]"""
+    jet_on: bool
+
+
+@dataclass(frozen=True, slots=True)
+class _Track:
+    x: F64
+    y: F64
+    psi: F64
+    vx: F64
+    vy: F64
+    r: F64
+    lights: npt.NDArray[np.uint8]
+    jet_h: F64
+    jet_on: npt.NDArray[np.uint8]
+
+
+def _hermite(p: F64, v: F64, idx: npt.NDArray[np.intp], frac: F64, dt: float) -> F64:
+    """Cubic Hermite between samples idx and idx+1 at fractions frac ∈ [0, 1]."""
+    p0, p1 = p[idx], p[idx + 1]
+    m0, m1 = v[idx] * dt, v[idx + 1] * dt
+    f2, f3 = frac * frac, frac * frac * frac
+    h00 = 2 * f3 - 3 * f2 + 1
+    h10 = f3 - 2 * f2 + frac
+    h01 = -2 * f3 + 3 * f2
+    h11 = f3 - f2
+    return np.asarray(h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1, dtype=np.float64)
+
+
+class Show:
+    """A decoded show with numpy-backed tracks, sampled by show time."""
+
+    def __init__(self, show: ShowFile) -> None:
+        self.file = show
+        self.header: ShowHeader = show.header
+        self._tracks = {t.vessel_id: _to_track(t) for t in show.vessels}
+
+    @classmethod
+    def from_bytes(cls, raw: bytes, *, verify: bool = True) -> Show:
+        return cls(decode_show(raw, verify=verify))
+
+    @property
+    def vessel_ids(self) -> list[str]:
+        return list(self.header.vessel_ids)
+
+    def motion_at(self, vessel_id: str, times_s: npt.ArrayLike) -> dict[str, F64]:
+        """Vectorised motion sample: x_m, y_m, heading_rad, vx_mps, vy_mps, yaw_rate_radps."""
+        tr = self._tracks[vessel_id]
+        dt = 1.0 / self.header.motion_rate_hz
+        idx, frac = self._locate(np.asarray(times_s, dtype=np.float64), dt, len(tr.x))
+        vx = tr.vx[idx] * (1 - frac) + tr.vx[idx + 1] * frac
+        vy = tr.vy[idx] * (1 - frac) + tr.vy[idx + 1] * frac
+        return {
+            "x_m": _hermite(tr.x, tr.vx, idx, frac, dt),
+            "y_m": _hermite(tr.y, tr.vy, idx, frac, dt),
+            "heading_rad": _hermite(tr.psi, tr.r, idx, frac, dt),
+            "vx_mps": vx,
+            "vy_mps": vy,
+            "yaw_rate_radps": tr.r[idx] * (1 - frac) + tr.r[idx + 1] * frac,
+        }
+
+    def state_at(self, vessel_id: str, t_s: float) -> VesselSample:
+        """Expected state of a vessel at show time t_s (clamped to the show)."""
+        m = self.motion_at(vessel_id, [t_s])
+        tr = self._tracks[vessel_id]
+        li = self._hold_index(t_s, self.header.light_rate_hz, len(tr.lights))
+        jdt = 1.0 / self.header.jet_rate_hz
+        jidx, jfrac = self._locate(np.asarray([t_s]), jdt, len(tr.jet_h))
+        jet_h = float(tr.jet_h[jidx[0]] * (1 - jfrac[0]) + tr.jet_h[jidx[0] + 1] * jfrac[0])
+        ji = self._hold_index(t_s, self.header.jet_rate_hz, len(tr.jet_on))
+        return VesselSample(
+            t_s=float(np.clip(t_s, 0.0, self.header.duration_s)),
+            x_m=float(m["x_m"][0]),
+            y_m=float(m["y_m"][0]),
+            heading_rad=float(m["heading_rad"][0]),
+            vx_mps=float(m["vx_mps"][0]),
+            vy_mps=float(m["vy_mps"][0]),
+            yaw_rate_radps=float(m["yaw_rate_radps"][0]),
+            lights_rgbi=tr.lights[li].copy(),
+            jet_height_m=jet_h,
+            jet_on=bool(tr.jet_on[ji]),
+        )
+
+    def _locate(self, t: F64, dt: float, n: int) -> tuple[npt.NDArray[np.intp], F64]:
+        pos = np.clip(t, 0.0, self.header.duration_s) / dt
+        idx = np.clip(np.floor(pos).astype(np.intp), 0, max(n - 2, 0))
+        frac = np.clip(pos - idx, 0.0, 1.0)
+        return idx, frac
+
+    def _hold_index(self, t_s: float, rate_hz: float, n: int) -> int:
+        # The small epsilon keeps a time that lands exactly on a sample from falling to the previous one.
+        k = int(np.floor(np.clip(t_s, 0.0, self.header.duration_s) * rate_hz + 1e-9))
+        return min(max(k, 0), n - 1)
+
+
+def _f64(arr: PackedArray) -> F64:
+    return unpack(arr).astype(np.float64)
+
+
+def _to_track(track: VesselTrack) -> _Track:
+    f = _f64
+    return _Track(
+        x=f(track.x_m),
+        y=f(track.y_m),
+        psi=f(track.heading_rad),
+        vx=f(track.vx_mps),
+        vy=f(track.vy_mps),
+        r=f(track.yaw_rate_radps),
+        lights=np.asarray(unpack(track.lights_rgbi), dtype=np.uint8),
+        jet_h=f(track.jet_height_m),
+        jet_on=np.asarray(unpack(track.jet_on), dtype=np.uint8),
+    )

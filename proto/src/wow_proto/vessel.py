@@ -1,0 +1,60 @@
+"""Reference vessel constants, shared by the planner's feasibility checks and the vessel simulator.
+
+The vessel is a round holonomic hull with four thrusters in an X at 45°. Values are those of the reference
+boat; a fleet may override them in its project.
+"""
+
+from __future__ import annotations
+
+import math
+
+from pydantic import Field
+
+from wow_proto.base import WowModel
+
+
+class VesselConstants(WowModel):
+    hull_diameter_m: float = Field(default=0.5, gt=0, description="Hull diameter [m]")
+    mass_kg: float = Field(default=20.0, gt=0, description="Rigid-body mass [kg]")
+    added_mass_surge_kg: float = Field(default=5.0, ge=0, description="Added mass in surge [kg]")
+    added_mass_sway_kg: float = Field(default=5.0, ge=0, description="Added mass in sway [kg]")
+    yaw_inertia_kgm2: float = Field(default=1.2, gt=0, description="Yaw moment of inertia [kg·m²]")
+    added_inertia_yaw_kgm2: float = Field(default=0.0, ge=0, description="Added yaw inertia [kg·m²]")
+    thruster_angle_rad: float = Field(
+        default=math.pi / 4, description="Thruster mounting angle from the surge axis [rad]"
+    )
+    thruster_lever_m: float = Field(
+        default=0.30, gt=0, description="Thruster lever arm about the yaw axis [m]"
+    )
+    thruster_max_n: float = Field(default=20.0, gt=0, description="Maximum thrust per thruster [N]")
+    thruster_lag_s: float = Field(default=0.1, gt=0, description="First-order thruster time constant [s]")
+    linear_damping_nspm: float = Field(default=10.0, ge=0, description="Linear damping surge/sway [N·s/m]")
+    quadratic_damping_ns2pm2: float = Field(
+        default=60.0, ge=0, description="Quadratic damping surge/sway [N·s²/m²]"
+    )
+    yaw_damping_nms: float = Field(default=2.0, ge=0, description="Linear yaw damping [N·m·s]")
+    max_speed_mps: float = Field(default=0.8, gt=0, description="Maximum operational speed [m/s]")
+    displaced_volume_m3: float = Field(default=0.02, gt=0, description="Displaced volume ∇ [m³]")
+    wind_area_m2: float = Field(default=0.15, gt=0, description="Frontal wind area [m²]")
+    wind_drag_coeff: float = Field(default=1.0, gt=0, description="Wind drag coefficient C_d [1]")
+
+    def max_planar_force_n(self) -> float:
+        """Largest force the X-drive can push in its weakest direction [N].
+
+        Along a diagonal only two thrusters contribute fully; along the surge axis all four contribute at
+        cos 45°. The weakest direction bounds what a planner may ask for in any direction.
+        """
+        c, s = math.cos(self.thruster_angle_rad), math.sin(self.thruster_angle_rad)
+        axis = 4.0 * self.thruster_max_n * min(c, s)
+        diagonal = 2.0 * self.thruster_max_n * (c + s) / math.sqrt(2.0)
+        return min(axis, diagonal)
+
+    def max_accel_mps2(self, speed_mps: float | None = None) -> float:
+        """Acceleration the hull can sustain at the given speed, after drag [m/s²]."""
+        v = self.max_speed_mps if speed_mps is None else speed_mps
+        drag = self.linear_damping_nspm * v + self.quadratic_damping_ns2pm2 * v * v
+        mass = self.mass_kg + max(self.added_mass_surge_kg, self.added_mass_sway_kg)
+        return max(0.0, (self.max_planar_force_n() - drag) / mass)
+
+
+REFERENCE_VESSEL = VesselConstants()

@@ -1,0 +1,3 @@
+from wow_cli.main import main
+
+main()

@@ -1,0 +1,64 @@
+"""The ``wow`` command line."""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from wow_cli.stack.plan import UpOptions
+
+app = typer.Typer(no_args_is_help=True, add_completion=False, help="Way of Water: fleet choreography tools.")
+deploy_app = typer.Typer(no_args_is_help=True, help="Deployment artefacts.")
+app.add_typer(deploy_app, name="deploy")
+
+
+@app.command()
+def up(
+    data_dir: Annotated[Path, typer.Option(help="Where the stack keeps its data")] = Path(".wow"),
+    mqtt_url: Annotated[str | None, typer.Option(envvar="WOW_MQTT_URL", help="External broker")] = None,
+    redis_url: Annotated[str | None, typer.Option(envvar="WOW_REDIS_URL", help="External Redis")] = None,
+    port: Annotated[int, typer.Option(help="Gateway (Studio) port")] = 8700,
+    web_dir: Annotated[Path | None, typer.Option(help="Built Studio to serve")] = None,
+) -> None:
+    """Start the whole shore stack on this machine."""
+    from wow_cli.up import default_web_dir, run_up
+
+    opts = UpOptions(
+        data_dir=data_dir,
+        mqtt_url=mqtt_url,
+        redis_url=redis_url,
+        gateway_port=port,
+        web_dir=web_dir or default_web_dir(),
+    )
+    raise typer.Exit(run_up(opts))
+
+
+@deploy_app.command("render")
+def deploy_render(
+    out: Annotated[Path, typer.Option(help="deploy/ directory")] = Path("deploy"),
+) -> None:
+    """Re-render generated deployment files (the Mosquitto ACL and config)."""
+    from wow_cli.stack.acl import DEPLOY_CONF, render_acl
+
+    for name, text in (("acl", render_acl()), ("mosquitto.conf", DEPLOY_CONF)):
+        (out / "mosquitto" / name).write_text(text)
+        typer.echo(f"wrote {out / 'mosquitto' / name}")
+
+
+@app.command()
+def version() -> None:
+    """Print versions."""
+    from wow_proto import PROTO_VERSION
+
+    typer.echo(f"wow 0.1.0, proto {PROTO_VERSION}, pid {os.getpid()}")
+
+
+def main() -> None:
+    app()
+
+
+if __name__ == "__main__":
+    main()

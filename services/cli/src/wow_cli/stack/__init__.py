@@ -1,0 +1,1 @@
+"""The embedded shore stack behind ``wow up``."""

@@ -1,0 +1,90 @@
+"""``wow up``: the whole shore stack on one machine."""
+
+from __future__ import annotations
+
+import signal
+import sys
+import time
+from pathlib import Path
+from types import FrameType
+
+from rich.console import Console
+from rich.table import Table
+
+from wow_cli.stack.acl import OPERATOR_USER
+from wow_cli.stack.plan import StackPlan, UpOptions, plan_stack
+from wow_cli.stack.supervisor import StartError, Supervisor
+
+console = Console(stderr=True)
+
+
+class _StopRequestedError(Exception):
+    pass
+
+
+def _raise_stop(_sig: int, _frame: FrameType | None) -> None:
+    raise _StopRequestedError
+
+
+def default_web_dir() -> Path | None:
+    """web/dist of the checkout this package was installed from, when it has been built."""
+    here = Path(__file__).resolve()
+    for parent in here.parents:
+        candidate = parent / "web" / "dist"
+        if (candidate / "index.html").exists():
+            return candidate
+    return None
+
+
+def print_banner(plan: StackPlan, elapsed_s: float) -> None:
+    assert plan.creds is not None
+    table = Table(title=f"Way of Water is up ({elapsed_s:.1f} s)", show_header=False)
+    for name, url in plan.urls.items():
+        table.add_row(name, url)
+    table.add_row("broker", plan.broker_flavour)
+    table.add_row("redis", f"{plan.redis_url} ({plan.redis_flavour})")
+    table.add_row("API token", plan.creds.api_token)
+    table.add_row("operator MQTT user", f"{OPERATOR_USER} / {plan.creds.operator_password}")
+    console.print(table)
+    console.print("Ctrl-C stops everything.")
+
+
+def run_up(opts: UpOptions, ready_timeout_s: float = 60.0) -> int:
+    started = time.monotonic()
+    plan = plan_stack(opts)
+    sup = Supervisor()
+    signal.signal(signal.SIGTERM, _raise_stop)
+    signal.signal(signal.SIGINT, _raise_stop)
+    try:
+        for spec in plan.infra:
+            sup.start(spec)
+        sup.wait_ready(plan.infra, ready_timeout_s)
+        for spec in plan.services:
+            sup.start(spec)
+        sup.wait_ready(plan.services, ready_timeout_s)
+        print_banner(plan, time.monotonic() - started)
+        sys.stdout.write(f"WOW_READY {plan.urls['studio']}\n")
+        sys.stdout.flush()
+        return _watch(sup)
+    except StartError as exc:
+        console.print(f"[red]start failed:[/red] {exc}")
+        return 1
+    except _StopRequestedError:
+        return 0
+    finally:
+        # A second Ctrl-C (or the SIGTERM a wrapper forwards) must not interrupt the clean stop.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        console.print("stopping …")
+        sup.stop_all()
+        console.print("stopped.")
+
+
+def _watch(sup: Supervisor) -> int:
+    while True:
+        time.sleep(0.5)
+        dead = sup.failed()
+        if dead:
+            for name, code in dead:
+                console.print(f"[red]{name} exited with code {code}[/red]")
+            return 1

@@ -1,0 +1,1 @@
+"""Shared service kit: every shore service is built from these parts."""

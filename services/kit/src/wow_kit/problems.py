@@ -1,0 +1,123 @@
+"""RFC 9457 problem+json for every error a service returns."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+from typing import Any
+
+from fastapi import FastAPI, Request
+from fastapi.exceptions import RequestValidationError
+from fastapi.responses import JSONResponse
+from starlette.exceptions import HTTPException as StarletteHTTPException
+from wow_proto.rest import Problem, ProblemFieldError
+
+PROBLEM_JSON = "application/problem+json"
+PROBLEM_BASE = "https://wayofwater.dev/problems/"
+log = logging.getLogger(__name__)
+
+
+class ProblemError(Exception):
+    """Raise from a handler to answer with a problem document."""
+
+    def __init__(
+        self,
+        status: int,
+        title: str,
+        detail: str | None = None,
+        *,
+        slug: str | None = None,
+        errors: list[ProblemFieldError] | None = None,
+        headers: dict[str, str] | None = None,
+    ) -> None:
+        super().__init__(detail or title)
+        self.status, self.title, self.detail, self.slug = status, title, detail, slug
+        self.errors, self.headers = errors, headers or {}
+
+
+def problem_response(problem: Problem, headers: dict[str, str] | None = None) -> JSONResponse:
+    body = problem.model_dump(mode="json", exclude_none=True)
+    return JSONResponse(body, status_code=problem.status, media_type=PROBLEM_JSON, headers=headers)
+
+
+def json_pointer(loc: Sequence[str | int]) -> str:
+    """RFC 6901 pointer for a pydantic error location, dropping the request part (body/query/path)."""
+    parts = list(loc)
+    if parts and parts[0] in ("body", "query", "path", "header"):
+        parts = parts[1:]
+    escaped = [str(p).replace("~", "~0").replace("/", "~1") for p in parts]
+    return "/" + "/".join(escaped) if escaped else ""
+
+
+def field_errors(errors: Sequence[Any]) -> list[ProblemFieldError]:
+    out = []
+    for err in errors:
+        loc = [p if isinstance(p, int) else str(p) for p in err.get("loc", ())]
+        out.append(
+            ProblemFieldError(
+                loc=loc, pointer=json_pointer(loc), msg=str(err.get("msg", "")), type=str(err.get("type", ""))
+            )
+        )
+    return out
+
+
+def validation_problem(errors: Sequence[Any], instance: str | None) -> Problem:
+    fields = field_errors(errors)
+    first = fields[0].pointer if fields else ""
+    return Problem(
+        type=PROBLEM_BASE + "validation",
+        title="Request validation failed",
+        status=422,
+        detail=f"{len(fields)} invalid field(s); first at {first or '/'}: {fields[0].msg if fields else ''}",
+        instance=instance,
+        errors=fields,
+    )
+
+
+def install_problem_handlers(app: FastAPI) -> None:
+    @app.exception_handler(ProblemError)
+    async def _problem(request: Request, exc: ProblemError) -> JSONResponse:
+        kind = PROBLEM_BASE + exc.slug if exc.slug else "about:blank"
+        problem = Problem(
+            type=kind,
+            title=exc.title,
+            status=exc.status,
+            detail=exc.detail,
+            instance=request.url.path,
+            errors=exc.errors,
+        )
+        return problem_response(problem, exc.headers)
+
+    @app.exception_handler(RequestValidationError)
+    async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
+        return problem_response(validation_problem(exc.errors(), request.url.path))
+
+    @app.exception_handler(StarletteHTTPException)
+    async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        problem = Problem(
+            title=_title(exc.status_code),
+            status=exc.status_code,
+            detail=str(exc.detail),
+            instance=request.url.path,
+        )
+        return problem_response(problem, dict(exc.headers or {}))
+
+    @app.exception_handler(Exception)
+    async def _crash(request: Request, exc: Exception) -> JSONResponse:
+        log.exception("unhandled error", extra={"path": request.url.path})
+        problem = Problem(
+            title="Internal Server Error",
+            status=500,
+            detail="unexpected error; see service log",
+            instance=request.url.path,
+        )
+        return problem_response(problem)
+
+
+def _title(status: int) -> str:
+    from http import HTTPStatus
+
+    try:
+        return HTTPStatus(status).phrase
+    except ValueError:
+        return "Error"

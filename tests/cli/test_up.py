@@ -1,0 +1,87 @@
+"""`wow up` starts the whole stack, every /readyz answers, and Ctrl-C stops it with no orphans."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+import urllib.request
+from pathlib import Path
+
+import pytest
+from wow_cli.stack.ports import free_port
+from wow_cli.stack.services import SERVICES
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow]
+
+
+def _get(url: str) -> tuple[int, dict[str, object]]:
+    with urllib.request.urlopen(url, timeout=5) as resp:  # noqa: S310 - loopback URL built here
+        return resp.status, json.loads(resp.read())
+
+
+def _descendants(pid: int) -> set[int]:
+    kids: set[int] = set()
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            stat = (entry / "stat").read_text()
+        except OSError:
+            continue
+        ppid = int(stat.rsplit(")", 1)[1].split()[1])
+        if ppid == pid:
+            child = int(entry.name)
+            kids |= {child} | _descendants(child)
+    return kids
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"
+
+
+def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
+    port = free_port()
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "wow_cli", "up", "--data-dir", str(tmp_path), "--port", str(port)],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        env={**os.environ, "COLUMNS": "200"},
+    )
+    assert proc.stdout is not None
+    started = time.monotonic()
+    try:
+        line = proc.stdout.readline().decode()
+        elapsed = time.monotonic() - started
+        assert line.startswith("WOW_READY"), proc.stderr.read().decode() if proc.stderr else ""
+        assert elapsed < 20, f"stack took {elapsed:.1f} s"
+        children = _descendants(proc.pid)
+        assert len(children) >= len(SERVICES) + 3  # services, gateway, broker, redis
+        for svc in SERVICES:
+            status, body = _get(f"http://127.0.0.1:{port}/api/{svc.name}/readyz")
+            assert status == 200
+            assert body["ready"] is True
+            assert body["service"] == svc.name
+        status, body = _get(f"http://127.0.0.1:{port}/readyz")
+        assert body["service"] == "gateway"
+    finally:
+        proc.send_signal(signal.SIGINT)
+        code = proc.wait(30)
+        if proc.stdout:
+            proc.stdout.close()
+        err = proc.stderr.read().decode() if proc.stderr else ""
+        if proc.stderr:
+            proc.stderr.close()
+    assert code == 0, err
+    assert "stopped." in err
+    assert "API token" in err
+    time.sleep(0.5)
+    orphans = [pid for pid in children if _alive(pid)]
+    assert not orphans, f"left behind: {orphans}"

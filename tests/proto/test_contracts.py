@@ -1,0 +1,94 @@
+"""Contract tests: every model round-trips, every example validates, every artefact is fresh."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import pytest
+from pydantic import BaseModel, ValidationError
+from wow_proto import gen
+from wow_proto.examples import all_examples
+from wow_proto.registry import MODELS
+
+PROTO = Path(gen.__file__).resolve().parents[2]
+
+
+def test_every_model_has_an_example() -> None:
+    assert set(all_examples()) == set(MODELS)
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_example_round_trips_through_json(name: str) -> None:
+    example = all_examples()[name]
+    model = MODELS[name]
+    again = model.model_validate_json(example.model_dump_json())
+    assert again == example
+    assert again.model_dump_json() == example.model_dump_json()
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_checked_in_example_validates_against_model_and_schema(name: str) -> None:
+    raw = json.loads((PROTO / "examples" / f"{name}.json").read_text())
+    MODELS[name].model_validate(raw)
+    schema = json.loads((PROTO / "schemas" / f"{name}.json").read_text())
+    jsonschema.Draft202012Validator.check_schema(schema)
+    jsonschema.Draft202012Validator(schema).validate(raw)
+
+
+def test_generated_artefacts_are_fresh() -> None:
+    stale = [str(rel) for rel, text in gen.artefacts().items() if (PROTO / rel).read_text() != text]
+    assert not stale, f"run `uv run python -m wow_proto.gen`; stale: {stale}"
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_unknown_fields_are_refused(name: str) -> None:
+    raw: dict[str, Any] = json.loads(all_examples()[name].model_dump_json())
+    raw["surprise"] = 1
+    with pytest.raises(ValidationError, match="surprise"):
+        MODELS[name].model_validate(raw)
+
+
+def _is_numeric(spec: dict[str, Any]) -> bool:
+    numeric = ("number", "integer")
+    if any(v.get("type") in numeric for v in spec.get("anyOf", [spec])):
+        return True
+    return bool(spec.get("type") == "array" and spec.get("items", {}).get("type") in numeric)
+
+
+def _numeric_properties(schema: dict[str, Any]) -> list[tuple[str, dict[str, Any]]]:
+    found: list[tuple[str, dict[str, Any]]] = []
+    defs = schema.get("$defs", {})
+    for owner_name, owner in [("<root>", schema), *defs.items()]:
+        for prop, spec in owner.get("properties", {}).items():
+            if _is_numeric(spec):
+                found.append((f"{owner_name}.{prop}", spec))
+    return found
+
+
+@pytest.mark.parametrize("name", sorted(MODELS))
+def test_every_numeric_field_states_its_unit(name: str) -> None:
+    schema = MODELS[name].model_json_schema()
+    missing = [p for p, spec in _numeric_properties(schema) if "[" not in spec.get("description", "")]
+    assert not missing, f"numeric fields without a [unit] in their description: {missing}"
+
+
+def test_asyncapi_lists_every_topic_with_qos_retain_and_expiry() -> None:
+    doc = json.loads((PROTO / "asyncapi.json").read_text())
+    assert doc["asyncapi"].startswith("3.")
+    for channel in doc["channels"].values():
+        meta = channel["x-wow"]
+        assert meta["qos"] in (0, 1, 2)
+        assert isinstance(meta["retain"], bool)
+        assert "messageExpiryInterval" in meta
+        for ref in channel["messages"].values():
+            name = ref["$ref"].rsplit("/", 1)[1]
+            assert (PROTO / "schemas" / f"{name}.json").exists()
+
+
+def test_models_are_immutable() -> None:
+    example: BaseModel = all_examples()["Telemetry"]
+    with pytest.raises(ValidationError):
+        example.seq = 5  # type: ignore[attr-defined]
