@@ -7,7 +7,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from wow_cli.stack.credentials import StackCredentials
 from wow_cli.stack.ports import free_port
 from wow_cli.stack.servers import plan_broker, plan_redis
