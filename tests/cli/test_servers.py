@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import asyncio
-import time
 from pathlib import Path
 
 import pytest
@@ -28,9 +27,11 @@ async def test_iotcore_fallback_speaks_mqtt_v5_with_expiry(tmp_path: Path) -> No
     try:
         await asyncio.to_thread(sup.wait_ready, [plan.spec], 20)
         got: list[VesselStatus] = []
+        arrived = asyncio.Event()
 
         async def on_status(_t: str, msg: VesselStatus) -> None:
             got.append(msg)
+            arrived.set()
 
         client = MqttClient(plan.url, client_id="fallback", metrics=Metrics("fb"))
         client.route(topics.status("vessel-01"), VesselStatus, on_status)
@@ -38,13 +39,15 @@ async def test_iotcore_fallback_speaks_mqtt_v5_with_expiry(tmp_path: Path) -> No
         await client.wait_connected(10)
         await asyncio.sleep(0.3)
         client.publish(topics.status("vessel-01"), examples.vessel_status())
-        deadline = time.monotonic() + 5
-        while not got and time.monotonic() < deadline:
-            await asyncio.sleep(0.05)
+        await asyncio.wait_for(arrived.wait(), 5)
         assert got == [examples.vessel_status()]
         await client.stop()
     finally:
         sup.stop_all()
+
+
+def _has_aof(root: Path) -> bool:
+    return any(p.name.startswith("appendonly") for p in root.rglob("*"))
 
 
 async def test_valkey_fallback_keeps_an_aof(tmp_path: Path) -> None:
@@ -58,6 +61,6 @@ async def test_valkey_fallback_keeps_an_aof(tmp_path: Path) -> None:
         await client.set("k", b"v")
         assert await client.get("k") == b"v"
         await client.aclose()
-        assert any(p.name.startswith("appendonly") for p in tmp_path.rglob("*"))
+        assert _has_aof(tmp_path)
     finally:
         sup.stop_all()
