@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import numpy.typing as npt
 from pydantic import Field
 
 from wow_proto.base import WowModel
@@ -49,12 +51,26 @@ class VesselConstants(WowModel):
         diagonal = 2.0 * self.thruster_max_n * (c + s) / math.sqrt(2.0)
         return min(axis, diagonal)
 
+    def force_capacity_n(self, body_angle_rad: float | npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Largest pure-translation force the X-drive makes in a body-frame direction [N].
+
+        Each thruster pushes either way along its axis; the best sign pattern gives T·Σ|cos(φ − αᵢ)| over the
+        four thrusters (two on each diagonal), with no net yaw moment by symmetry.
+        """
+        a = self.thruster_angle_rad
+        phi = np.asarray(body_angle_rad, dtype=np.float64)
+        return 2.0 * self.thruster_max_n * (np.abs(np.cos(phi - a)) + np.abs(np.cos(phi + a)))
+
+    @property
+    def effective_mass_kg(self) -> float:
+        """Rigid-body mass plus the larger added mass [kg]."""
+        return self.mass_kg + max(self.added_mass_surge_kg, self.added_mass_sway_kg)
+
     def max_accel_mps2(self, speed_mps: float | None = None) -> float:
         """Acceleration the hull can sustain at the given speed, after drag [m/s²]."""
         v = self.max_speed_mps if speed_mps is None else speed_mps
         drag = self.linear_damping_nspm * v + self.quadratic_damping_ns2pm2 * v * v
-        mass = self.mass_kg + max(self.added_mass_surge_kg, self.added_mass_sway_kg)
-        return max(0.0, (self.max_planar_force_n() - drag) / mass)
+        return max(0.0, (self.max_planar_force_n() - drag) / self.effective_mass_kg)
 
 
 REFERENCE_VESSEL = VesselConstants()

@@ -8,11 +8,13 @@ from typing import Annotated
 
 import typer
 
+from wow_cli.plan_cmd import plan_app
 from wow_cli.stack.plan import UpOptions
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, help="Way of Water: fleet choreography tools.")
 deploy_app = typer.Typer(no_args_is_help=True, help="Deployment artefacts.")
 app.add_typer(deploy_app, name="deploy")
+app.add_typer(plan_app, name="plan")
 
 
 @app.command()

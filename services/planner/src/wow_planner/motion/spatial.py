@@ -1,0 +1,72 @@
+"""Which vessels are near each other, without looking at every pair: a uniform-grid spatial hash.
+
+Positions are binned into square cells per time sample; only vessels in the same or adjacent cells become
+candidate pairs. Cost grows with the number of close pairs, not with N².
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+DENSE_LIMIT = 48
+"""Below this many vessels, checking all pairs with numpy is faster than hashing."""
+_OFFSETS = ((0, 0), (1, -1), (1, 0), (1, 1), (0, 1))
+"""Half of the 3×3 neighbourhood, so each pair of cells is visited once."""
+
+
+def candidate_pairs(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
+    """(i, j, k) with i < j such that vessels i and j may be within radius_m at sample k.
+
+    Every pair that is within radius_m is returned; a few farther pairs may be too.
+    pos_m has shape (N, K, 2).
+    """
+    n = pos_m.shape[0]
+    if n < 2:
+        empty = np.empty(0, dtype=np.int64)
+        return empty, empty, empty
+    if n <= DENSE_LIMIT:
+        return _dense(pos_m, radius_m)
+    return _hashed(pos_m, radius_m)
+
+
+def _dense(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
+    n = pos_m.shape[0]
+    ii, jj = np.triu_indices(n, 1)
+    d = pos_m[ii] - pos_m[jj]  # (P, K, 2)
+    close = np.einsum("pkc,pkc->pk", d, d) <= radius_m * radius_m
+    p, kk = np.nonzero(close)
+    return ii[p].astype(np.int64), jj[p].astype(np.int64), kk.astype(np.int64)
+
+
+def _hashed(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
+    n, k = pos_m.shape[:2]
+    cell = np.floor(pos_m / radius_m).astype(np.int64)
+    cell -= cell.reshape(-1, 2).min(axis=0)
+    span = int(cell.max()) + 3
+    vessel = np.repeat(np.arange(n, dtype=np.int64), k)
+    sample = np.tile(np.arange(k, dtype=np.int64), n)
+    cx, cy = cell[..., 0].ravel(), cell[..., 1].ravel()
+    key = (sample * span + cx) * span + cy
+    order = np.argsort(key, kind="stable")
+    sorted_key = key[order]
+    out_i, out_j, out_k = [], [], []
+    for dx, dy in _OFFSETS:
+        probe = (sample * span + cx + dx) * span + cy + dy
+        lo = np.searchsorted(sorted_key, probe, side="left")
+        hi = np.searchsorted(sorted_key, probe, side="right")
+        counts = hi - lo
+        src = np.repeat(np.arange(len(key)), counts)
+        offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
+        dst = order[np.repeat(lo, counts) + offs]
+        a, b = vessel[src], vessel[dst]
+        keep = a < b if (dx, dy) == (0, 0) else a != b
+        out_i.append(np.minimum(a, b)[keep])
+        out_j.append(np.maximum(a, b)[keep])
+        out_k.append(sample[src][keep])
+    i, j, kk = (np.concatenate(x) for x in (out_i, out_j, out_k))
+    d = pos_m[i, kk] - pos_m[j, kk]
+    near = np.einsum("pc,pc->p", d, d) <= radius_m * radius_m
+    return i[near], j[near], kk[near]

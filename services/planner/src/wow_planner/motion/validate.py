@@ -1,0 +1,234 @@
+"""Feasibility validation of a whole show, per vessel and instant.
+
+Each violation names the vessel(s), the time span, the worst magnitude and the clip that produced the motion,
+so the Studio can highlight it. Pairwise separation uses the spatial hash, never all pairs of a big fleet.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from wow_proto.rest import ValidationReport, Violation, ViolationType
+from wow_proto.vessel import VesselConstants
+
+from wow_planner.motion.certificate import interval_pairs
+from wow_planner.motion.limits import Limits
+from wow_planner.motion.trajectory import Trajectory
+
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+MAX_VIOLATIONS = 500
+"""Beyond this the report is truncated: the first few hundred are what an artist can act on."""
+TELEPORT_FACTOR = 3.0
+"""A step faster than this many times the speed limit is a discontinuity, not a speeding vessel."""
+
+
+@dataclass(frozen=True)
+class ClipSpan:
+    t_start_s: float
+    """[s; show time]"""
+    t_end_s: float
+    """[s; show time]"""
+    clip_id: str
+
+
+class ClipIndex:
+    """Which clip produced the motion at a show time."""
+
+    def __init__(self, spans: Sequence[ClipSpan]) -> None:
+        self.spans = sorted(spans, key=lambda s: s.t_start_s)
+        self._starts = np.array([s.t_start_s for s in self.spans])
+
+    def at(self, t_s: float) -> str | None:
+        i = int(np.searchsorted(self._starts, t_s + 1e-9, side="right")) - 1
+        if i < 0:
+            return None
+        span = self.spans[i]
+        return span.clip_id if t_s <= span.t_end_s + 1e-9 else None
+
+
+def runs(mask: npt.NDArray[np.bool_]) -> tuple[I64, I64, I64]:
+    """Contiguous True runs per row of a 2-D mask: (row, first column, last column) each."""
+    padded = np.zeros((mask.shape[0], mask.shape[1] + 2), dtype=np.int8)
+    padded[:, 1:-1] = mask
+    edges = np.diff(padded, axis=1)
+    rows_s, starts = np.nonzero(edges == 1)
+    _, ends = np.nonzero(edges == -1)
+    return rows_s.astype(np.int64), starts.astype(np.int64), (ends - 1).astype(np.int64)
+
+
+@dataclass
+class _Collector:
+    traj: Trajectory
+    ids: Sequence[str]
+    clips: ClipIndex
+    out: list[Violation]
+
+    def add_runs(
+        self,
+        kind: ViolationType,
+        mask: npt.NDArray[np.bool_],
+        values: F64,
+        limit: float,
+        unit: str,
+        worst: str,
+    ) -> None:
+        rows, first, last = runs(mask)
+        for r, a, b in zip(rows, first, last, strict=True):
+            seg = values[r, a : b + 1]
+            mag = float(seg.max() if worst == "max" else seg.min())
+            self._add(kind, [self.ids[r]], a, b, mag, limit, unit)
+
+    def _add(
+        self, kind: ViolationType, vessels: list[str], a: int, b: int, mag: float, limit: float, unit: str
+    ) -> None:
+        if len(self.out) >= MAX_VIOLATIONS:
+            return
+        t = self.traj.t_s
+        t0, t1 = float(t[min(a, len(t) - 1)]), float(t[min(b + 1, len(t) - 1)])
+        clip = self.clips.at(t0)
+        who = " and ".join(vessels)
+        self.out.append(
+            Violation(
+                kind=kind,
+                vessel_ids=vessels,
+                t_start_s=t0,
+                t_end_s=t1,
+                magnitude=mag,
+                limit=limit,
+                unit=unit,
+                clip_id=clip,
+                message=f"{kind}: {who} reach {mag:.3f} {unit} (limit {limit:.3f}) at {t0:.1f} s",
+            )
+        )
+
+
+def _norm(v: F64) -> F64:
+    return np.asarray(np.hypot(v[..., 0], v[..., 1]), dtype=np.float64)
+
+
+def _motion_checks(c: _Collector, lim: Limits) -> tuple[float, float]:
+    traj = c.traj
+    speed = _norm(traj.step_velocity_mps())
+    jump = speed > lim.max_speed_mps * TELEPORT_FACTOR
+    c.add_runs("continuity", jump, speed, lim.max_speed_mps, "m/s", "max")
+    c.add_runs(
+        "speed", (speed > lim.max_speed_mps * (1 + 1e-6)) & ~jump, speed, lim.max_speed_mps, "m/s", "max"
+    )
+    accel = _norm(traj.step_accel_mps2())
+    near_jump = jump[:, 1:] | jump[:, :-1] if jump.shape[1] > 1 else np.zeros_like(accel, dtype=bool)
+    if lim.vessel is not None and accel.size:
+        need, cap = thrust_demand_n(traj, lim.vessel)
+        c.add_runs("accel", (need > cap * (1 + 1e-6)) & ~near_jump, need / cap, 1.0, "× thrust", "max")
+    else:
+        c.add_runs(
+            "accel",
+            (accel > lim.max_accel_mps2 * (1 + 1e-6)) & ~near_jump,
+            accel,
+            lim.max_accel_mps2,
+            "m/s²",
+            "max",
+        )
+    yaw = np.abs(np.diff(np.unwrap(traj.heading_rad, axis=1), axis=1)) / traj.dt_s
+    c.add_runs(
+        "yaw_rate", yaw > lim.max_yaw_rate_radps * (1 + 1e-6), yaw, lim.max_yaw_rate_radps, "rad/s", "max"
+    )
+    ok_speed = speed[~jump] if speed.size else speed
+    ok_acc = accel[~near_jump] if accel.size else accel
+    return float(ok_speed.max(initial=0.0)), float(ok_acc.max(initial=0.0))
+
+
+def thrust_demand_n(traj: Trajectory, vessel: VesselConstants) -> tuple[F64, F64]:
+    """Force each step needs (m·a plus linear and quadratic drag) and what the X-drive can give in that body
+    direction, both [N], shape (N, K−2)."""
+    vel = traj.step_velocity_mps()
+    v_mid = (vel[:, 1:] + vel[:, :-1]) / 2
+    acc = traj.step_accel_mps2()
+    speed = _norm(v_mid)[..., None]
+    drag = (vessel.linear_damping_nspm + vessel.quadratic_damping_ns2pm2 * speed) * v_mid
+    force = vessel.effective_mass_kg * acc + drag
+    heading = traj.heading_rad[:, 1:-1]
+    body_angle = np.arctan2(force[..., 1], force[..., 0]) - heading
+    return _norm(force), vessel.force_capacity_n(body_angle)
+
+
+def inside_depth_m(points: F64, polygon: F64) -> F64:
+    """Signed distance to the polygon's boundary: positive inside, negative outside [m]. points (..., 2)."""
+    p = points.reshape(-1, 2)
+    a, b = polygon, np.roll(polygon, -1, axis=0)
+    ab = b - a
+    ap = p[:, None, :] - a[None, :, :]
+    u = np.clip(np.einsum("pec,ec->pe", ap, ab) / np.maximum(np.einsum("ec,ec->e", ab, ab), 1e-12), 0.0, 1.0)
+    closest = a[None] + u[..., None] * ab[None]
+    dist = np.min(np.hypot(*(p[:, None, :] - closest).transpose(2, 0, 1)), axis=1)
+    crosses = ((a[:, 1] > p[:, None, 1]) != (b[:, 1] > p[:, None, 1])) & (
+        p[:, None, 0]
+        < (b[:, 0] - a[:, 0]) * (p[:, None, 1] - a[:, 1]) / np.where(ab[:, 1] == 0, 1e-12, ab[:, 1]) + a[:, 0]
+    )
+    inside = np.count_nonzero(crosses, axis=1) % 2 == 1
+    return np.asarray(np.where(inside, dist, -dist).reshape(points.shape[:-1]), dtype=np.float64)
+
+
+def _boundary_check(c: _Collector, lim: Limits) -> None:
+    depth = inside_depth_m(c.traj.pos_m, lim.area_m)
+    outside = depth < lim.area_margin_m - 1e-9
+    c.add_runs("boundary", outside, lim.area_margin_m - depth, lim.area_margin_m, "m", "max")
+
+
+def _separation_check(c: _Collector, lim: Limits) -> float | None:
+    radius = lim.separation_m * 2
+    i, j, k, dist = interval_pairs(c.traj, radius)
+    # Widen the search until some pair shows up, so the report states the real closest approach.
+    for _ in range(4):
+        if len(dist) or c.traj.n_vessels < 2:
+            break
+        radius *= 3
+        i, j, k, dist = interval_pairs(c.traj, radius)
+    if len(dist) == 0:
+        return None
+    bad = dist < lim.separation_m - 1e-9
+    if bad.any():
+        bi, bj, bk, bd = i[bad], j[bad], k[bad], dist[bad]
+        order = np.lexsort((bk, bj, bi))
+        bi, bj, bk, bd = bi[order], bj[order], bk[order], bd[order]
+        new = np.r_[True, (np.diff(bi) != 0) | (np.diff(bj) != 0) | (np.diff(bk) > 1)]
+        starts = np.flatnonzero(new)
+        ends = np.r_[starts[1:], len(bi)]
+        for s, e in zip(starts, ends, strict=True):
+            c._add(
+                "separation",
+                [c.ids[bi[s]], c.ids[bj[s]]],
+                int(bk[s]),
+                int(bk[e - 1]),
+                float(bd[s:e].min()),
+                lim.separation_m,
+                "m",
+            )
+    return float(dist.min())
+
+
+def validate(
+    traj: Trajectory,
+    lim: Limits,
+    vessel_ids: Sequence[str],
+    spans: Sequence[ClipSpan] = (),
+    *,
+    clock: Callable[[], float] = time.perf_counter,
+) -> ValidationReport:
+    t0 = clock()
+    collector = _Collector(traj, vessel_ids, ClipIndex(spans), [])
+    max_speed, max_accel = _motion_checks(collector, lim)
+    _boundary_check(collector, lim)
+    min_sep = _separation_check(collector, lim)
+    return ValidationReport(
+        ok=not collector.out,
+        violations=collector.out,
+        min_separation_m=min_sep,
+        max_speed_mps=max_speed,
+        max_accel_mps2=max_accel,
+        elapsed_s=clock() - t0,
+    )
