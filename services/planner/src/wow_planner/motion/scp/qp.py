@@ -206,7 +206,7 @@ class FleetQp:
         self.u[:, :end] = np.concatenate([upper[..., 0], upper[..., 1]], axis=1)
 
     def set_slots(self, normal: F64, rhs: F64, active: npt.NDArray[np.bool_]) -> None:
-        """Collision slots: normal (N, K, S, 2), rhs (N, K, S, 2) for nᵀp + s ≥ rhs; inactive slots are free."""
+        """Collision slots: normal (N, K, S, 2), rhs (N, K, S, 2): nᵀp + s ≥ rhs; unused slots are free."""
         lay = self.lay
         coef = np.empty((self.n, lay.k, lay.slots, 2, 3))
         coef[..., 0] = normal[..., None, 0]
