@@ -7,7 +7,7 @@ import sys
 
 from bench.common import machine
 
-BENCHES = ["show_file"]
+BENCHES = ["show_file", "planner"]
 
 
 def main(names: list[str]) -> None:

@@ -57,13 +57,16 @@ def keep_right(
     return pos
 
 
+_DIRS = np.array([[np.cos(a), np.sin(a)] for a in np.arange(4) * np.pi / 4])
+
+
 def _within_limits(pos: F64, t_s: F64, v_max_mps: float, a_max_mps2: float) -> npt.NDArray[np.bool_]:
+    """Inside the same octagons the QP enforces (face distance limit·cos(π/8)), per vessel."""
     dt = float(t_s[1] - t_s[0])
-    v = np.diff(pos, axis=1) / dt
-    a = np.diff(pos, n=2, axis=1) / dt**2
-    speed_ok = np.hypot(v[..., 0], v[..., 1]).max(axis=1) <= v_max_mps
-    accel_ok = np.hypot(a[..., 0], a[..., 1]).max(axis=1) <= a_max_mps2
-    return np.asarray(speed_ok & accel_ok)
+    face = np.cos(np.pi / 8)
+    v = np.abs(np.einsum("nkc,mc->nkm", np.diff(pos, axis=1) / dt, _DIRS))
+    a = np.abs(np.einsum("nkc,mc->nkm", np.diff(pos, n=2, axis=1) / dt**2, _DIRS))
+    return np.asarray((v.max(axis=(1, 2)) <= v_max_mps * face) & (a.max(axis=(1, 2)) <= a_max_mps2 * face))
 
 
 def _path(start: F64, delta: F64, right: F64, progress: F64, bend: F64, amp: F64) -> F64:

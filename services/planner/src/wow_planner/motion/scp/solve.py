@@ -80,8 +80,8 @@ def plan_transition(
         progress(t / duration_s, "min-jerk", 1.0),
         cfg.r_safe_m * 1.05,
         cfg.detour_rounds,
-        cfg.v_max_mps * SPEED_MARGIN * 0.92,
-        cfg.a_max_mps2 * ACCEL_MARGIN * 0.92,
+        cfg.v_max_mps * SPEED_MARGIN,
+        cfg.a_max_mps2 * ACCEL_MARGIN,
     )
     fixed = _fixed_knots(start_m, end_m, v0, v1, dt)
     prev[:, [0, 1, k - 1, k]] = fixed

@@ -1,0 +1,1 @@
+"""The offline audio pipeline: pure functions from samples to features. No I/O beyond decoding."""

@@ -1,0 +1,76 @@
+"""Decode an audio file at its native rate and check it is something a show can be built on."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+import soundfile as sf
+
+MAX_DURATION_S = 30 * 60.0
+SILENCE_PEAK = 10 ** (-60 / 20)
+"""Below −60 dBFS peak a track is silent: nothing to analyse."""
+
+
+class AudioRejectedError(ValueError):
+    """The file is not usable audio. `reason` is a short machine-readable slug."""
+
+    def __init__(self, reason: str, detail: str) -> None:
+        super().__init__(detail)
+        self.reason = reason
+
+
+@dataclass(frozen=True)
+class Decoded:
+    samples: npt.NDArray[np.float32]
+    """Shape (channels, frames), float32 in [−1, 1]."""
+    sample_rate_hz: int
+    """[Hz]"""
+    format: str
+
+    @property
+    def duration_s(self) -> float:
+        return self.samples.shape[1] / self.sample_rate_hz
+
+    @property
+    def channels(self) -> int:
+        return int(self.samples.shape[0])
+
+
+def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileInfo:
+    """Header check without decoding: refuses non-audio, empty and over-long files."""
+    if path.stat().st_size == 0:
+        raise AudioRejectedError("empty", "the file is empty")
+    try:
+        info = sf.info(str(path))
+    except (sf.LibsndfileError, RuntimeError, TypeError) as exc:
+        raise AudioRejectedError("not-audio", f"not a readable wav, flac, ogg or mp3 file: {exc}") from exc
+    if info.frames <= 0 or info.samplerate <= 0:
+        raise AudioRejectedError("empty", "the file holds no audio frames")
+    if info.duration > max_duration_s:
+        raise AudioRejectedError(
+            "too-long", f"{info.duration / 60:.1f} min is over the {max_duration_s / 60:.0f} min limit"
+        )
+    return info
+
+
+def decode(path: Path, max_duration_s: float = MAX_DURATION_S) -> Decoded:
+    """Decode the whole file; refuses truncated and silent audio as well as what `probe` refuses."""
+    info = probe(path, max_duration_s)
+    try:
+        data, sr = sf.read(str(path), dtype="float32", always_2d=True)
+    except (sf.LibsndfileError, RuntimeError) as exc:
+        raise AudioRejectedError("truncated", f"the audio data is damaged or cut short: {exc}") from exc
+    # MP3 frame counts in the header are estimates; lossless formats must deliver every declared frame.
+    if info.format in ("WAV", "FLAC", "WAVEX", "AIFF") and len(data) < info.frames:
+        raise AudioRejectedError("truncated", f"the file declares {info.frames} frames but holds {len(data)}")
+    if len(data) == 0:
+        raise AudioRejectedError("empty", "the file holds no audio frames")
+    samples = np.ascontiguousarray(data.T)
+    if not np.all(np.isfinite(samples)):
+        raise AudioRejectedError("not-audio", "the audio holds non-finite samples")
+    if float(np.max(np.abs(samples))) < SILENCE_PEAK:
+        raise AudioRejectedError("silent", "the track is silent (peak below −60 dBFS)")
+    return Decoded(samples, int(sr), info.format)
