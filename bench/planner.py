@@ -13,8 +13,6 @@ import time
 
 import numpy as np
 import numpy.typing as npt
-
-from bench.common import report, timeit
 from wow_planner.motion.assignment import assign
 from wow_planner.motion.certificate import certify
 from wow_planner.motion.formation import sample_formation
@@ -27,6 +25,8 @@ from wow_planner.motion.transition import LineTransition
 from wow_planner.motion.validate import ClipSpan, validate
 from wow_proto.clips import CircleShape, GridShape, MotionParams
 from wow_proto.ids import vessel_ids
+
+from bench.common import report, timeit
 
 F64 = npt.NDArray[np.float64]
 AREA = np.array([[-500.0, -500.0], [500.0, -500.0], [500.0, 500.0], [-500.0, 500.0]])

@@ -7,6 +7,7 @@ from datetime import UTC, datetime
 import numpy as np
 from pydantic import BaseModel
 
+from wow_proto.audio import AnalyzeSummary
 from wow_proto.clips import (
     FeatureSource,
     FlashPattern,
@@ -298,4 +299,15 @@ def all_examples() -> dict[str, BaseModel]:
         "ValidationReport": validation_report(),
         "ShowFile": show_file(),
         "Project": project(),
+        "AnalyzeSummary": AnalyzeSummary(
+            duration_s=20.0,
+            sample_rate_hz=48000,
+            tempo_bpm=120.0,
+            beats_s=[0.5, 1.0, 1.5, 2.0, 2.5],
+            downbeats_s=[0.5, 2.5],
+            onsets_s=[0.5, 0.75, 1.0],
+            onset_strength=[1.0, 0.2, 0.8],
+            sections_s=[0.0],
+            elapsed_s=0.4,
+        ),
     }

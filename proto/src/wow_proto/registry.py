@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pydantic import BaseModel
 
+from wow_proto.audio import AnalyzeSummary
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
 from wow_proto.project import Project
@@ -29,5 +30,6 @@ MODELS: dict[str, type[BaseModel]] = {
         ValidationReport,
         ShowFile,
         Project,
+        AnalyzeSummary,
     )
 }

@@ -8,6 +8,7 @@ from typing import Annotated
 
 import typer
 
+from wow_cli.analyze_cmd import analyze
 from wow_cli.plan_cmd import plan_app
 from wow_cli.stack.plan import UpOptions
 
@@ -15,6 +16,7 @@ app = typer.Typer(no_args_is_help=True, add_completion=False, help="Way of Water
 deploy_app = typer.Typer(no_args_is_help=True, help="Deployment artefacts.")
 app.add_typer(deploy_app, name="deploy")
 app.add_typer(plan_app, name="plan")
+app.command("analyze")(analyze)
 
 
 @app.command()

@@ -64,5 +64,5 @@ class PeakQuery:
 def band_peaks(envelope: F32, frame_rate_hz: float, q: PeakQuery) -> tuple[F64, F64]:
     """Peak times [s] and heights, with scipy.signal.find_peaks semantics."""
     distance = None if q.distance_s is None else max(1, round(q.distance_s * frame_rate_hz))
-    idx, props = find_peaks(envelope, height=q.height, distance=distance, prominence=q.prominence)
+    idx, _props = find_peaks(envelope, height=q.height, distance=distance, prominence=q.prominence)
     return idx / frame_rate_hz, envelope[idx].astype(np.float64)

@@ -32,11 +32,29 @@ class Decoded:
 
     @property
     def duration_s(self) -> float:
-        return self.samples.shape[1] / self.sample_rate_hz
+        return float(self.samples.shape[1]) / self.sample_rate_hz
 
     @property
     def channels(self) -> int:
         return int(self.samples.shape[0])
+
+
+def _wav_truncated(path: Path) -> bool:
+    """True when a RIFF/WAVE file's `data` chunk declares more bytes than the file holds.
+
+    libsndfile counts frames from what is present, so a cut-off upload would otherwise pass as shorter audio.
+    """
+    with path.open("rb") as fh:
+        head = fh.read(1 << 16)
+    if head[:4] != b"RIFF" or head[8:12] != b"WAVE":
+        return False
+    pos = 12
+    while pos + 8 <= len(head):
+        chunk, size = head[pos : pos + 4], int.from_bytes(head[pos + 4 : pos + 8], "little")
+        if chunk == b"data":
+            return pos + 8 + size > path.stat().st_size
+        pos += 8 + size + (size & 1)
+    return False
 
 
 def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileInfo:
@@ -49,6 +67,10 @@ def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileIn
         raise AudioRejectedError("not-audio", f"not a readable wav, flac, ogg or mp3 file: {exc}") from exc
     if info.frames <= 0 or info.samplerate <= 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
+    if info.format in ("WAV", "WAVEX") and _wav_truncated(path):
+        raise AudioRejectedError(
+            "truncated", "the file is cut short: its header promises more audio than it holds"
+        )
     if info.duration > max_duration_s:
         raise AudioRejectedError(
             "too-long", f"{info.duration / 60:.1f} min is over the {max_duration_s / 60:.0f} min limit"

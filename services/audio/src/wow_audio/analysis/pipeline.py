@@ -2,8 +2,9 @@
 
 The plain way calls each librosa feature on the signal, and each recomputes its own STFT or framing. Here the
 STFT is computed once, chunk by chunk over frames, and every per-frame feature is taken from each chunk while
-it is in memory; only small per-frame results are kept. The frames are exactly librosa's (centred, zero-padded),
-so every result equals the plain pipeline's, and a 30-minute track never holds its whole spectrogram in RAM.
+it is in memory; only small per-frame results are kept. The frames are exactly librosa's (centred,
+zero-padded), so every result equals the plain pipeline's, and a 30-minute track never holds its whole
+spectrogram in RAM.
 """
 
 from __future__ import annotations

@@ -55,7 +55,7 @@ def sections(chroma: F32, mfcc: F32, feats: Features) -> F64:
     if len(beats) < 2 * k:
         return np.array([0.0])
     stacked = np.vstack([librosa.util.normalize(chroma, axis=0), librosa.util.normalize(mfcc, axis=1)])
-    synced = librosa.util.sync(stacked, beats, aggregate=np.mean)
+    synced = librosa.util.sync(stacked, beats.tolist(), aggregate=np.mean)
     bounds = librosa.segment.agglomerative(synced, k)
     edges = np.r_[0, beats][bounds]
     return np.unique(librosa.frames_to_time(edges, sr=feats.sample_rate_hz, hop_length=HOP))

@@ -1,0 +1,125 @@
+"""The audio pipeline on real, generated files: rhythm and bands land where the signal has them, every
+result equals the plain librosa pipeline's, and bad files are refused with a reason."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import soundfile as sf
+from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
+from wow_audio.analysis.decode import AudioRejectedError, decode, probe
+from wow_audio.analysis.pipeline import Features, analyze, mono_from_file
+
+from bench.audio_reference import reference_analyze
+from tests.support.audio import write_click_track
+
+BEAT_S = 0.5
+
+
+@pytest.fixture(scope="module")
+def click(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return write_click_track(tmp_path_factory.mktemp("audio") / "click.wav", duration_s=24.0)
+
+
+@pytest.fixture(scope="module")
+def feats(click: Path) -> Features:
+    mono, sr = mono_from_file(click)
+    return analyze(mono, sr)
+
+
+def _near_grid(times: np.ndarray, offset: float, tol: float = 0.03) -> bool:
+    phase = np.mod(times - offset, BEAT_S)
+    return bool(np.all(np.minimum(phase, BEAT_S - phase) <= tol))
+
+
+def test_tempo_and_beats_match_the_click_track(feats: Features) -> None:
+    assert feats.tempo_bpm == pytest.approx(120.0, abs=0.5)
+    assert len(feats.beats_s) >= 40
+    assert _near_grid(feats.beats_s, 0.5)
+
+
+def test_downbeats_are_the_loud_beats_every_bar(feats: Features) -> None:
+    assert _near_grid(feats.downbeats_s, 0.5)
+    assert np.allclose(np.diff(feats.downbeats_s), 2.0, atol=0.03)
+    assert feats.downbeats_s[0] == pytest.approx(0.5, abs=0.03)
+    assert set(feats.beat_positions.tolist()) == {1, 2, 3, 4}
+
+
+def test_band_peaks_land_on_beats_and_off_beats(feats: Features) -> None:
+    q = PeakQuery(height=0.3, distance_s=0.3)
+    bass, _ = band_peaks(feats.bands["bass"], feats.frame_rate_hz, q)
+    hats, _ = band_peaks(feats.bands["presence"], feats.frame_rate_hz, q)
+    assert len(bass) >= 40 and _near_grid(bass, 0.5)
+    assert len(hats) >= 40 and _near_grid(hats, 0.75)
+
+
+def test_features_are_normalised_and_aligned(feats: Features) -> None:
+    n = len(feats.frame_times_s)
+    for arr in (
+        feats.rms,
+        feats.spectral_centroid_hz,
+        feats.spectral_rolloff_hz,
+        feats.zero_crossing_rate,
+        feats.onset_envelope,
+        *feats.bands.values(),
+    ):
+        assert arr.shape == (n,)
+    assert feats.onset_envelope.max() == pytest.approx(1.0)
+    assert all(b.max() == pytest.approx(1.0) for b in feats.bands.values())
+    assert np.all((feats.onset_strength >= 0) & (feats.onset_strength <= 1))
+
+
+def test_everything_equals_the_plain_librosa_pipeline(click: Path, feats: Features) -> None:
+    ref = reference_analyze(click)
+    assert feats.tempo_bpm == pytest.approx(ref["tempo_bpm"], abs=1e-9)
+    assert np.allclose(feats.beats_s, ref["beats_s"])
+    assert np.allclose(feats.onsets_s, ref["onsets_s"])
+    for name in (
+        "onset_envelope",
+        "rms",
+        "spectral_centroid_hz",
+        "spectral_rolloff_hz",
+        "zero_crossing_rate",
+    ):
+        assert np.allclose(getattr(feats, name), ref[name], rtol=1e-4, atol=1e-5), name
+    for band, env in ref["bands"].items():
+        assert np.allclose(feats.bands[band], env, rtol=1e-4, atol=1e-5), band
+    assert np.allclose(feats.sections_s, ref["sections_s"])
+
+
+@pytest.mark.parametrize(("fmt", "ext"), [("FLAC", "flac"), ("OGG", "ogg"), ("MP3", "mp3")])
+def test_compressed_formats_decode(tmp_path: Path, fmt: str, ext: str) -> None:
+    path = write_click_track(tmp_path / f"click.{ext}", fmt=fmt, duration_s=4.0)
+    d = decode(path)
+    assert d.sample_rate_hz == 48_000
+    assert d.duration_s == pytest.approx(4.0, abs=0.1)
+
+
+def test_bad_files_are_refused_with_a_reason(tmp_path: Path) -> None:
+    empty = tmp_path / "empty.wav"
+    empty.write_bytes(b"")
+    text = tmp_path / "notes.wav"
+    text.write_text("this is not audio\n" * 100)
+    silent = tmp_path / "silent.wav"
+    sf.write(str(silent), np.zeros((48_000, 2), np.float32), 48_000)
+    good = write_click_track(tmp_path / "good.wav", duration_s=3.0)
+    cut = tmp_path / "cut.wav"
+    cut.write_bytes(good.read_bytes()[: len(good.read_bytes()) // 2])
+    cases = {empty: "empty", text: "not-audio", silent: "silent", cut: "truncated"}
+    for path, reason in cases.items():
+        with pytest.raises(AudioRejectedError) as err:
+            decode(path)
+        assert err.value.reason == reason, path.name
+    with pytest.raises(AudioRejectedError) as err:
+        probe(good, max_duration_s=2.0)
+    assert err.value.reason == "too-long"
+
+
+def test_band_ranges() -> None:
+    assert band_range("bass", None, None, 24_000) == (60.0, 250.0)
+    assert band_range("custom", 100.0, 300.0, 24_000) == (100.0, 300.0)
+    for args in (("nope", None, None), (None, 300.0, 100.0), (None, 30_000.0, 31_000.0), (None, None, 10.0)):
+        with pytest.raises(BandError):
+            band_range(args[0], args[1], args[2], 24_000)
