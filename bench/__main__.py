@@ -7,7 +7,7 @@ import sys
 
 from bench.common import machine
 
-BENCHES = ["show_file", "planner"]
+BENCHES = ["show_file", "planner", "audio"]
 
 
 def main(names: list[str]) -> None:

@@ -2,9 +2,14 @@
 
 from __future__ import annotations
 
+from enum import StrEnum
+from typing import Literal
+
 from pydantic import Field
 
 from wow_proto.base import WowModel
+from wow_proto.ids import Sha256Hex
+from wow_proto.show import PackedArray
 
 
 class AnalyzeSummary(WowModel):
@@ -19,3 +24,80 @@ class AnalyzeSummary(WowModel):
     onset_strength: list[float] = Field(description="Strength of each onset, normalised [1; 0–1]")
     sections_s: list[float] = Field(description="Section start times [s; track time]")
     elapsed_s: float = Field(ge=0, description="Analysis wall time [s]")
+
+
+class AudioStatus(StrEnum):
+    PENDING = "pending"
+    ANALYZING = "analyzing"
+    READY = "ready"
+    FAILED = "failed"
+
+
+class AudioInfo(WowModel):
+    """An uploaded track: content-addressed by the sha256 of its bytes."""
+
+    audio_id: Sha256Hex
+    filename: str = Field(max_length=255)
+    format: str = Field(max_length=16, description="Container as decoded: WAV, FLAC, OGG or MP3")
+    sample_rate_hz: int = Field(gt=0, description="Native sample rate [Hz]")
+    channels: int = Field(gt=0, description="Channel count [1]")
+    duration_s: float = Field(gt=0, description="Track length [s]")
+    size_bytes: int = Field(gt=0, description="File size [bytes]")
+    status: AudioStatus
+    progress: float = Field(default=0.0, ge=0, le=1, description="Analysis progress [1; 0–1]")
+    error: str | None = None
+    tempo_bpm: float | None = Field(default=None, ge=0, description="Global tempo once analysed [1/min]")
+
+
+class BeatGrid(WowModel):
+    tempo_bpm: float = Field(ge=0, description="Global tempo [1/min]")
+    beats_s: list[float] = Field(description="Beat times [s; track time]")
+    beat_positions: list[int] = Field(description="Position of each beat in its bar, 1 = downbeat [1]")
+    downbeats_s: list[float] = Field(description="Downbeat times [s; track time]")
+
+
+class OnsetList(WowModel):
+    onsets_s: list[float] = Field(description="Onset times [s; track time]")
+    onset_strength: list[float] = Field(description="Normalised strength per onset [1; 0–1]")
+
+
+class SectionList(WowModel):
+    sections_s: list[float] = Field(description="Section start times [s; track time]")
+    energy_peaks_s: list[float] = Field(description="Global RMS energy peaks [s; track time]")
+
+
+class WaveformLevel(WowModel):
+    """Min/max of the mono signal per bucket: what the Studio draws without decoding audio."""
+
+    level: int = Field(ge=0, description="Zoom level, 0 = finest [1]")
+    levels: int = Field(gt=0, description="Number of levels available [1]")
+    samples_per_bucket: int = Field(gt=0, description="Audio samples per bucket [1]")
+    bucket_s: float = Field(gt=0, description="Bucket duration [s]")
+    min: list[float] = Field(description="Bucket minima [1; full scale]")
+    max: list[float] = Field(description="Bucket maxima [1; full scale]")
+
+
+class FeatureSet(WowModel):
+    """Per-frame features. With format=f32 each array travels as a packed float32 blob instead of a list."""
+
+    frame_rate_hz: float = Field(gt=0, description="Feature frames per second [Hz]")
+    n_frames: int = Field(ge=0, description="Frame count [1]")
+    format: Literal["json", "f32"]
+    arrays: dict[str, list[float]] = Field(
+        default_factory=dict,
+        description="frame_times_s [s], rms [1], spectral_centroid_hz [Hz], spectral_rolloff_hz [Hz], "
+        "zero_crossing_rate [1], onset_envelope [1] and one unit-peak envelope per band [1]",
+    )
+    packed: dict[str, PackedArray] = Field(default_factory=dict, description="The same arrays as float32 [–]")
+
+
+class BandResult(WowModel):
+    band: str = Field(max_length=32)
+    lo_hz: float = Field(ge=0, description="Band lower edge [Hz]")
+    hi_hz: float = Field(gt=0, description="Band upper edge [Hz]")
+    frame_rate_hz: float = Field(gt=0, description="Envelope frames per second [Hz]")
+    peaks_s: list[float] = Field(description="Peak times [s; track time]")
+    peak_heights: list[float] = Field(description="Envelope value at each peak [1; unit peak]")
+    envelope: list[float] | None = Field(
+        default=None, description="The unit-peak envelope, when asked for [1]"
+    )

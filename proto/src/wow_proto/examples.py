@@ -7,7 +7,17 @@ from datetime import UTC, datetime
 import numpy as np
 from pydantic import BaseModel
 
-from wow_proto.audio import AnalyzeSummary
+from wow_proto.audio import (
+    AnalyzeSummary,
+    AudioInfo,
+    AudioStatus,
+    BandResult,
+    BeatGrid,
+    FeatureSet,
+    OnsetList,
+    SectionList,
+    WaveformLevel,
+)
 from wow_proto.clips import (
     FeatureSource,
     FlashPattern,
@@ -309,5 +319,42 @@ def all_examples() -> dict[str, BaseModel]:
             onset_strength=[1.0, 0.2, 0.8],
             sections_s=[0.0],
             elapsed_s=0.4,
+        ),
+        "AudioInfo": AudioInfo(
+            audio_id=EXAMPLE_HASH,
+            filename="master.flac",
+            format="FLAC",
+            sample_rate_hz=48000,
+            channels=2,
+            duration_s=180.0,
+            size_bytes=21_400_000,
+            status=AudioStatus.READY,
+            progress=1.0,
+            tempo_bpm=120.0,
+        ),
+        "BeatGrid": BeatGrid(
+            tempo_bpm=120.0,
+            beats_s=[0.5, 1.0, 1.5, 2.0, 2.5],
+            beat_positions=[1, 2, 3, 4, 1],
+            downbeats_s=[0.5, 2.5],
+        ),
+        "OnsetList": OnsetList(onsets_s=[0.5, 0.75], onset_strength=[1.0, 0.3]),
+        "SectionList": SectionList(sections_s=[0.0, 32.1, 64.0], energy_peaks_s=[40.2]),
+        "WaveformLevel": WaveformLevel(
+            level=0, levels=12, samples_per_bucket=256, bucket_s=256 / 48000, min=[-0.2, -0.5], max=[0.3, 0.6]
+        ),
+        "FeatureSet": FeatureSet(
+            frame_rate_hz=93.75,
+            n_frames=2,
+            format="json",
+            arrays={"frame_times_s": [0.0, 0.0107], "rms": [0.1, 0.12]},
+        ),
+        "BandResult": BandResult(
+            band="bass",
+            lo_hz=60.0,
+            hi_hz=250.0,
+            frame_rate_hz=93.75,
+            peaks_s=[0.5, 1.0],
+            peak_heights=[1.0, 0.93],
         ),
     }

@@ -4,7 +4,16 @@ from __future__ import annotations
 
 from pydantic import BaseModel
 
-from wow_proto.audio import AnalyzeSummary
+from wow_proto.audio import (
+    AnalyzeSummary,
+    AudioInfo,
+    BandResult,
+    BeatGrid,
+    FeatureSet,
+    OnsetList,
+    SectionList,
+    WaveformLevel,
+)
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
 from wow_proto.project import Project
@@ -31,5 +40,12 @@ MODELS: dict[str, type[BaseModel]] = {
         ShowFile,
         Project,
         AnalyzeSummary,
+        AudioInfo,
+        BeatGrid,
+        OnsetList,
+        SectionList,
+        WaveformLevel,
+        FeatureSet,
+        BandResult,
     )
 }

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+from pydantic import Field
 from pydantic_settings import SettingsConfigDict
 from wow_kit.settings import ServiceSettings
 
@@ -12,3 +13,10 @@ class AudioSettings(ServiceSettings):
     model_config = SettingsConfigDict(env_prefix="WOW_AUDIO_", extra="ignore", frozen=True)
     service_name: ClassVar[str] = "audio"
     port: int = 8701
+    max_upload_mb: int = Field(default=200, gt=0, description="Upload size limit [MB]")
+    max_duration_min: float = Field(default=30.0, gt=0, description="Track length limit [min]")
+    warm_up: bool = Field(default=True, description="Compile the pipeline's numba kernels at start-up")
+
+    @property
+    def max_upload_bytes(self) -> int:
+        return self.max_upload_mb * 1024 * 1024

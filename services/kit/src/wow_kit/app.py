@@ -45,6 +45,8 @@ def create_service_app(
             await _open_clients(ctx, stack)
             for hook in hooks:
                 await stack.enter_async_context(hook(ctx))
+            for name, value in ctx.extras.items():
+                setattr(app.state, name, value)
             if ctx.mqtt is not None:
                 await ctx.mqtt.start()
             yield

@@ -37,6 +37,8 @@ class ServiceContext:
     clock: Clock = field(default_factory=Clock)
     mqtt: MqttClient | None = None
     redis: Redis | None = None
+    extras: dict[str, object] = field(default_factory=dict)
+    """Service-specific state created in lifespan hooks (exposed as app.state.<name>)."""
 
     def require_redis(self) -> Redis:
         if self.redis is None:

@@ -16,6 +16,7 @@ from pathlib import Path
 import librosa
 import numpy as np
 import numpy.typing as npt
+import scipy.fft
 
 from wow_audio.analysis.bands import BANDS_HZ, band_envelope
 
@@ -71,54 +72,106 @@ def n_frames(n_samples: int) -> int:
     return 1 + n_samples // HOP
 
 
+def _frames(padded: F32, first: int, count: int) -> F32:
+    seg = padded[first * HOP : (first + count - 1) * HOP + N_FFT]
+    return librosa.util.frame(seg, frame_length=N_FFT, hop_length=HOP)
+
+
 def spectrogram_chunks(mono: F32, chunk_frames: int = CHUNK_FRAMES):  # type: ignore[no-untyped-def]
     """Yield (first frame, |STFT| chunk of shape (1025, frames)) equal to librosa.stft(mono, center=True)."""
     padded = np.pad(mono, N_FFT // 2, mode="constant")
-    window = librosa.filters.get_window("hann", N_FFT, fftbins=True).astype(np.float32)
+    window = librosa.filters.get_window("hann", N_FFT, fftbins=True).astype(np.float32)[:, None]
     total = n_frames(len(mono))
     for first in range(0, total, chunk_frames):
         count = min(chunk_frames, total - first)
-        seg = padded[first * HOP : (first + count - 1) * HOP + N_FFT]
-        frames = librosa.util.frame(seg, frame_length=N_FFT, hop_length=HOP)
-        yield first, np.abs(np.fft.rfft(frames * window[:, None], axis=0)).astype(np.float32)
+        spec = scipy.fft.rfft(_frames(padded, first, count) * window, axis=0, workers=-1)
+        yield first, np.abs(spec).astype(np.float32, copy=False)
 
 
-def time_chunks(mono: F32, mode: str, chunk_frames: int = CHUNK_FRAMES):  # type: ignore[no-untyped-def]
-    """Yield centred time-domain frames (2048, frames) in chunks, padded as librosa pads them (rms pads with
-    zeros, the zero-crossing rate repeats the edge samples)."""
-    padded = np.pad(mono, N_FFT // 2, mode=mode)  # type: ignore[call-overload]
-    total = n_frames(len(mono))
-    for first in range(0, total, chunk_frames):
-        count = min(chunk_frames, total - first)
-        seg = padded[first * HOP : (first + count - 1) * HOP + N_FFT]
-        yield librosa.util.frame(seg, frame_length=N_FFT, hop_length=HOP)
+def _normalise_columns(x: F32, scale: F32) -> F32:
+    """x / scale per column, leaving columns whose scale is below the smallest float as they are (librosa's
+    `normalize` rule)."""
+    tiny = np.finfo(np.float32).tiny
+    return np.asarray(x / np.where(scale < tiny, np.float32(1.0), scale)[None, :], dtype=np.float32)
 
 
 def _spectral_pass(
     mono: F32, sr: int, acc: _Accumulator, spec_sink: Callable[[int, F32], None] | None
 ) -> None:
     freqs = librosa.fft_frequencies(sr=sr, n_fft=N_FFT)
+    freqs32 = freqs.astype(np.float32)
     mel_basis = librosa.filters.mel(sr=sr, n_fft=N_FFT).astype(np.float32)
     chroma_basis = librosa.filters.chroma(sr=sr, n_fft=N_FFT, tuning=0.0).astype(np.float32)
-    band_masks = {k: (freqs >= lo) & (freqs < hi) for k, (lo, hi) in BANDS_HZ.items()}
+    names = list(BANDS_HZ)
+    band_matrix = np.stack([(freqs >= lo) & (freqs < hi) for lo, hi in BANDS_HZ.values()]).astype(np.float32)
     for first, mag in spectrogram_chunks(mono):
         power = mag * mag
         acc.mel.append(mel_basis @ power)
-        acc.chroma.append(librosa.util.normalize(chroma_basis @ power, norm=np.inf, axis=0))
-        acc.centroid.append(librosa.feature.spectral_centroid(S=mag, sr=sr, freq=freqs)[0])
-        acc.rolloff.append(librosa.feature.spectral_rolloff(S=mag, sr=sr, freq=freqs, roll_percent=0.85)[0])
-        for name, mask in band_masks.items():
-            acc.band_sums[name].append(mag[mask].sum(axis=0, dtype=np.float64))
+        chroma = chroma_basis @ power
+        acc.chroma.append(_normalise_columns(chroma, chroma.max(axis=0)))
+        total = mag.sum(axis=0)
+        # Centroid and 85 % rolloff straight from their definitions, as librosa computes them.
+        acc.centroid.append((freqs32 @ _normalise_columns(mag, total)).astype(np.float32))
+        cumulative = np.cumsum(
+            np.ascontiguousarray(mag.T), axis=1
+        )  # frame-major: the sum runs in memory order
+        acc.rolloff.append(freqs32[np.argmax(cumulative >= 0.85 * cumulative[:, -1:], axis=1)])
+        sums = band_matrix @ mag
+        for i, name in enumerate(names):
+            acc.band_sums[name].append(sums[i].astype(np.float64))
         if spec_sink is not None:
             spec_sink(first, mag)
 
 
+TIME_CHUNK = HOP * 2048
+"""Samples per chunk of the time-domain pass (a multiple of the hop, so chunks split on block edges)."""
+
+
+def _frame_sums(blocks: F64, n: int) -> F64:
+    """Frame sums from hop-block sums of the unpadded signal: centring pads 1024 samples, two blocks, in
+    front, and every 2048-sample frame spans four blocks."""
+    b = np.zeros(n + 3)
+    b[2 : 2 + min(len(blocks), n + 1)] = blocks[: n + 1]
+    return np.asarray(b[:n] + b[1 : n + 1] + b[2 : n + 2] + b[3 : n + 3], dtype=np.float64)
+
+
 def _time_pass(mono: F32, acc: _Accumulator) -> None:
-    for frames in time_chunks(mono, "constant"):
-        acc.rms.append(np.sqrt(np.mean(np.abs(frames) ** 2, axis=0)).astype(np.float32))
-    for frames in time_chunks(mono, "edge"):
-        crossings = librosa.zero_crossings(frames, axis=0, pad=False)
-        acc.zcr.append(np.mean(crossings, axis=0).astype(np.float32))
+    """RMS and zero-crossing rate per frame from hop-block sums, a chunk at a time: O(samples), and no copy
+    of the whole signal.
+
+    Frames are librosa's: centred, zero-padded for RMS and edge-padded for the zero-crossing rate, which
+    treats |x| ≤ 1e-10 as zero and zero as positive and counts no crossing at a frame's first sample. Edge
+    padding repeats the end samples, so it adds no crossings.
+    """
+    n = n_frames(len(mono))
+    energy: list[F64] = []
+    flip_blocks: list[F64] = []
+    flips_at_starts = np.zeros(n)
+    previous: np.bool_ | None = None
+    for start in range(0, len(mono), TIME_CHUNK):
+        chunk = mono[start : start + TIME_CHUNK].astype(np.float64)
+        energy.append(_blocks(chunk * chunk))
+        negative = np.signbit(np.where(np.abs(chunk) <= 1e-10, 0.0, chunk))
+        flips = np.empty(len(chunk), dtype=np.float64)
+        flips[0] = 0.0 if previous is None else float(negative[0] != previous)
+        flips[1:] = negative[1:] != negative[:-1]
+        previous = negative[-1]
+        flip_blocks.append(_blocks(flips))
+        # A frame starting at padded index f·hop starts at signal index f·hop − 1024.
+        frames = np.arange(n)
+        idx = frames * HOP - N_FFT // 2 - start
+        inside = (idx >= 0) & (idx < len(chunk))
+        flips_at_starts[inside] = flips[idx[inside]]
+    rms_sum = _frame_sums(np.concatenate(energy), n)
+    acc.rms.append(np.sqrt(np.maximum(rms_sum, 0.0) / N_FFT).astype(np.float32))
+    count = _frame_sums(np.concatenate(flip_blocks), n) - flips_at_starts
+    acc.zcr.append((count / N_FFT).astype(np.float32))
+
+
+def _blocks(x: F64) -> F64:
+    full = len(x) // HOP * HOP
+    head = x[:full].reshape(-1, HOP).sum(axis=1)
+    return np.concatenate([head, [x[full:].sum()]]) if full < len(x) else head
 
 
 def _unit(x: F64 | F32) -> F32:
@@ -168,15 +221,20 @@ def analyze(
 
 
 def mono_from_file(path: Path, block_frames: int = 1 << 20) -> tuple[F32, int]:
-    """Mix to mono while reading, so a long stereo file is never held whole."""
+    """Mix to mono while reading into one preallocated buffer, so a long stereo file is never held whole."""
     import soundfile as sf
 
-    parts: list[F32] = []
     with sf.SoundFile(str(path)) as fh:
         sr = int(fh.samplerate)
+        out = np.empty(max(int(fh.frames), 0), dtype=np.float32)
+        filled = 0
         for block in fh.blocks(blocksize=block_frames, dtype="float32", always_2d=True):
-            parts.append(block.mean(axis=1, dtype=np.float32) if block.shape[1] > 1 else block[:, 0].copy())
-    return (np.concatenate(parts) if parts else np.zeros(0, np.float32)), sr
+            mixed = block.mean(axis=1, dtype=np.float32) if block.shape[1] > 1 else block[:, 0]
+            if filled + len(mixed) > len(out):  # compressed formats may only estimate their length
+                out = np.concatenate([out[:filled], np.empty(len(mixed) + len(out) // 4, np.float32)])
+            out[filled : filled + len(mixed)] = mixed
+            filled += len(mixed)
+    return out[:filled], sr
 
 
 __all__ = ["HOP", "N_FFT", "Features", "analyze", "band_envelope", "mono_from_file"]

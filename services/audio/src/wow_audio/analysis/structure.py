@@ -8,6 +8,7 @@ import numpy.typing as npt
 from scipy.signal import find_peaks
 
 from wow_audio.analysis.pipeline import HOP, Features
+from wow_audio.analysis.tempo import global_tempo
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -19,8 +20,10 @@ SECTION_SPAN_S = 20.0
 def rhythm(feats: Features, onset_env: F32) -> None:
     """Fill tempo, beats, bar positions, downbeats, onsets and energy peaks (in place)."""
     sr = feats.sample_rate_hz
-    tempo, beat_frames = librosa.beat.beat_track(onset_envelope=onset_env, sr=sr, hop_length=HOP)
-    feats.tempo_bpm = float(np.atleast_1d(tempo)[0])
+    feats.tempo_bpm = global_tempo(onset_env, sr, HOP)
+    _, beat_frames = librosa.beat.beat_track(
+        onset_envelope=onset_env, sr=sr, hop_length=HOP, bpm=feats.tempo_bpm
+    )
     feats.beats_s = librosa.frames_to_time(beat_frames, sr=sr, hop_length=HOP)
     phase = downbeat_phase(beat_frames, onset_env, feats.bands["bass"], feats.bands["sub_bass"])
     feats.beat_positions = ((np.arange(len(beat_frames)) - phase) % BEATS_PER_BAR + 1).astype(np.int64)

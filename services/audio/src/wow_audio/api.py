@@ -1,0 +1,165 @@
+"""REST surface of the audio service (/v1/audio…)."""
+
+from __future__ import annotations
+
+import asyncio
+from typing import Annotated, Literal
+
+import numpy as np
+from fastapi import APIRouter, Path, Query, Request
+from fastapi.responses import JSONResponse
+from wow_kit.auth import Authorized
+from wow_kit.problems import ProblemError
+from wow_proto.audio import (
+    AudioInfo,
+    AudioStatus,
+    BandResult,
+    BeatGrid,
+    FeatureSet,
+    OnsetList,
+    SectionList,
+    WaveformLevel,
+)
+from wow_proto.show_codec import pack
+
+from wow_audio import results
+from wow_audio.analysis.bands import BANDS_HZ, BandError, PeakQuery, band_peaks, band_range
+from wow_audio.analysis.decode import AudioRejectedError
+from wow_audio.analysis.pipeline import Features
+from wow_audio.intake import check_file
+from wow_audio.service import AudioService
+from wow_audio.upload import UploadError, receive_upload
+
+AudioId = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$", description="sha256 of the file")]
+router = APIRouter(prefix="/v1/audio", tags=["audio"])
+
+
+def _svc(request: Request) -> AudioService:
+    svc: AudioService = request.app.state.audio
+    return svc
+
+
+@router.post("", status_code=201, response_model=AudioInfo, responses={200: {"model": AudioInfo}})
+async def upload(request: Request, _who: Authorized) -> JSONResponse:
+    """Upload a track (multipart/form-data, field `file`). The same bytes always get the same id."""
+    svc = _svc(request)
+    try:
+        received = await receive_upload(
+            request.stream(), request.headers.get("content-type"), svc.tmp_dir, svc.settings.max_upload_bytes
+        )
+    except UploadError as exc:
+        raise ProblemError(exc.status, "Upload refused", str(exc), slug=exc.reason) from exc
+    try:
+        checked = await asyncio.to_thread(check_file, received.path, svc.settings.max_duration_min * 60)
+    except AudioRejectedError as exc:
+        received.path.unlink(missing_ok=True)
+        raise ProblemError(422, "Not usable audio", str(exc), slug=exc.reason) from exc
+    info, created = await svc.register(received, checked)
+    return JSONResponse(
+        info.model_dump(mode="json"),
+        status_code=201 if created else 200,
+        headers={"Location": f"/v1/audio/{info.audio_id}"},
+    )
+
+
+@router.get("/{audio_id}", response_model=AudioInfo)
+async def get_info(audio_id: AudioId, request: Request) -> AudioInfo:
+    return await _svc(request).info(audio_id)
+
+
+@router.get("/{audio_id}/features", response_model=FeatureSet)
+async def features(
+    audio_id: AudioId, request: Request, format: Literal["json", "f32"] = "json"
+) -> FeatureSet:
+    """Frame times and every per-frame feature; `format=f32` packs each array as base64 float32."""
+    feats = await _svc(request).features(audio_id)
+    series = {name: np.asarray(getattr(feats, name)) for name in results.SERIES}
+    series |= {f"band_{k}": v for k, v in feats.bands.items()}
+    base = {"frame_rate_hz": feats.frame_rate_hz, "n_frames": len(feats.frame_times_s), "format": format}
+    if format == "f32":
+        return FeatureSet(**base, packed={k: pack(v, "<f4") for k, v in series.items()})
+    return FeatureSet(**base, arrays={k: v.astype(float).round(6).tolist() for k, v in series.items()})
+
+
+@router.get("/{audio_id}/beats", response_model=BeatGrid)
+async def beats(audio_id: AudioId, request: Request) -> BeatGrid:
+    f = await _svc(request).features(audio_id)
+    return BeatGrid(
+        tempo_bpm=f.tempo_bpm,
+        beats_s=f.beats_s.tolist(),
+        beat_positions=f.beat_positions.tolist(),
+        downbeats_s=f.downbeats_s.tolist(),
+    )
+
+
+@router.get("/{audio_id}/onsets", response_model=OnsetList)
+async def onsets(audio_id: AudioId, request: Request) -> OnsetList:
+    f = await _svc(request).features(audio_id)
+    return OnsetList(onsets_s=f.onsets_s.tolist(), onset_strength=f.onset_strength.tolist())
+
+
+@router.get("/{audio_id}/sections", response_model=SectionList)
+async def sections(audio_id: AudioId, request: Request) -> SectionList:
+    f = await _svc(request).features(audio_id)
+    return SectionList(sections_s=f.sections_s.tolist(), energy_peaks_s=f.energy_peaks_s.tolist())
+
+
+@router.get("/{audio_id}/waveform", response_model=WaveformLevel)
+async def waveform(
+    audio_id: AudioId, request: Request, level: Annotated[int, Query(ge=0, le=32)] = 0
+) -> WaveformLevel:
+    svc = _svc(request)
+    info = await svc.ready_info(audio_id)
+    levels = await asyncio.to_thread(results.load_waveform, svc.paths, audio_id)
+    if level >= len(levels):
+        raise ProblemError(
+            422, "No such level", f"level {level} does not exist; 0…{len(levels) - 1} do", slug="level"
+        )
+    lo, hi = levels[level]
+    spb = 256 * 2**level
+    return WaveformLevel(
+        level=level,
+        levels=len(levels),
+        samples_per_bucket=spb,
+        bucket_s=spb / info.sample_rate_hz,
+        min=lo.round(5).tolist(),
+        max=hi.round(5).tolist(),
+    )
+
+
+@router.get("/{audio_id}/bands/{band}", response_model=BandResult)
+async def band(
+    audio_id: AudioId,
+    band: Annotated[
+        str, Path(pattern=r"^[a-z_]{1,32}$", description=f"one of {', '.join(BANDS_HZ)}, or custom")
+    ],
+    request: Request,
+    height: Annotated[float | None, Query(ge=0, le=1, description="Minimum peak height [1]")] = None,
+    distance: Annotated[float | None, Query(gt=0, description="Minimum peak spacing [s]")] = None,
+    prominence: Annotated[float | None, Query(ge=0, le=1, description="Minimum prominence [1]")] = None,
+    lo: Annotated[float | None, Query(ge=0, description="Custom band lower edge [Hz]")] = None,
+    hi: Annotated[float | None, Query(gt=0, description="Custom band upper edge [Hz]")] = None,
+    envelope: bool = False,
+) -> BandResult:
+    """A band's peaks with find_peaks semantics; the envelope itself is cached per band in Redis."""
+    svc = _svc(request)
+    info = await svc.ready_info(audio_id)
+    try:
+        lo_hz, hi_hz = band_range(band, lo, hi, info.sample_rate_hz / 2)
+    except BandError as exc:
+        raise ProblemError(422, "Bad band", str(exc), slug="band") from exc
+    env = await svc.band_envelope(info, band, lo_hz, hi_hz)
+    rate = info.sample_rate_hz / results.HOP
+    times, heights = band_peaks(env, rate, PeakQuery(height, distance, prominence))
+    return BandResult(
+        band=band,
+        lo_hz=lo_hz,
+        hi_hz=hi_hz,
+        frame_rate_hz=rate,
+        peaks_s=times.round(5).tolist(),
+        peak_heights=heights.round(5).tolist(),
+        envelope=env.astype(float).round(5).tolist() if envelope else None,
+    )
+
+
+__all__ = ["AudioStatus", "Features", "router"]

@@ -1,0 +1,220 @@
+"""The audio service over REST against the real Redis: upload, dedup, analysis, queries, bad input."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+import soundfile as sf
+from fastapi.testclient import TestClient
+from wow_audio.app import create_app
+from wow_audio.settings import AudioSettings
+from wow_kit.problems import PROBLEM_JSON
+
+from tests.support.audio import write_click_track
+
+pytestmark = pytest.mark.integration
+TOKEN = {"Authorization": "Bearer test-token-123"}
+
+
+@pytest.fixture
+def client(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
+    settings = AudioSettings(
+        dev_mode=True,
+        api_token="test-token-123",
+        redis_url=redis_url,
+        mqtt_url=None,
+        data_dir=tmp_path / "data",
+        redis_prefix=f"wowtest-{unique}",
+        max_upload_mb=2,
+        warm_up=False,
+    )
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+def _upload(client: TestClient, path: Path, name: str | None = None) -> tuple[int, dict[str, object]]:
+    with path.open("rb") as fh:
+        resp = client.post(
+            "/v1/audio", files={"file": (name or path.name, fh, "application/octet-stream")}, headers=TOKEN
+        )
+    return resp.status_code, resp.json()
+
+
+def _wait_ready(client: TestClient, audio_id: str, timeout_s: float = 120) -> dict[str, object]:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        info = client.get(f"/v1/audio/{audio_id}").json()
+        if info["status"] in ("ready", "failed"):
+            return dict(info)
+        time.sleep(0.1)
+    raise AssertionError("analysis did not finish")
+
+
+def test_upload_analyse_and_query(client: TestClient, tmp_path: Path) -> None:
+    path = write_click_track(tmp_path / "click.flac", fmt="FLAC", duration_s=12.0, stereo=False)
+    status, info = _upload(client, path)
+    assert status == 201
+    audio_id = str(info["audio_id"])
+    again_status, again = _upload(client, path, name="renamed.flac")
+    assert again_status == 200 and again["audio_id"] == audio_id
+    ready = _wait_ready(client, audio_id)
+    assert ready["status"] == "ready" and ready["tempo_bpm"] == pytest.approx(120, abs=0.5)
+    beats = client.get(f"/v1/audio/{audio_id}/beats").json()
+    assert len(beats["beats_s"]) >= 20 and beats["downbeats_s"]
+    assert client.get(f"/v1/audio/{audio_id}/onsets").json()["onsets_s"]
+    assert client.get(f"/v1/audio/{audio_id}/sections").json()["sections_s"][0] == 0.0
+    wf = client.get(f"/v1/audio/{audio_id}/waveform", params={"level": 1}).json()
+    assert wf["samples_per_bucket"] == 512 and len(wf["min"]) == len(wf["max"]) > 0
+    assert client.get(f"/v1/audio/{audio_id}/waveform", params={"level": 30}).status_code == 422
+    feats = client.get(f"/v1/audio/{audio_id}/features").json()
+    packed = client.get(f"/v1/audio/{audio_id}/features", params={"format": "f32"}).json()
+    assert set(feats["arrays"]) == set(packed["packed"]) and "band_bass" in feats["arrays"]
+    assert len(feats["arrays"]["rms"]) == feats["n_frames"]
+
+
+def test_band_peaks_and_custom_bands(client: TestClient, tmp_path: Path) -> None:
+    path = write_click_track(tmp_path / "c.wav", duration_s=10.0, stereo=False, sr=22_050)
+    _, info = _upload(client, path)
+    audio_id = str(info["audio_id"])
+    _wait_ready(client, audio_id)
+    bass = client.get(f"/v1/audio/{audio_id}/bands/bass", params={"height": 0.3, "distance": 0.3}).json()
+    peaks = np.array(bass["peaks_s"])
+    assert len(peaks) >= 15
+    assert np.all(np.abs(np.mod(peaks - 0.5 + 0.25, 0.5) - 0.25) < 0.03)
+    custom = client.get(
+        f"/v1/audio/{audio_id}/bands/custom", params={"lo": 4500, "hi": 5500, "height": 0.3, "distance": 0.3}
+    ).json()
+    hats = np.array(custom["peaks_s"])
+    assert len(hats) >= 15 and np.all(np.abs(np.mod(hats - 0.75 + 0.25, 0.5) - 0.25) < 0.03)
+    for params in ({"lo": 300, "hi": 100}, {"lo": 20000, "hi": 21000}, {}):
+        resp = client.get(f"/v1/audio/{audio_id}/bands/custom", params=params)
+        assert resp.status_code == 422 and resp.headers["content-type"].startswith(PROBLEM_JSON)
+    assert client.get(f"/v1/audio/{audio_id}/bands/nope").status_code == 422
+
+
+def test_bad_uploads_are_refused_and_nothing_is_stored(client: TestClient, tmp_path: Path) -> None:
+    silent = tmp_path / "silent.wav"
+    sf.write(str(silent), np.zeros((22_050, 1), np.float32), 22_050)
+    text = tmp_path / "text.wav"
+    text.write_text("not audio " * 500)
+    empty = tmp_path / "empty.wav"
+    empty.write_bytes(b"")
+    good = write_click_track(tmp_path / "g.wav", duration_s=3.0, stereo=False, sr=22_050)
+    cut = tmp_path / "cut.wav"
+    cut.write_bytes(good.read_bytes()[:-5000])
+    big = tmp_path / "big.wav"
+    sf.write(
+        str(big),
+        np.random.default_rng(0).uniform(-0.5, 0.5, (600_000, 2)).astype(np.float32),
+        44_100,
+        subtype="FLOAT",
+    )
+    expected = {
+        silent: (422, "silent"),
+        text: (422, "not-audio"),
+        empty: (422, "empty"),
+        cut: (422, "truncated"),
+        big: (413, "too-large"),
+    }
+    for path, (status, slug) in expected.items():
+        code, body = _upload(client, path)
+        assert code == status, (path.name, body)
+        assert str(body["type"]).endswith(slug), body
+    data = Path(client.app.state.audio.audio_dir)  # type: ignore[attr-defined]
+    assert not data.exists() or not any(data.iterdir())
+    tmp = Path(client.app.state.audio.tmp_dir)  # type: ignore[attr-defined]
+    assert not any(tmp.iterdir())
+
+
+def test_upload_needs_the_token_and_a_multipart_body(client: TestClient) -> None:
+    assert client.post("/v1/audio", files={"file": ("a.wav", b"x")}).status_code == 401
+    resp = client.post("/v1/audio", content=b"raw", headers={**TOKEN, "Content-Type": "audio/wav"})
+    assert resp.status_code == 400
+    assert client.get("/v1/audio/" + "0" * 64).status_code == 404
+    assert client.get("/v1/audio/not-a-hash").status_code == 422
+
+
+def test_analysis_progress_and_result_go_out_on_mqtt(
+    tmp_path: Path, redis_url: str, mqtt_url: str, unique: str
+) -> None:
+    from wow_proto import topics
+    from wow_proto.events import Event
+
+    from tests.support.mqtt import TestClient as MqttTestClient
+
+    watcher = MqttTestClient(mqtt_url)
+    watcher.subscribe(topics.all_events("audio"))
+    settings = AudioSettings(
+        dev_mode=True,
+        api_token="test-token-123",
+        redis_url=redis_url,
+        mqtt_url=mqtt_url,
+        data_dir=tmp_path / "data",
+        redis_prefix=f"wowtest-{unique}",
+        warm_up=False,
+    )
+    path = write_click_track(
+        tmp_path / "m.wav", duration_s=6.0, stereo=False, sr=22_050, seed=int(unique, 16) % 1000
+    )
+    with TestClient(create_app(settings)) as client:
+        deadline = time.monotonic() + 10
+        while client.get("/readyz").status_code != 200 and time.monotonic() < deadline:
+            time.sleep(0.05)
+        _, info = _upload(client, path)
+        kinds: list[str] = []
+        while "audio-analyzed" not in kinds:
+            msg = watcher.expect(timeout_s=60)
+            ev = Event.model_validate_json(msg.payload)
+            if getattr(ev.data, "audio_id", None) == info["audio_id"]:
+                kinds.append(ev.kind)
+                assert msg.topic == topics.event("audio", ev.kind)
+    assert "audio-progress" in kinds
+    watcher.close()
+
+
+def test_band_envelopes_are_cached_in_redis(client: TestClient, tmp_path: Path, redis_url: str) -> None:
+    import redis as redis_sync
+
+    path = write_click_track(tmp_path / "cache.wav", duration_s=6.0, stereo=False, sr=22_050, seed=7)
+    _, info = _upload(client, path)
+    audio_id = str(info["audio_id"])
+    _wait_ready(client, audio_id)
+    settings: AudioSettings = client.app.state.audio_settings  # type: ignore[attr-defined]
+    r = redis_sync.Redis.from_url(redis_url)
+    assert r.exists(settings.redis_key("band", audio_id, "bass"))
+    first = client.get(
+        f"/v1/audio/{audio_id}/bands/custom", params={"lo": 4000, "hi": 6000, "height": 0.3}
+    ).json()
+    assert r.exists(settings.redis_key("band", audio_id, "custom:4000:6000"))
+    # With the spectrogram gone, only the cache can answer: a repeated query must not recompute.
+    client.app.state.audio.paths.spectrogram(audio_id).unlink()  # type: ignore[attr-defined]
+    again = client.get(
+        f"/v1/audio/{audio_id}/bands/custom", params={"lo": 4000, "hi": 6000, "height": 0.3}
+    ).json()
+    assert again["peaks_s"] == first["peaks_s"]
+    other = client.get(
+        f"/v1/audio/{audio_id}/bands/custom", params={"lo": 4000, "hi": 6000, "height": 0.6}
+    ).json()
+    assert len(other["peaks_s"]) <= len(first["peaks_s"])
+    r.close()
+
+
+def test_tracks_over_the_length_limit_are_refused(tmp_path: Path, redis_url: str, unique: str) -> None:
+    settings = AudioSettings(
+        dev_mode=True,
+        api_token="test-token-123",
+        redis_url=redis_url,
+        mqtt_url=None,
+        data_dir=tmp_path / "d",
+        redis_prefix=f"wowtest-{unique}",
+        max_duration_min=0.05,
+        warm_up=False,
+    )
+    path = write_click_track(tmp_path / "long.wav", duration_s=4.0, stereo=False, sr=22_050)
+    with TestClient(create_app(settings)) as client:
+        code, body = _upload(client, path)
+    assert code == 422 and str(body["type"]).endswith("too-long")
