@@ -1,0 +1,45 @@
+"""`wow analyze FILE --json` prints one JSON object on stdout and nothing else; bad files exit non-zero."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from tests.support.audio import write_click_track
+from wow_proto.audio import AnalyzeSummary
+
+
+def _run(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "wow_cli", "analyze", *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        check=False,
+    )
+
+
+def test_analyze_json(tmp_path: Path) -> None:
+    path = write_click_track(tmp_path / "click.ogg", fmt="OGG", duration_s=10.0)
+    proc = _run(str(path), "--json")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.strip().splitlines()
+    assert len(lines) == 1
+    summary = AnalyzeSummary.model_validate(json.loads(lines[0]))
+    assert summary.tempo_bpm == pytest.approx(120.0, abs=0.5)
+    assert summary.sample_rate_hz == 48_000
+    assert len(summary.onset_strength) == len(summary.onsets_s)
+    assert summary.downbeats_s[0] == pytest.approx(0.5, abs=0.03)
+
+
+def test_analyze_refuses_bad_files(tmp_path: Path) -> None:
+    bad = tmp_path / "notes.mp3"
+    bad.write_text("definitely not audio")
+    proc = _run(str(bad), "--json")
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert "not-audio" in proc.stderr
