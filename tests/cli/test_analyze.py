@@ -8,9 +8,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from wow_proto.audio import AnalyzeSummary
 
 from tests.support.audio import write_click_track
-from wow_proto.audio import AnalyzeSummary
 
 
 def _run(*args: str) -> subprocess.CompletedProcess[str]:
