@@ -20,18 +20,22 @@ pytestmark = pytest.mark.integration
 TOKEN = {"Authorization": "Bearer test-token-123"}
 
 
+def _settings(tmp_path: Path, redis_url: str, unique: str, **over: object) -> AudioSettings:
+    base: dict[str, object] = {
+        "dev_mode": True,
+        "api_token": "test-token-123",
+        "redis_url": redis_url,
+        "mqtt_url": None,
+        "data_dir": tmp_path / "data",
+        "redis_prefix": f"wowtest-{unique}",
+        "warm_up": False,
+    }
+    return AudioSettings(**(base | over))  # type: ignore[arg-type]
+
+
 @pytest.fixture
 def client(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
-    settings = AudioSettings(
-        dev_mode=True,
-        api_token="test-token-123",
-        redis_url=redis_url,
-        mqtt_url=None,
-        data_dir=tmp_path / "data",
-        redis_prefix=f"wowtest-{unique}",
-        max_upload_mb=2,
-        warm_up=False,
-    )
+    settings = _settings(tmp_path, redis_url, unique, max_upload_mb=2)
     with TestClient(create_app(settings)) as c:
         yield c
 
@@ -148,15 +152,7 @@ def test_analysis_progress_and_result_go_out_on_mqtt(
 
     watcher = MqttTestClient(mqtt_url)
     watcher.subscribe(topics.all_events("audio"))
-    settings = AudioSettings(
-        dev_mode=True,
-        api_token="test-token-123",
-        redis_url=redis_url,
-        mqtt_url=mqtt_url,
-        data_dir=tmp_path / "data",
-        redis_prefix=f"wowtest-{unique}",
-        warm_up=False,
-    )
+    settings = _settings(tmp_path, redis_url, unique, mqtt_url=mqtt_url)
     path = write_click_track(
         tmp_path / "m.wav", duration_s=6.0, stereo=False, sr=22_050, seed=int(unique, 16) % 1000
     )
@@ -204,16 +200,7 @@ def test_band_envelopes_are_cached_in_redis(client: TestClient, tmp_path: Path, 
 
 
 def test_tracks_over_the_length_limit_are_refused(tmp_path: Path, redis_url: str, unique: str) -> None:
-    settings = AudioSettings(
-        dev_mode=True,
-        api_token="test-token-123",
-        redis_url=redis_url,
-        mqtt_url=None,
-        data_dir=tmp_path / "d",
-        redis_prefix=f"wowtest-{unique}",
-        max_duration_min=0.05,
-        warm_up=False,
-    )
+    settings = _settings(tmp_path, redis_url, unique, max_duration_min=0.05)
     path = write_click_track(tmp_path / "long.wav", duration_s=4.0, stereo=False, sr=22_050)
     with TestClient(create_app(settings)) as client:
         code, body = _upload(client, path)

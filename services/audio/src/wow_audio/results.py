@@ -18,6 +18,15 @@ from wow_audio.analysis.pipeline import HOP, N_FFT, Features, n_frames
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
 N_BINS = N_FFT // 2 + 1
+RHYTHM = (
+    "beats_s",
+    "beat_positions",
+    "downbeats_s",
+    "onsets_s",
+    "onset_strength",
+    "sections_s",
+    "energy_peaks_s",
+)
 SERIES = (
     "frame_times_s",
     "rms",
@@ -68,16 +77,7 @@ def save(paths: Paths, audio_id: str, feats: Features, wave: list[tuple[F32, F32
     target.parent.mkdir(parents=True, exist_ok=True)
     arrays: dict[str, npt.NDArray[np.generic]] = {name: np.asarray(getattr(feats, name)) for name in SERIES}
     arrays |= {f"band_{k}": v for k, v in feats.bands.items()}
-    for name in (
-        "beats_s",
-        "beat_positions",
-        "downbeats_s",
-        "onsets_s",
-        "onset_strength",
-        "sections_s",
-        "energy_peaks_s",
-    ):
-        arrays[name] = np.asarray(getattr(feats, name))
+    arrays |= {name: np.asarray(getattr(feats, name)) for name in RHYTHM}
     arrays["scalars"] = np.array([feats.sample_rate_hz, feats.duration_s, feats.tempo_bpm])
     _atomic_npz(target, arrays)
     waves = {f"min_{i}": lo for i, (lo, _) in enumerate(wave)} | {
@@ -108,15 +108,7 @@ def load(paths: Paths, audio_id: str) -> Features:
             bands={k: z[f"band_{k}"] for k in BANDS_HZ},
         )
         feats.tempo_bpm = float(tempo)
-        for name in (
-            "beats_s",
-            "beat_positions",
-            "downbeats_s",
-            "onsets_s",
-            "onset_strength",
-            "sections_s",
-            "energy_peaks_s",
-        ):
+        for name in RHYTHM:
             setattr(feats, name, z[name])
     return feats
 
