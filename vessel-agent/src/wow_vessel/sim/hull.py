@@ -1,0 +1,68 @@
+"""3-DOF (surge, sway, yaw) hull dynamics after Fossen: rigid body plus added mass, Coriolis, linear plus
+quadratic damping on the velocity relative to the water, first-order thruster lag and saturation.
+
+State s = [x, y, ψ, u, v, r, T1..T4]: position [m; ENU], heading [rad; CCW from east], body velocities
+[m/s, m/s, rad/s], actual thrusts [N].
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from wow_proto.vessel import VesselConstants
+
+from wow_vessel.allocation import allocation_matrix
+
+F64 = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Loads:
+    """What the environment does to the hull at one instant, in the world frame."""
+
+    water_velocity_mps: F64
+    """Current plus wave orbital velocity at the hull [m/s; ENU]."""
+    external_force_n: F64
+    """Wave (Froude–Krylov + added mass) and wind forces [N; ENU]."""
+
+
+class Hull:
+    def __init__(self, vessel: VesselConstants) -> None:
+        self.v = vessel
+        self.m11 = vessel.mass_kg + vessel.added_mass_surge_kg
+        self.m22 = vessel.mass_kg + vessel.added_mass_sway_kg
+        self.m33 = vessel.yaw_inertia_kgm2 + vessel.added_inertia_yaw_kgm2
+        self.b = allocation_matrix(vessel)
+
+    def derivative(self, s: F64, cmd_n: F64, loads: Loads) -> F64:
+        psi, u, v, r = s[2:6]
+        thrust = s[6:10]
+        c, sn = np.cos(psi), np.sin(psi)
+        # Water velocity and external force into the body frame.
+        wx, wy = loads.water_velocity_mps
+        uc, vc = c * wx + sn * wy, -sn * wx + c * wy
+        fx, fy = loads.external_force_n
+        fbx, fby = c * fx + sn * fy, -sn * fx + c * fy
+        ur, vr = u - uc, v - vc
+        dl, dq = self.v.linear_damping_nspm, self.v.quadratic_damping_ns2pm2
+        tau = self.b @ thrust
+        du = (tau[0] + fbx + self.m22 * v * r - dl * ur - dq * abs(ur) * ur) / self.m11
+        dv = (tau[1] + fby - self.m11 * u * r - dl * vr - dq * abs(vr) * vr) / self.m22
+        dr = (tau[2] + (self.m11 - self.m22) * u * v - self.v.yaw_damping_nms * r) / self.m33
+        commanded = np.clip(cmd_n, -self.v.thruster_max_n, self.v.thruster_max_n)
+        dthrust = (commanded - thrust) / self.v.thruster_lag_s
+        return np.array([c * u - sn * v, sn * u + c * v, r, du, dv, dr, *dthrust])
+
+    def step(self, s: F64, cmd_n: F64, loads: Loads, dt_s: float) -> F64:
+        """One RK4 step with the loads held over the step."""
+        k1 = self.derivative(s, cmd_n, loads)
+        k2 = self.derivative(s + dt_s / 2 * k1, cmd_n, loads)
+        k3 = self.derivative(s + dt_s / 2 * k2, cmd_n, loads)
+        k4 = self.derivative(s + dt_s * k3, cmd_n, loads)
+        return np.asarray(s + dt_s / 6 * (k1 + 2 * k2 + 2 * k3 + k4), dtype=np.float64)
+
+
+def initial_state(x_m: float = 0.0, y_m: float = 0.0, heading_rad: float = 0.0) -> F64:
+    return np.array([x_m, y_m, heading_rad, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
