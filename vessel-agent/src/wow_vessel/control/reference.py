@@ -1,0 +1,33 @@
+"""Reference trajectories for the controller: from world-frame poses to body-frame states and the
+feedforward wrench (inverse dynamics), over the MPC horizon."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+import numpy.typing as npt
+
+from wow_vessel.control.model import ControlModel
+
+F64 = npt.NDArray[np.float64]
+PoseFn = Callable[[F64], tuple[F64, F64, F64]]
+"""times [s] → (x [m], y [m], heading [rad]) arrays."""
+
+
+def horizon_reference(
+    pose: PoseFn, t0_s: float, horizon: int, dt_s: float, model: ControlModel
+) -> tuple[F64, F64]:
+    """x_ref (N+1, 6) and τ_ref (N, 3) sampled from a pose function, by finite differences."""
+    t = np.asarray(t0_s + dt_s * np.arange(-1, horizon + 2), dtype=np.float64)
+    x, y, psi = pose(t)
+    psi = np.asarray(np.unwrap(psi), dtype=np.float64)
+    vx, vy, r = (np.gradient(a, dt_s) for a in (x, y, psi))
+    c, s = np.cos(psi), np.sin(psi)
+    u, v = c * vx + s * vy, -s * vx + c * vy
+    states = np.asarray(np.stack([x, y, psi, u, v, r], axis=1), dtype=np.float64)
+    du, dv, dr = (np.gradient(a, dt_s) for a in (u, v, r))
+    tau = np.array(
+        [model.inverse(states[k, 3:6], np.array([du[k], dv[k], dr[k]])) for k in range(1, horizon + 1)]
+    )
+    return states[1 : horizon + 2], tau
