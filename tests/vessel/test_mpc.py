@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 from wow_proto.vessel import REFERENCE_VESSEL as V
+from wow_vessel.control.disturbance import DisturbanceObserver
 from wow_vessel.control.mpc import Mpc, unwrap_near
 from wow_vessel.control.reference import PoseFn, horizon_reference
 from wow_vessel.sim.scenario import load_scenario
@@ -18,6 +19,7 @@ def _fly(
     sim = SimVessel(load_scenario(scenario), V, seed=5, x_m=x0[0], y_m=x0[1], heading_rad=x0[2])
     mpc = Mpc(V)
     cfg = mpc.cfg
+    observer = DisturbanceObserver(mpc.model)
     thrust = np.zeros(4)
     pos_err, head_err, fails = [], [], 0
     steps_per_tick = round(cfg.dt_s * 100)
@@ -26,7 +28,9 @@ def _fly(
         state = np.array([tr.x_m, tr.y_m, tr.heading_rad, tr.surge_mps, tr.sway_mps, tr.yaw_rate_radps])
         x_ref, tau_ref = horizon_reference(pose, sim.t_s, cfg.horizon, cfg.dt_s, mpc.model)
         x_ref[:, 2] = unwrap_near(x_ref[:, 2], tr.heading_rad)
-        res = mpc.solve(state, x_ref, tau_ref)
+        force = observer.update(state, cfg.dt_s)
+        res = mpc.solve(state, x_ref, tau_ref, force)
+        observer.commanded(state, res.wrench)
         fails += not res.ok
         thrust = res.thrust_n
         for _ in range(steps_per_tick):

@@ -133,18 +133,21 @@ class Mpc:
         self._ab_idx = where[idx]
 
     # ---- per tick ----------------------------------------------------------------------------------
-    def solve(self, x0: F64, x_ref: F64, tau_ref: F64) -> MpcResult:
-        """x0 (6,), x_ref (N+1, 6) with heading unwrapped near x0, tau_ref (N, 3) feedforward."""
+    def solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None = None) -> MpcResult:
+        """x0 (6,), x_ref (N+1, 6) with heading unwrapped near x0, tau_ref (N, 3) feedforward, and the
+        estimated external force [N; ENU], held over the horizon (offset-free tracking)."""
         n, dt = self.cfg.horizon, self.cfg.dt_s
         data = self._a.data
         ab = np.empty((n, NX, NX + NU))
         c = np.empty((n, NX))
         for k in range(n):
-            a_c, b_c = self.model.jacobians(x_ref[k])
-            a_d = np.eye(NX) + a_c * dt
-            b_d = b_c * dt
+            a_c, b_c = self.model.jacobians(x_ref[k], force_w)
+            # Second-order hold of the linearisation: Euler's error over a 0.1 s step shows up as a bias.
+            a_dt = a_c * dt
+            a_d = np.eye(NX) + a_dt + a_dt @ a_dt / 2
+            b_d = (np.eye(NX) + a_dt / 2) @ b_c * dt
             ab[k, :, :NX], ab[k, :, NX:] = a_d, b_d
-            f = self.model.f(x_ref[k], tau_ref[k])
+            f = self.model.f(x_ref[k], tau_ref[k], force_w)
             c[k] = x_ref[k] + f * dt - a_d @ x_ref[k] - b_d @ tau_ref[k]
         data[self._ab_idx] = ab
         self.l[:NX] = self.u[:NX] = -x0
