@@ -27,7 +27,7 @@ class ControlModel:
         )
 
     def f(self, x: F64, tau: F64, force_w: F64 | None = None) -> F64:
-        """State derivative under wrench τ and an external world-frame force [N; ENU] (wind, current, drift)."""
+        """State derivative under wrench τ and an external world-frame force [N; ENU] (wind, current)."""
         psi, u, v, r = x[2:6]
         c, s = math.cos(psi), math.sin(psi)
         fx, fy = (0.0, 0.0) if force_w is None else (float(force_w[0]), float(force_w[1]))
