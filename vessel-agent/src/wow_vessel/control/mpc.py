@@ -21,7 +21,9 @@ from wow_vessel.allocation import allocate, allocation_matrix
 from wow_vessel.control.model import ControlModel
 
 F64 = npt.NDArray[np.float64]
-NX, NU = 6, 3
+NS, NU = 6, 3
+NX = NS + NU
+"""The plan's state: the hull's six, plus the wrench the lagging thrusters actually deliver."""
 
 
 @dataclass(frozen=True)
@@ -30,8 +32,8 @@ class MpcConfig:
     """Steps N [1]."""
     dt_s: float = 0.1
     """Step [s] (10 Hz)."""
-    q: tuple[float, ...] = (60.0, 60.0, 400.0, 5.0, 5.0, 20.0)
-    """State weights [x, y, ψ, u, v, r]: heading weighs most, so the jets stay parallel."""
+    q: tuple[float, ...] = (60.0, 60.0, 400.0, 5.0, 5.0, 20.0, 0.0, 0.0, 0.0)
+    """State weights [x, y, ψ, u, v, r, X, Y, N]: heading weighs most, so the jets stay parallel."""
     r: tuple[float, ...] = (0.002, 0.002, 0.02)
     """Input weights on the deviation from the feedforward wrench."""
     terminal_factor: float = 5.0
@@ -60,6 +62,9 @@ class Mpc:
         self.n_x, self.n_u = NX * (n + 1), NU * n
         self._build()
         self.last_thrust = np.zeros(4)
+        self.lag_s = vessel.thruster_lag_s
+        self.delivered = np.zeros(NU)
+        """The wrench the thrusters deliver now, tracked from the commands sent [N, N, N·m]."""
 
     # ---- construction ------------------------------------------------------------------------------
     def _build(self) -> None:
@@ -136,18 +141,33 @@ class Mpc:
     def solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None = None) -> MpcResult:
         """x0 (6,), x_ref (N+1, 6) with heading unwrapped near x0, tau_ref (N, 3) feedforward, and the
         estimated external force [N; ENU], held over the horizon (offset-free tracking)."""
+        x0 = np.concatenate([x0, self.delivered])
+        x_ref = np.concatenate([x_ref, np.vstack([tau_ref, tau_ref[-1:]])], axis=1)
+        result = self._solve(x0, x_ref, tau_ref, force_w)
+        # The thrusters lag: what they deliver over the next tick relaxes towards the command.
+        decay = math.exp(-self.cfg.dt_s / self.lag_s)
+        self.delivered = result.wrench + (self.delivered - result.wrench) * decay
+        return result
+
+    def _solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None) -> MpcResult:
         n, dt = self.cfg.horizon, self.cfg.dt_s
         data = self._a.data
         ab = np.empty((n, NX, NX + NU))
         c = np.empty((n, NX))
+        lag = self.lag_s
         for k in range(n):
-            a_c, b_c = self.model.jacobians(x_ref[k], force_w)
+            a_c, b_c = self.model.jacobians(x_ref[k, :NS], force_w)
+            a9 = np.zeros((NX, NX))
+            a9[:NS, :NS], a9[:NS, NS:] = a_c, b_c
+            a9[NS:, NS:] = -np.eye(NU) / lag
+            b9 = np.zeros((NX, NU))
+            b9[NS:] = np.eye(NU) / lag
             # Second-order hold of the linearisation: Euler's error over a 0.1 s step shows up as a bias.
-            a_dt = a_c * dt
+            a_dt = a9 * dt
             a_d = np.eye(NX) + a_dt + a_dt @ a_dt / 2
-            b_d = (np.eye(NX) + a_dt / 2) @ b_c * dt
+            b_d = (np.eye(NX) + a_dt / 2) @ b9 * dt
             ab[k, :, :NX], ab[k, :, NX:] = a_d, b_d
-            f = self.model.f(x_ref[k], tau_ref[k], force_w)
+            f = np.concatenate([self.model.f(x_ref[k, :NS], x_ref[k, NS:], force_w), np.zeros(NU)])
             c[k] = x_ref[k] + f * dt - a_d @ x_ref[k] - b_d @ tau_ref[k]
         data[self._ab_idx] = ab
         self.l[:NX] = self.u[:NX] = -x0
