@@ -7,7 +7,7 @@ import sys
 
 from bench.common import machine
 
-BENCHES = ["show_file", "planner", "audio"]
+BENCHES = ["show_file", "planner", "audio", "vessel_tick"]
 
 
 def main(names: list[str]) -> None:

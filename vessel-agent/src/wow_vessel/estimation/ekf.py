@@ -24,6 +24,7 @@ F64 = npt.NDArray[np.float64]
 N = 9
 X, Y, PSI, U, V, R, BG, BAX, BAY = range(N)
 HISTORY_S = 0.5
+_DIAG = np.arange(9)
 
 
 @dataclass(frozen=True)
@@ -72,6 +73,14 @@ class Ekf:
         self.t_s: float | None = None
         self.history: deque[_Snapshot] = deque()
         self.stats = EkfStats()
+        n = self.noise
+        rate = np.zeros(N)
+        rate[U] = rate[V] = n.accel_mps2**2
+        rate[R] = n.yaw_accel_radps2**2
+        rate[BG] = n.gyro_bias_walk**2
+        rate[BAX] = rate[BAY] = n.accel_bias_walk**2
+        self._q_rate = rate
+        """Process-noise intensity per state [unit²/s]."""
 
     # ---- 100 Hz ------------------------------------------------------------------------------------
     def imu(self, t_s: float, gyro_radps: float, accel_mps2: F64) -> None:
@@ -86,7 +95,7 @@ class Ekf:
             self.history.popleft()
 
     def _propagate(self, dt: float, accel: F64) -> None:
-        x, n = self.x, self.noise
+        x = self.x
         psi, u, v, r = x[PSI], x[U], x[V], x[R]
         ax, ay = accel[0] - x[BAX], accel[1] - x[BAY]
         c, s = math.cos(psi), math.sin(psi)
@@ -104,19 +113,20 @@ class Ekf:
         f[PSI, R] = dt
         f[U, V], f[U, R], f[U, BAX] = r * dt, v * dt, -dt
         f[V, U], f[V, R], f[V, BAY] = -r * dt, -u * dt, -dt
-        q = np.zeros(N)
-        q[U] = q[V] = (n.accel_mps2**2) * dt
-        q[R] = (n.yaw_accel_radps2**2) * dt
-        q[BG] = (n.gyro_bias_walk**2) * dt
-        q[BAX] = q[BAY] = (n.accel_bias_walk**2) * dt
         self.x = new
-        self.p = f @ self.p @ f.T + np.diag(q)
+        self.p = f @ self.p @ f.T
+        self.p[_DIAG, _DIAG] += self._q_rate * dt
 
     def _gyro_update(self, gyro: float) -> None:
-        h = np.zeros((1, N))
-        h[0, R] = h[0, BG] = 1.0
-        innovation = np.array([gyro - self.x[R] - self.x[BG]])
-        self._update(h, innovation, np.array([[self.noise.gyro_radps**2]]))
+        """Scalar update for z = r + b_g: no matrix inverse, and the Joseph form reduces to rank-one terms."""
+        p = self.p
+        ph = p[:, R] + p[:, BG]
+        s = ph[R] + ph[BG] + self.noise.gyro_radps**2
+        k = ph / s
+        self.x = self.x + k * (gyro - self.x[R] - self.x[BG])
+        # Joseph form for a scalar measurement: P − k·hᵀP − P·h·kᵀ + k·(hᵀPh + r)·kᵀ.
+        p = p - np.outer(k, ph) - np.outer(ph, k) + np.outer(k, k) * s
+        self.p = (p + p.T) / 2
 
     # ---- 10 Hz -------------------------------------------------------------------------------------
     def gnss(

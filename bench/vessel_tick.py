@@ -1,0 +1,99 @@
+"""Control tick (EKF + MPC + allocation) against a plain cvxpy MPC rebuilt every tick.
+
+Goal (issue 5): tick p99 ≤ 2 ms on this machine; the issue measured the plain cvxpy MPC at ~74 ms median.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import numpy as np
+from wow_proto.vessel import REFERENCE_VESSEL as V
+from wow_vessel.control.disturbance import DisturbanceObserver
+from wow_vessel.control.mpc import Mpc, unwrap_near
+from wow_vessel.control.reference import horizon_reference
+from wow_vessel.estimation.ekf import Ekf, initial_covariance
+from wow_vessel.sim.scenario import load_scenario
+from wow_vessel.sim.world import SimVessel
+
+from bench.common import report
+
+
+def pose(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a = 0.08 * t
+    return 5 * np.cos(a), 5 * np.sin(a), np.full_like(t, math.pi / 2)
+
+
+def ours(ticks: int = 1500) -> np.ndarray:
+    sim = SimVessel(load_scenario("lake-moderate"), V, seed=1, x_m=5.0, heading_rad=math.pi / 2)
+    x0 = np.zeros(9)
+    x0[0], x0[2] = 5.0, math.pi / 2
+    ekf = Ekf(x0, initial_covariance(0.05))
+    mpc = Mpc(V)
+    obs = DisturbanceObserver(mpc.model)
+    durations = []
+    thrust = np.zeros(4)
+    for _ in range(ticks):
+        readings = [sim.step(thrust) for _ in range(10)]
+        t0 = time.perf_counter()
+        for r in readings:
+            for imu in r.imu:
+                ekf.imu(imu.t_s, imu.gyro_z_radps, imu.accel_mps2)
+            for fix in r.gnss:
+                ekf.gnss(fix.t_s, fix.pos_m, fix.vel_mps, fix.pos_std_m, fix.vel_std_mps)
+        state = ekf.x[:6].copy()
+        x_ref, tau_ref = horizon_reference(pose, sim.t_s, mpc.cfg.horizon, mpc.cfg.dt_s, mpc.model)
+        x_ref[:, 2] = unwrap_near(x_ref[:, 2], float(state[2]))
+        force = obs.update(state, mpc.cfg.dt_s)
+        res = mpc.solve(state, x_ref, tau_ref, force)
+        obs.commanded(state, res.wrench)
+        thrust = res.thrust_n
+        durations.append(time.perf_counter() - t0)
+    return np.array(durations)
+
+
+def reference(ticks: int = 40) -> np.ndarray:
+    """The plain way: a fresh cvxpy problem every tick, linearised the same way, solved with OSQP."""
+    import cvxpy as cp
+
+    mpc = Mpc(V)
+    n, dt = mpc.cfg.horizon, mpc.cfg.dt_s
+    q, r = np.diag(mpc.cfg.q[:6]), np.diag(mpc.cfg.r)
+    x = np.array([5.0, 0, math.pi / 2, 0, 0, 0])
+    out = []
+    for k in range(ticks):
+        x_ref, tau_ref = horizon_reference(pose, k * dt, n, dt, mpc.model)
+        t0 = time.perf_counter()
+        xs = cp.Variable((n + 1, 6))
+        us = cp.Variable((n, 3))
+        cons = [xs[0] == x]
+        cost = 0
+        for i in range(n):
+            a_c, b_c = mpc.model.jacobians(x_ref[i])
+            a_d, b_d = np.eye(6) + a_c * dt, b_c * dt
+            c = x_ref[i] + mpc.model.f(x_ref[i], tau_ref[i]) * dt - a_d @ x_ref[i] - b_d @ tau_ref[i]
+            cons += [xs[i + 1] == a_d @ xs[i] + b_d @ us[i] + c, cp.abs(mpc.b_pinv @ us[i]) <= 19.0]
+            cost += cp.quad_form(xs[i] - x_ref[i], q) + cp.quad_form(us[i] - tau_ref[i], r)
+        cp.Problem(cp.Minimize(cost), cons).solve(solver=cp.OSQP)
+        out.append(time.perf_counter() - t0)
+        x = x_ref[1]
+    return np.array(out)
+
+
+def run() -> list[dict[str, object]]:
+    mine = ours()
+    ref = reference()
+    return [
+        report(
+            "vessel_control_tick",
+            float(np.percentile(mine, 50)),
+            float(np.median(ref)),
+            p99_s=round(float(np.percentile(mine, 99)), 5),
+            goal="p99 <= 0.002 s",
+        )
+    ]
+
+
+if __name__ == "__main__":
+    run()
