@@ -18,6 +18,7 @@ from wow_vessel.sim.scenario import load_scenario
 from wow_vessel.sim.world import SimVessel
 
 from bench.common import report
+from bench.vessel_reference import reference
 
 
 def pose(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -51,34 +52,6 @@ def ours(ticks: int = 1500) -> np.ndarray:
         thrust = res.thrust_n
         durations.append(time.perf_counter() - t0)
     return np.array(durations)
-
-
-def reference(ticks: int = 40) -> np.ndarray:
-    """The plain way: a fresh cvxpy problem every tick, linearised the same way, solved with OSQP."""
-    import cvxpy as cp
-
-    mpc = Mpc(V)
-    n, dt = mpc.cfg.horizon, mpc.cfg.dt_s
-    q, r = np.diag(mpc.cfg.q[:6]), np.diag(mpc.cfg.r)
-    x = np.array([5.0, 0, math.pi / 2, 0, 0, 0])
-    out = []
-    for k in range(ticks):
-        x_ref, tau_ref = horizon_reference(pose, k * dt, n, dt, mpc.model)
-        t0 = time.perf_counter()
-        xs = cp.Variable((n + 1, 6))
-        us = cp.Variable((n, 3))
-        cons = [xs[0] == x]
-        cost = 0
-        for i in range(n):
-            a_c, b_c = mpc.model.jacobians(x_ref[i])
-            a_d, b_d = np.eye(6) + a_c * dt, b_c * dt
-            c = x_ref[i] + mpc.model.f(x_ref[i], tau_ref[i]) * dt - a_d @ x_ref[i] - b_d @ tau_ref[i]
-            cons += [xs[i + 1] == a_d @ xs[i] + b_d @ us[i] + c, cp.abs(mpc.b_pinv @ us[i]) <= 19.0]
-            cost += cp.quad_form(xs[i] - x_ref[i], q) + cp.quad_form(us[i] - tau_ref[i], r)
-        cp.Problem(cp.Minimize(cost), cons).solve(solver=cp.OSQP)
-        out.append(time.perf_counter() - t0)
-        x = x_ref[1]
-    return np.array(out)
 
 
 def run() -> list[dict[str, object]]:
