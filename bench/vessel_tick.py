@@ -18,12 +18,7 @@ from wow_vessel.sim.scenario import load_scenario
 from wow_vessel.sim.world import SimVessel
 
 from bench.common import report
-from bench.vessel_reference import reference
-
-
-def pose(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    a = 0.08 * t
-    return 5 * np.cos(a), 5 * np.sin(a), np.full_like(t, math.pi / 2)
+from bench.vessel_reference import pose, reference
 
 
 def ours(ticks: int = 1500) -> np.ndarray:
