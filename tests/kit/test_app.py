@@ -126,3 +126,9 @@ def test_unknown_route_and_crash_are_problem_json(client: TestClient) -> None:
     assert crash.status_code == 500
     assert crash.json()["title"] == "Internal Server Error"
     assert "kaput" not in crash.text
+
+
+@pytest.mark.integration
+def test_problem_instance_keeps_the_gateway_prefix(client: TestClient) -> None:
+    resp = client.get("/v1/nothing-here", headers={"x-forwarded-prefix": "/api/planner"})
+    assert resp.json()["instance"] == "/api/planner/v1/nothing-here"

@@ -98,7 +98,8 @@ def test_event_filters(service: str, kind: str) -> None:
     topic = topics.event(service, kind)
     assert matches(topics.all_events(), topic)
     assert matches(topics.all_events(service), topic)
-    assert not matches(topics.all_events(service + "x"), topic)
+    other = ("z" if service[0] != "z" else "y") + service[1:]  # a different, equally valid name
+    assert not matches(topics.all_events(other), topic)
 
 
 def test_hash_matches_parent_level_and_plus_matches_one_level() -> None:

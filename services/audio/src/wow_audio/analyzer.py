@@ -14,7 +14,7 @@ from wow_proto.audio import AudioInfo, AudioStatus
 from wow_proto.events import AudioAnalyzed, AudioProgress
 
 from wow_audio import results
-from wow_audio.analysis.pipeline import analyze, mono_from_file
+from wow_audio.analysis.pipeline import Features, analyze, mono_from_file
 from wow_audio.repository import AudioRepository
 from wow_audio.waveform import pyramid
 
@@ -69,14 +69,15 @@ class Analyzer:
 
             started = time.monotonic()
             try:
-                tempo = await asyncio.to_thread(self._analyze, info.audio_id, path, progress)
+                feats = await asyncio.to_thread(self._analyze, info.audio_id, path, progress)
             except Exception as exc:
                 log.exception("analysis failed", extra={"audio_id": info.audio_id})
                 await self.repo.update(info.audio_id, status=AudioStatus.FAILED, error=str(exc)[:500])
                 self.completed.labels("failed").inc()
                 self._publish(AudioAnalyzed(audio_id=info.audio_id, ok=False, error=str(exc)[:500]))
                 return
-            await self._cache_bands(info.audio_id)
+            await self._cache_bands(info.audio_id, feats)
+            tempo = float(feats.tempo_bpm)
             await self.repo.update(info.audio_id, status=AudioStatus.READY, progress=1.0, tempo_bpm=tempo)
             self.completed.labels("ready").inc()
             self.seconds.observe(time.monotonic() - started)
@@ -84,7 +85,7 @@ class Analyzer:
                 AudioAnalyzed(audio_id=info.audio_id, ok=True, duration_s=info.duration_s, tempo_bpm=tempo)
             )
 
-    def _analyze(self, audio_id: str, path: Path, progress: object) -> float:
+    def _analyze(self, audio_id: str, path: Path, progress: object) -> Features:
         mono, sr = mono_from_file(path)
         writer = results.SpectrogramWriter(self.paths.spectrogram(audio_id), len(mono))
         try:
@@ -92,10 +93,9 @@ class Analyzer:
         finally:
             writer.close()
         results.save(self.paths, audio_id, feats, pyramid(mono))
-        return float(feats.tempo_bpm)
+        return feats
 
-    async def _cache_bands(self, audio_id: str) -> None:
-        feats = await asyncio.to_thread(results.load, self.paths, audio_id)
+    async def _cache_bands(self, audio_id: str, feats: Features) -> None:
         for name, env in feats.bands.items():
             await self.repo.put_band(audio_id, name, np.asarray(env, dtype=np.float32))
 

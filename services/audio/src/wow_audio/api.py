@@ -12,7 +12,6 @@ from wow_kit.auth import Authorized
 from wow_kit.problems import ProblemError
 from wow_proto.audio import (
     AudioInfo,
-    AudioStatus,
     BandResult,
     BeatGrid,
     FeatureSet,
@@ -25,7 +24,6 @@ from wow_proto.show_codec import pack
 from wow_audio import results
 from wow_audio.analysis.bands import BANDS_HZ, BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
-from wow_audio.analysis.pipeline import Features
 from wow_audio.intake import check_file
 from wow_audio.service import AudioService
 from wow_audio.upload import UploadError, receive_upload
@@ -160,6 +158,3 @@ async def band(
         peak_heights=heights.round(5).tolist(),
         envelope=env.astype(float).round(5).tolist() if envelope else None,
     )
-
-
-__all__ = ["AudioStatus", "Features", "router"]

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from wow_audio.analysis.bands import BANDS_HZ, band_envelope
-from wow_audio.analysis.pipeline import HOP, N_FFT, Features, n_frames
+from wow_audio.analysis.pipeline import HOP, N_FFT, Features
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -61,7 +61,6 @@ class SpectrogramWriter:
         path.parent.mkdir(parents=True, exist_ok=True)
         self.tmp = path.with_suffix(".part")
         self.path = path
-        self.frames = n_frames(n_samples)
         self.fh = self.tmp.open("wb")
 
     def __call__(self, first: int, mag: F32) -> None:

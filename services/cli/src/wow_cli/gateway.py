@@ -7,7 +7,6 @@ In docker compose, Caddy plays this role.
 from __future__ import annotations
 
 import contextlib
-import json
 from collections.abc import AsyncIterator
 from pathlib import Path
 from typing import ClassVar
@@ -110,7 +109,6 @@ def create_app(settings: GatewaySettings | None = None) -> FastAPI:
             yield
 
     app = create_service_app(settings, routers=[_proxy_router(settings, holder)], hooks=[http_client])
-    app.state.upstreams_json = json.dumps(settings.upstreams)
     web = settings.web_dir
     if web is not None and (web / "index.html").exists():
         app.mount("/", StaticFiles(directory=web, html=True), name="studio")

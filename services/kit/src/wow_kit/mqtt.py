@@ -23,7 +23,7 @@ from paho.mqtt.packettypes import PacketTypes
 from paho.mqtt.properties import Properties
 from paho.mqtt.subscribeoptions import SubscribeOptions
 from pydantic import BaseModel, ValidationError
-from wow_proto.topics import TOPIC_SPECS, TopicError, TopicSpec, matches, spec_of
+from wow_proto.topics import TopicError, TopicSpec, matches, spec_of
 
 from wow_kit.metrics import Metrics
 
@@ -288,7 +288,6 @@ class MqttClient:
 
 
 __all__ = [
-    "TOPIC_SPECS",
     "BrokerAddress",
     "MqttClient",
     "MqttConnectError",

@@ -83,14 +83,14 @@ def install_problem_handlers(app: FastAPI) -> None:
             title=exc.title,
             status=exc.status,
             detail=exc.detail,
-            instance=request.url.path,
+            instance=_instance(request),
             errors=exc.errors,
         )
         return problem_response(problem, exc.headers)
 
     @app.exception_handler(RequestValidationError)
     async def _invalid(request: Request, exc: RequestValidationError) -> JSONResponse:
-        return problem_response(validation_problem(exc.errors(), request.url.path))
+        return problem_response(validation_problem(exc.errors(), _instance(request)))
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
@@ -98,7 +98,7 @@ def install_problem_handlers(app: FastAPI) -> None:
             title=_title(exc.status_code),
             status=exc.status_code,
             detail=str(exc.detail),
-            instance=request.url.path,
+            instance=_instance(request),
         )
         return problem_response(problem, dict(exc.headers or {}))
 
@@ -109,9 +109,14 @@ def install_problem_handlers(app: FastAPI) -> None:
             title="Internal Server Error",
             status=500,
             detail="unexpected error; see service log",
-            instance=request.url.path,
+            instance=_instance(request),
         )
         return problem_response(problem)
+
+
+def _instance(request: Request) -> str:
+    """The path the client used: behind the gateway or Caddy that includes the /api/<service> prefix."""
+    return request.headers.get("x-forwarded-prefix", "").rstrip("/") + request.url.path
 
 
 def _title(status: int) -> str:

@@ -6,7 +6,6 @@ import json
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
-from urllib.parse import quote
 
 from wow_cli.stack.acl import SHORE_USER
 from wow_cli.stack.credentials import StackCredentials, load_or_create
@@ -77,11 +76,6 @@ def _broker(opts: UpOptions, data: Path, creds: StackCredentials, taken: set[int
     return plan_broker(data / "mqtt", pick_port(18830, taken), creds, vessel_ids=[])
 
 
-def _with_user(url: str, user: str, password: str) -> str:
-    scheme, rest = url.split("://", 1)
-    return f"{scheme}://{quote(user)}:{quote(password)}@{rest}"
-
-
 def _service_env(
     prefix: str, *, port: int, plan: StackPlan, creds: StackCredentials, data_dir: Path, mqtt_auth: bool
 ) -> dict[str, str]:
@@ -119,7 +113,3 @@ def _gateway(
     return ProcessSpec(
         "gateway", argv, http_ready(f"http://127.0.0.1:{port}/readyz"), env, data / "logs" / "gateway.log"
     )
-
-
-def mqtt_url_with_user(url: str, user: str, password: str) -> str:
-    return _with_user(url, user, password)

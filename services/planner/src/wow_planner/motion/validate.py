@@ -81,9 +81,9 @@ class _Collector:
         for r, a, b in zip(rows, first, last, strict=True):
             seg = values[r, a : b + 1]
             mag = float(seg.max() if worst == "max" else seg.min())
-            self._add(kind, [self.ids[r]], a, b, mag, limit, unit)
+            self.add(kind, [self.ids[r]], a, b, mag, limit, unit)
 
-    def _add(
+    def add(
         self, kind: ViolationType, vessels: list[str], a: int, b: int, mag: float, limit: float, unit: str
     ) -> None:
         if len(self.out) >= MAX_VIOLATIONS:
@@ -199,7 +199,7 @@ def _separation_check(c: _Collector, lim: Limits) -> float | None:
         starts = np.flatnonzero(new)
         ends = np.r_[starts[1:], len(bi)]
         for s, e in zip(starts, ends, strict=True):
-            c._add(
+            c.add(
                 "separation",
                 [c.ids[bi[s]], c.ids[bj[s]]],
                 int(bk[s]),

@@ -49,7 +49,6 @@ class _Slots:
     normal: F64
     rhs: F64
     active: npt.NDArray[np.bool_]
-    overflow: int
 
 
 def plan_transition(
@@ -190,7 +189,7 @@ def _slots(prev: F64, t: F64, cfg: ScpConfig) -> _Slots:
         out_r[v, iv, rk, end] = np.einsum("pc,pc->p", nm, mid) + nd / 2
     out_n[v, iv, rk] = nm
     active[v, iv, rk] = True
-    return _Slots(out_n, out_r, active, int((~keep).sum()))
+    return _Slots(out_n, out_r, active)
 
 
 def _normals(prev: F64, i: I64, j: I64, k: I64) -> F64:
