@@ -33,6 +33,23 @@ class ClockStatus(StrEnum):
     """No trustworthy GPS time: the show clock must not advance."""
 
 
+class VesselFault(StrEnum):
+    """Conditions a vessel reports about itself; the shore turns them into alerts."""
+
+    GEOFENCE = "geofence"
+    """Outside the show area (with margin): the vessel holds."""
+    GPS_TIME_INVALID = "gps_time_invalid"
+    """No trustworthy GPS time: the show clock is frozen and the vessel holds."""
+    LOW_BATTERY = "low_battery"
+    """Below the return threshold: the vessel returns to shore."""
+    SOLVER_FALLBACK = "solver_fallback"
+    """The MPC failed this tick; the previous safe command was kept, clamped."""
+    HEADING_UNCONVERGED = "heading_unconverged"
+    """The estimator has not yet found its heading: only the probing manoeuvre runs."""
+    DARKENED = "darkened"
+    """Lights and jet switched off by the operator."""
+
+
 class PoseState(WowModel):
     """Planar state x = [x, y, ψ, u, v, r]."""
 
@@ -104,6 +121,7 @@ class Telemetry(WowModel):
     clock: ClockStatus
     link: LinkStats
     show_hash: Sha256Hex | None = None
+    faults: list[VesselFault] = Field(default_factory=list, max_length=16)
 
 
 class VesselStatus(WowModel):

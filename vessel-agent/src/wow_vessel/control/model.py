@@ -1,12 +1,11 @@
 """The controller's hull model: continuous dynamics, their Jacobians, and inverse dynamics for feedforward.
 
 State [x, y, ψ, u, v, r] ([m; ENU], [rad], body [m/s], [rad/s]); input the body wrench τ = [X, Y, N]
-([N], [N], [N·m]).
+([N], [N], [N·m]). Every function takes a leading axis of any length (the MPC's horizon), so one call
+linearises a whole plan.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import numpy.typing as npt
@@ -26,56 +25,56 @@ class ControlModel:
             vessel.yaw_damping_nms,
         )
 
+    @staticmethod
+    def _body_force(psi: F64, force_w: F64 | None) -> tuple[F64, F64]:
+        if force_w is None:
+            return np.zeros_like(psi), np.zeros_like(psi)
+        c, s = np.cos(psi), np.sin(psi)
+        return c * force_w[0] + s * force_w[1], -s * force_w[0] + c * force_w[1]
+
     def f(self, x: F64, tau: F64, force_w: F64 | None = None) -> F64:
-        """State derivative under wrench τ and an external world-frame force [N; ENU] (wind, current)."""
-        psi, u, v, r = x[2:6]
-        c, s = math.cos(psi), math.sin(psi)
-        fx, fy = (0.0, 0.0) if force_w is None else (float(force_w[0]), float(force_w[1]))
-        fbx, fby = c * fx + s * fy, -s * fx + c * fy
-        return np.array(
-            [
-                c * u - s * v,
-                s * u + c * v,
-                r,
-                (tau[0] + fbx + self.m22 * v * r - self.dl * u - self.dq * abs(u) * u) / self.m11,
-                (tau[1] + fby - self.m11 * u * r - self.dl * v - self.dq * abs(v) * v) / self.m22,
-                (tau[2] + (self.m11 - self.m22) * u * v - self.dr * r) / self.m33,
-            ]
-        )
+        """State derivatives (k, 6) of states x (k, 6) under wrenches τ (k, 3) and an external world-frame
+        force [N; ENU] (wind, current), the same at every k."""
+        psi, u, v, r = x[:, 2], x[:, 3], x[:, 4], x[:, 5]
+        c, s = np.cos(psi), np.sin(psi)
+        fbx, fby = self._body_force(psi, force_w)
+        out = np.empty_like(x)
+        out[:, 0] = c * u - s * v
+        out[:, 1] = s * u + c * v
+        out[:, 2] = r
+        out[:, 3] = (tau[:, 0] + fbx + self.m22 * v * r - self.dl * u - self.dq * np.abs(u) * u) / self.m11
+        out[:, 4] = (tau[:, 1] + fby - self.m11 * u * r - self.dl * v - self.dq * np.abs(v) * v) / self.m22
+        out[:, 5] = (tau[:, 2] + (self.m11 - self.m22) * u * v - self.dr * r) / self.m33
+        return out
 
     def jacobians(self, x: F64, force_w: F64 | None = None) -> tuple[F64, F64]:
-        """∂f/∂x (6×6) and ∂f/∂τ (6×3) at x."""
-        psi, u, v, r = x[2:6]
-        c, s = math.cos(psi), math.sin(psi)
-        a = np.zeros((6, 6))
+        """∂f/∂x (k, 6, 6) and ∂f/∂τ (k, 6, 3) at states x (k, 6)."""
+        k = x.shape[0]
+        psi, u, v, r = x[:, 2], x[:, 3], x[:, 4], x[:, 5]
+        c, s = np.cos(psi), np.sin(psi)
+        a = np.zeros((k, 6, 6))
         if force_w is not None:
-            fx, fy = float(force_w[0]), float(force_w[1])
-            a[3, 2] = (-s * fx + c * fy) / self.m11
-            a[4, 2] = (-c * fx - s * fy) / self.m22
-        a[0, 2], a[0, 3], a[0, 4] = -s * u - c * v, c, -s
-        a[1, 2], a[1, 3], a[1, 4] = c * u - s * v, s, c
-        a[2, 5] = 1.0
-        a[3, 3] = (-self.dl - 2 * self.dq * abs(u)) / self.m11
-        a[3, 4], a[3, 5] = self.m22 * r / self.m11, self.m22 * v / self.m11
-        a[4, 3], a[4, 5] = -self.m11 * r / self.m22, -self.m11 * u / self.m22
-        a[4, 4] = (-self.dl - 2 * self.dq * abs(v)) / self.m22
-        a[5, 3], a[5, 4] = (self.m11 - self.m22) * v / self.m33, (self.m11 - self.m22) * u / self.m33
-        a[5, 5] = -self.dr / self.m33
-        b = np.zeros((6, 3))
-        b[3, 0], b[4, 1], b[5, 2] = 1 / self.m11, 1 / self.m22, 1 / self.m33
+            a[:, 3, 2] = (-s * force_w[0] + c * force_w[1]) / self.m11
+            a[:, 4, 2] = (-c * force_w[0] - s * force_w[1]) / self.m22
+        a[:, 0, 2], a[:, 0, 3], a[:, 0, 4] = -s * u - c * v, c, -s
+        a[:, 1, 2], a[:, 1, 3], a[:, 1, 4] = c * u - s * v, s, c
+        a[:, 2, 5] = 1.0
+        a[:, 3, 3] = (-self.dl - 2 * self.dq * np.abs(u)) / self.m11
+        a[:, 3, 4], a[:, 3, 5] = self.m22 * r / self.m11, self.m22 * v / self.m11
+        a[:, 4, 3], a[:, 4, 5] = -self.m11 * r / self.m22, -self.m11 * u / self.m22
+        a[:, 4, 4] = (-self.dl - 2 * self.dq * np.abs(v)) / self.m22
+        a[:, 5, 3] = (self.m11 - self.m22) * v / self.m33
+        a[:, 5, 4] = (self.m11 - self.m22) * u / self.m33
+        a[:, 5, 5] = -self.dr / self.m33
+        b = np.zeros((k, 6, 3))
+        b[:, 3, 0], b[:, 4, 1], b[:, 5, 2] = 1 / self.m11, 1 / self.m22, 1 / self.m33
         return a, b
 
-    def body_force_to_world(self, psi: float, force_b: F64) -> F64:
-        c, s = math.cos(psi), math.sin(psi)
-        return np.array([c * force_b[0] - s * force_b[1], s * force_b[0] + c * force_b[1]])
-
     def inverse(self, nu: F64, nu_dot: F64) -> F64:
-        """The wrench that produces body acceleration nu_dot at body velocity nu (feedforward)."""
-        u, v, r = nu
-        return np.array(
-            [
-                self.m11 * nu_dot[0] - self.m22 * v * r + self.dl * u + self.dq * abs(u) * u,
-                self.m22 * nu_dot[1] + self.m11 * u * r + self.dl * v + self.dq * abs(v) * v,
-                self.m33 * nu_dot[2] - (self.m11 - self.m22) * u * v + self.dr * r,
-            ]
-        )
+        """Wrenches (k, 3) that produce body accelerations nu_dot (k, 3) at body velocities nu (k, 3)."""
+        u, v, r = nu[:, 0], nu[:, 1], nu[:, 2]
+        out = np.empty_like(nu)
+        out[:, 0] = self.m11 * nu_dot[:, 0] - self.m22 * v * r + self.dl * u + self.dq * np.abs(u) * u
+        out[:, 1] = self.m22 * nu_dot[:, 1] + self.m11 * u * r + self.dl * v + self.dq * np.abs(v) * v
+        out[:, 2] = self.m33 * nu_dot[:, 2] - (self.m11 - self.m22) * u * v + self.dr * r
+        return out

@@ -64,6 +64,10 @@ class Mpc:
         self.last_thrust = np.zeros(4)
         self.lag_s = vessel.thruster_lag_s
         self.delivered = np.zeros(NU)
+        self._eye = np.eye(NX)
+        self._lag_a = -np.eye(NU) / self.lag_s
+        self._lag_b = np.zeros((NX, NU))
+        self._lag_b[NS:] = np.eye(NU) / self.lag_s
         """The wrench the thrusters deliver now, tracked from the commands sent [N, N, N·m]."""
 
     # ---- construction ------------------------------------------------------------------------------
@@ -152,23 +156,19 @@ class Mpc:
     def _solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None) -> MpcResult:
         n, dt = self.cfg.horizon, self.cfg.dt_s
         data = self._a.data
-        ab = np.empty((n, NX, NX + NU))
-        c = np.empty((n, NX))
-        lag = self.lag_s
-        for k in range(n):
-            a_c, b_c = self.model.jacobians(x_ref[k, :NS], force_w)
-            a9 = np.zeros((NX, NX))
-            a9[:NS, :NS], a9[:NS, NS:] = a_c, b_c
-            a9[NS:, NS:] = -np.eye(NU) / lag
-            b9 = np.zeros((NX, NU))
-            b9[NS:] = np.eye(NU) / lag
-            # Second-order hold of the linearisation: Euler's error over a 0.1 s step shows up as a bias.
-            a_dt = a9 * dt
-            a_d = np.eye(NX) + a_dt + a_dt @ a_dt / 2
-            b_d = (np.eye(NX) + a_dt / 2) @ b9 * dt
-            ab[k, :, :NX], ab[k, :, NX:] = a_d, b_d
-            f = np.concatenate([self.model.f(x_ref[k, :NS], x_ref[k, NS:], force_w), np.zeros(NU)])
-            c[k] = x_ref[k] + f * dt - a_d @ x_ref[k] - b_d @ tau_ref[k]
+        xs, taus = x_ref[:n, :NS], x_ref[:n, NS:]
+        a_c, b_c = self.model.jacobians(xs, force_w)
+        a9 = np.zeros((n, NX, NX))
+        a9[:, :NS, :NS], a9[:, :NS, NS:] = a_c, b_c
+        a9[:, NS:, NS:] = self._lag_a
+        # Second-order hold of the linearisation: Euler's error over a 0.1 s step shows up as a bias.
+        a_dt = a9 * dt
+        a_d = self._eye + a_dt + a_dt @ a_dt / 2
+        b_d = (self._eye + a_dt / 2) @ self._lag_b * dt
+        ab = np.concatenate([a_d, b_d], axis=2)
+        f = np.zeros((n, NX))
+        f[:, :NS] = self.model.f(xs, taus, force_w)
+        c = x_ref[:n] + f * dt - np.einsum("kij,kj->ki", a_d, x_ref[:n]) - np.einsum("kij,kj->ki", b_d, tau_ref)
         data[self._ab_idx] = ab
         self.l[:NX] = self.u[:NX] = -x0
         self.l[NX : NX * (n + 1)] = self.u[NX : NX * (n + 1)] = -c.ravel()

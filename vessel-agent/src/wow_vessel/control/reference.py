@@ -27,7 +27,6 @@ def horizon_reference(
     u, v = c * vx + s * vy, -s * vx + c * vy
     states = np.asarray(np.stack([x, y, psi, u, v, r], axis=1), dtype=np.float64)
     du, dv, dr = (np.gradient(a, dt_s) for a in (u, v, r))
-    tau = np.array(
-        [model.inverse(states[k, 3:6], np.array([du[k], dv[k], dr[k]])) for k in range(1, horizon + 1)]
-    )
+    nu_dot = np.stack([du, dv, dr], axis=1)
+    tau = model.inverse(states[1 : horizon + 1, 3:6], nu_dot[1 : horizon + 1])
     return states[1 : horizon + 2], tau

@@ -1,13 +1,17 @@
-"""Multi-rate EKF. State [x, y, ψ, u, v, r, b_g, b_ax, b_ay]:
-position [m; ENU], heading [rad], body velocity [m/s], yaw rate [rad/s], gyro bias [rad/s] and
-accelerometer biases [m/s²; body].
+"""Multi-rate EKF for a boat with no compass.
 
-- 100 Hz: the accelerometer drives the body velocity (ν̇ = a − b_a + [v·r, −u·r]); the gyro is a
-  measurement of r + b_g.
-- 10 Hz: an RTK fix (position and world velocity) updates the state *at its measurement epoch*: the filter
-  rolls back to the stored state of that instant, updates, and re-propagates the IMU samples since.
-- Heading has no compass: it is observed through the rotation between the body-frame accelerations and
-  the world-frame GNSS velocity, so it converges once the boat accelerates.
+State [x, y, ψ, u, v, b_g, b_ax, b_ay]: position [m; local ENU], heading [rad; CCW from east], body velocity
+[m/s], gyro bias [rad/s] and accelerometer biases [m/s²; body]. The yaw rate r of the pose is the
+bias-corrected gyro, so the reported pose is x = [x, y, ψ, u, v, r].
+
+- 100 Hz: the IMU is the process input. The gyro turns the heading, the accelerometer drives the body
+  velocity (ν̇ = a − b_a + [v·r, −u·r]). Only the state moves at this rate: a 0.1 s step of the covariance
+  with one Jacobian differs from ten 0.01 s steps by far less than the noise, at a tenth of the cost.
+- 10 Hz: an RTK fix (position and world velocity) updates the state *at its measurement epoch*. The filter
+  takes the stored state of that instant, brings the covariance to it, updates, and re-integrates the IMU
+  samples that arrived since.
+- Heading is observed through the rotation between the body-frame accelerations the IMU measures and the
+  world-frame accelerations the fixes reveal, so it converges once the boat is pushed about.
 Covariance updates use the Joseph form and are re-symmetrised; innovation consistency (NIS) is tracked.
 """
 
@@ -21,22 +25,32 @@ import numpy as np
 import numpy.typing as npt
 
 F64 = npt.NDArray[np.float64]
-N = 9
-X, Y, PSI, U, V, R, BG, BAX, BAY = range(N)
-HISTORY_S = 0.5
-_DIAG = np.arange(9)
+N = 8
+X, Y, PSI, U, V, BG, BAX, BAY = range(N)
+HISTORY_S = 0.6
+"""IMU history kept for late fixes [s]; RTK latency is ~50 ms."""
+MAX_COV_STEP_S = 0.15
+"""Longest covariance step without a fix before the covariance is brought forward anyway [s]."""
+_DIAG = np.arange(N)
+_EYE = np.eye(N)
 
 
 @dataclass(frozen=True)
 class EkfNoise:
-    accel_mps2: float = 0.05
-    """Accelerometer noise as process noise on the body velocity [m/s²]."""
-    yaw_accel_radps2: float = 0.5
-    """Unmodelled yaw acceleration driving r [rad/s²]."""
-    gyro_radps: float = 0.003
-    """Gyro measurement noise [rad/s]."""
-    gyro_bias_walk: float = 0.0005
-    accel_bias_walk: float = 0.002
+    """Sensor and process noise. Defaults match a BMI088-class MEMS IMU sampled at 100 Hz."""
+
+    accel_mps2: float = 0.015
+    """Accelerometer white noise per sample [m/s²]."""
+    gyro_radps: float = 0.002
+    """Gyro white noise per sample [rad/s]."""
+    imu_dt_s: float = 0.01
+    """IMU sample period, which turns per-sample noise into a noise intensity [s]."""
+    gyro_bias_walk: float = 3e-5
+    """Gyro bias random walk [rad/s per √s]."""
+    accel_bias_walk: float = 1e-4
+    """Accelerometer bias random walk [m/s² per √s]."""
+    unmodelled_accel_mps2: float = 0.001
+    """Slack for what the planar model leaves out (roll and pitch leaking into the accelerometer) [m/s²]."""
     pos_floor_m: float = 0.005
     vel_floor_mps: float = 0.01
 
@@ -45,19 +59,18 @@ def wrap(angle: float) -> float:
     return (angle + math.pi) % (2 * math.pi) - math.pi
 
 
-@dataclass
-class _Snapshot:
+@dataclass(slots=True)
+class _Sample:
     t_s: float
     x: F64
-    p: F64
-    accel: F64
     gyro: float
+    accel: tuple[float, float]
 
 
 @dataclass
 class EkfStats:
     gnss_updates: int = 0
-    nis_sum: float = 0.0
+    stale_fixes: int = 0
     nis_recent: deque[float] = field(default_factory=lambda: deque(maxlen=50))
 
     @property
@@ -65,18 +78,42 @@ class EkfStats:
         return float(np.mean(self.nis_recent)) if self.nis_recent else 0.0
 
 
+def _integrate(x: F64, gyro: float, accel: tuple[float, float], dt: float) -> F64:
+    """One IMU step of the state (plain floats: this runs at 100 Hz)."""
+    px, py, psi, u, v, bg, bax, bay = x.tolist()
+    r = gyro - bg
+    c, s = math.cos(psi), math.sin(psi)
+    ax, ay = accel[0] - bax, accel[1] - bay
+    return np.array(
+        [
+            px + (c * u - s * v) * dt,
+            py + (s * u + c * v) * dt,
+            psi + r * dt,
+            u + (ax + v * r) * dt,
+            v + (ay - u * r) * dt,
+            bg,
+            bax,
+            bay,
+        ]
+    )
+
+
 class Ekf:
     def __init__(self, x0: F64, p0: F64, noise: EkfNoise | None = None) -> None:
-        self.x = np.asarray(x0, dtype=np.float64).copy()
-        self.p = np.asarray(p0, dtype=np.float64).copy()
         self.noise = noise or EkfNoise()
+        self.p = np.asarray(p0, dtype=np.float64).copy()
+        self._x = np.asarray(x0, dtype=np.float64).copy()
         self.t_s: float | None = None
-        self.history: deque[_Snapshot] = deque()
+        """Time of the newest IMU sample [s; GPS time]."""
+        self._p_t_s: float | None = None
+        """The epoch the covariance belongs to [s; GPS time]."""
+        self.history: deque[_Sample] = deque()
         self.stats = EkfStats()
+        self._gyro = 0.0
         n = self.noise
         rate = np.zeros(N)
-        rate[U] = rate[V] = n.accel_mps2**2
-        rate[R] = n.yaw_accel_radps2**2
+        rate[U] = rate[V] = n.accel_mps2**2 * n.imu_dt_s + n.unmodelled_accel_mps2**2
+        rate[PSI] = n.gyro_radps**2 * n.imu_dt_s
         rate[BG] = n.gyro_bias_walk**2
         rate[BAX] = rate[BAY] = n.accel_bias_walk**2
         self._q_rate = rate
@@ -84,84 +121,88 @@ class Ekf:
 
     # ---- 100 Hz ------------------------------------------------------------------------------------
     def imu(self, t_s: float, gyro_radps: float, accel_mps2: F64) -> None:
-        if self.t_s is not None and t_s > self.t_s:
-            self._propagate(t_s - self.t_s, accel_mps2)
+        accel = (float(accel_mps2[0]), float(accel_mps2[1]))
+        if self.t_s is None:
+            self._p_t_s = t_s
+        elif t_s > self.t_s:
+            last = self.history[-1] if self.history else None
+            g, a = (last.gyro, last.accel) if last else (gyro_radps, accel)
+            self._x = _integrate(self._x, g, a, t_s - self.t_s)
         self.t_s = t_s
-        self._gyro_update(gyro_radps)
-        self.history.append(
-            _Snapshot(t_s, self.x.copy(), self.p.copy(), np.asarray(accel_mps2).copy(), gyro_radps)
-        )
-        while self.history and self.history[0].t_s < t_s - HISTORY_S:
+        self._gyro = gyro_radps
+        self.history.append(_Sample(t_s, self._x, gyro_radps, accel))
+        while self.history[0].t_s < t_s - HISTORY_S:
             self.history.popleft()
-
-    def _propagate(self, dt: float, accel: F64) -> None:
-        x = self.x
-        psi, u, v, r = x[PSI], x[U], x[V], x[R]
-        ax, ay = accel[0] - x[BAX], accel[1] - x[BAY]
-        c, s = math.cos(psi), math.sin(psi)
-        new = x.copy()
-        new[X] += (c * u - s * v) * dt
-        new[Y] += (s * u + c * v) * dt
-        new[PSI] = wrap(psi + r * dt)
-        new[U] += (ax + v * r) * dt
-        new[V] += (ay - u * r) * dt
-        f = np.eye(N)
-        f[X, PSI] = (-s * u - c * v) * dt
-        f[X, U], f[X, V] = c * dt, -s * dt
-        f[Y, PSI] = (c * u - s * v) * dt
-        f[Y, U], f[Y, V] = s * dt, c * dt
-        f[PSI, R] = dt
-        f[U, V], f[U, R], f[U, BAX] = r * dt, v * dt, -dt
-        f[V, U], f[V, R], f[V, BAY] = -r * dt, -u * dt, -dt
-        self.x = new
-        self.p = f @ self.p @ f.T
-        self.p[_DIAG, _DIAG] += self._q_rate * dt
-
-    def _gyro_update(self, gyro: float) -> None:
-        """Scalar update for z = r + b_g: no matrix inverse, and the Joseph form reduces to rank-one terms."""
-        p = self.p
-        ph = p[:, R] + p[:, BG]
-        s = ph[R] + ph[BG] + self.noise.gyro_radps**2
-        k = ph / s
-        self.x = self.x + k * (gyro - self.x[R] - self.x[BG])
-        # Joseph form for a scalar measurement: P − k·hᵀP − P·h·kᵀ + k·(hᵀPh + r)·kᵀ.
-        p = p - np.outer(k, ph) - np.outer(ph, k) + np.outer(k, k) * s
-        self.p = (p + p.T) / 2
+        if self._p_t_s is not None and t_s - self._p_t_s > MAX_COV_STEP_S:
+            # No fix for a while: the uncertainty must still grow, or the next fix would be over-trusted.
+            self._propagate_cov(self._x, t_s - self._p_t_s, gyro_radps)
+            self._p_t_s = t_s
 
     # ---- 10 Hz -------------------------------------------------------------------------------------
     def gnss(
         self, t_s: float, pos_m: F64, vel_mps: F64, pos_std_m: float, vel_std_mps: float
     ) -> float | None:
-        """Fuse a fix taken at t_s (possibly in the past); returns its NIS, or None when it is too old."""
-        snap = self._rollback(t_s)
-        if snap is None:
+        """Fuse a fix taken at t_s (GPS time of its epoch); returns its NIS, or None when it is too old."""
+        if self._p_t_s is None or t_s < self._p_t_s - 1e-9:
+            self.stats.stale_fixes += 1
             return None
-        later = [s for s in self.history if s.t_s > snap.t_s]
-        nis = self._gnss_update(pos_m, vel_mps, pos_std_m, vel_std_mps)
-        # Re-propagate from the fix epoch through the IMU samples that arrived since, rebuilding the history.
-        t = snap.t_s
-        self.history = deque(s for s in self.history if s.t_s <= snap.t_s)
-        self.history[-1] = _Snapshot(t, self.x.copy(), self.p.copy(), snap.accel, snap.gyro)
-        for s in later:
-            self._propagate(s.t_s - t, s.accel)
-            self._gyro_update(s.gyro)
-            t = s.t_s
-            self.history.append(_Snapshot(t, self.x.copy(), self.p.copy(), s.accel, s.gyro))
-        self.t_s = t
+        idx = self._index_at(t_s)
+        if idx is None:
+            self.stats.stale_fixes += 1
+            return None
+        base = self.history[idx]
+        x_e = _integrate(base.x, base.gyro, base.accel, t_s - base.t_s) if t_s > base.t_s else base.x
+        self._propagate_cov(x_e, t_s - self._p_t_s, base.gyro)
+        x_e, nis = self._gnss_update(x_e, pos_m, vel_mps, pos_std_m, vel_std_mps)
+        self._p_t_s = t_s
+        self._replay(idx, t_s, x_e)
         return nis
 
-    def _rollback(self, t_s: float) -> _Snapshot | None:
-        best = None
-        for snap in self.history:
-            if snap.t_s <= t_s + 1e-9:
-                best = snap
-        if best is None:
-            return None
-        self.x, self.p = best.x.copy(), best.p.copy()
-        return best
+    def _index_at(self, t_s: float) -> int | None:
+        """The newest stored sample taken at or before t_s."""
+        for i in range(len(self.history) - 1, -1, -1):
+            if self.history[i].t_s <= t_s + 1e-9:
+                return i
+        return None
 
-    def _gnss_update(self, pos: F64, vel: F64, pos_std: float, vel_std: float) -> float:
-        x = self.x
+    def _replay(self, idx: int, t_e: float, x_e: F64) -> None:
+        """Re-integrate the IMU samples after the fix epoch from the corrected state."""
+        samples = list(self.history)
+        base = samples[idx]
+        if t_e > base.t_s + 1e-9:  # the epoch fell between two IMU samples: it becomes a sample of its own
+            idx += 1
+            samples.insert(idx, _Sample(t_e, x_e, base.gyro, base.accel))
+        else:
+            samples[idx] = _Sample(base.t_s, x_e, base.gyro, base.accel)
+        x, prev = x_e, samples[idx]
+        for i in range(idx + 1, len(samples)):
+            s = samples[i]
+            x = _integrate(x, prev.gyro, prev.accel, s.t_s - prev.t_s)
+            samples[i] = prev = _Sample(s.t_s, x, s.gyro, s.accel)
+        self.history = deque(samples)
+        self._x = samples[-1].x
+
+    def _propagate_cov(self, x: F64, dt: float, gyro: float) -> None:
+        if dt <= 0:
+            return
+        _, _, psi, u, v, bg, _, _ = x.tolist()
+        r = gyro - bg
+        c, s = math.cos(psi), math.sin(psi)
+        a = np.zeros((N, N))
+        a[X, PSI], a[X, U], a[X, V] = -s * u - c * v, c, -s
+        a[Y, PSI], a[Y, U], a[Y, V] = c * u - s * v, s, c
+        a[PSI, BG] = -1.0
+        a[U, V], a[U, BG], a[U, BAX] = r, -v, -1.0
+        a[V, U], a[V, BG], a[V, BAY] = -r, u, -1.0
+        ad = a * dt
+        f = _EYE + ad + ad @ ad / 2
+        p = f @ self.p @ f.T
+        p[_DIAG, _DIAG] += self._q_rate * dt
+        self.p = (p + p.T) / 2
+
+    def _gnss_update(
+        self, x: F64, pos: F64, vel: F64, pos_std: float, vel_std: float
+    ) -> tuple[F64, float]:
         psi, u, v = x[PSI], x[U], x[V]
         c, s = math.cos(psi), math.sin(psi)
         predicted = np.array([x[X], x[Y], c * u - s * v, s * u + c * v])
@@ -173,24 +214,34 @@ class Ekf:
         vs = max(vel_std, self.noise.vel_floor_mps) ** 2
         r = np.diag([ps, ps, vs, vs])
         innovation = np.concatenate([pos, vel]) - predicted
-        nis = self._update(h, innovation, r)
-        self.stats.gnss_updates += 1
-        self.stats.nis_sum += nis
-        self.stats.nis_recent.append(nis)
-        return nis
-
-    def _update(self, h: F64, innovation: F64, r: F64) -> float:
-        s = h @ self.p @ h.T + r
-        s_inv = np.linalg.inv(s)
+        s_mat = h @ self.p @ h.T + r
+        s_inv = np.linalg.inv(s_mat)
         k = self.p @ h.T @ s_inv
-        self.x = self.x + k @ innovation
-        self.x[PSI] = wrap(float(self.x[PSI]))
-        i_kh = np.eye(N) - k @ h
+        x = x + k @ innovation
+        x[PSI] = wrap(float(x[PSI]))
+        i_kh = _EYE - k @ h
         p = i_kh @ self.p @ i_kh.T + k @ r @ k.T  # Joseph form: stays symmetric positive-definite
         self.p = (p + p.T) / 2
-        return float(innovation @ s_inv @ innovation)
+        nis = float(innovation @ s_inv @ innovation)
+        self.stats.gnss_updates += 1
+        self.stats.nis_recent.append(nis)
+        return x, nis
 
     # ---- outputs -----------------------------------------------------------------------------------
+    @property
+    def x(self) -> F64:
+        """The full filter state at the newest IMU sample."""
+        return self._x
+
+    def pose(self) -> F64:
+        """x = [x, y, ψ, u, v, r] at the newest IMU sample ([m; ENU], [rad], [m/s; body], [rad/s])."""
+        x = self._x
+        return np.array([x[X], x[Y], x[PSI], x[U], x[V], self._gyro - x[BG]])
+
+    @property
+    def accel_bias(self) -> F64:
+        return self._x[BAX : BAY + 1]
+
     @property
     def heading_std_rad(self) -> float:
         return math.sqrt(max(self.p[PSI, PSI], 0.0))
@@ -200,7 +251,13 @@ class Ekf:
         return math.sqrt(max((self.p[X, X] + self.p[Y, Y]) / 2, 0.0))
 
 
+def initial_state(x_m: float, y_m: float, heading_rad: float) -> F64:
+    x = np.zeros(N)
+    x[X], x[Y], x[PSI] = x_m, y_m, heading_rad
+    return x
+
+
 def initial_covariance(heading_std_rad: float, pos_std_m: float = 0.05) -> F64:
     return np.diag(
-        [pos_std_m**2, pos_std_m**2, heading_std_rad**2, 0.05**2, 0.05**2, 0.05**2, 0.01**2, 0.05**2, 0.05**2]
+        [pos_std_m**2, pos_std_m**2, heading_std_rad**2, 0.05**2, 0.05**2, 0.003**2, 0.03**2, 0.03**2]
     )

@@ -12,7 +12,7 @@ import math
 import numpy as np
 import numpy.typing as npt
 
-from wow_vessel.estimation.ekf import Ekf, initial_covariance, wrap
+from wow_vessel.estimation.ekf import Ekf, EkfNoise, initial_covariance, initial_state, wrap
 
 F64 = npt.NDArray[np.float64]
 HYPOTHESES = 8
@@ -27,14 +27,16 @@ CONSISTENT_NIS = 4.0
 
 
 class HeadingBank:
-    def __init__(self, pos_m: F64) -> None:
+    def __init__(self, pos_m: F64, noise: EkfNoise | None = None) -> None:
         spread = 2 * math.pi / HYPOTHESES
-        self.filters = []
-        for i in range(HYPOTHESES):
-            x0 = np.zeros(9)
-            x0[0:2] = pos_m
-            x0[2] = -math.pi + i * spread
-            self.filters.append(Ekf(x0, initial_covariance(spread / 2)))
+        self.filters = [
+            Ekf(
+                initial_state(float(pos_m[0]), float(pos_m[1]), -math.pi + i * spread),
+                initial_covariance(spread / 2),
+                noise,
+            )
+            for i in range(HYPOTHESES)
+        ]
         self.scores = np.zeros(HYPOTHESES)
 
     def imu(self, t_s: float, gyro: float, accel: F64) -> None:

@@ -10,28 +10,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
+from wow_vessel.backend import GnssFix, ImuSample
+
 F64 = npt.NDArray[np.float64]
-
-
-@dataclass(frozen=True)
-class GnssFix:
-    t_s: float
-    """When the position was true [s; GPS time of the measurement epoch]."""
-    pos_m: F64
-    """[m; local ENU]"""
-    vel_mps: F64
-    """[m/s; local ENU]"""
-    pos_std_m: float
-    vel_std_mps: float
-
-
-@dataclass(frozen=True)
-class ImuSample:
-    t_s: float
-    gyro_z_radps: float
-    """Yaw rate plus bias and noise [rad/s]."""
-    accel_mps2: F64
-    """Planar specific force in the body frame plus bias and noise [m/s²]."""
 
 
 @dataclass(frozen=True)
@@ -44,11 +25,16 @@ class SensorConfig:
     """Rate at which the fix drops [1/s]."""
     fix_loss_mean_s: float = 1.5
     imu_rate_hz: float = 100.0
+    # A BMI088-class MEMS IMU: white noise from the datasheet densities (gyro 0.014 °/s/√Hz, accelerometer
+    # 175 µg/√Hz) over a 50 Hz bandwidth, rounded up; bias random walks several times worse than the
+    # datasheet's in-run stability, so a warm, vibrating hull is covered.
     gyro_noise_radps: float = 0.002
-    gyro_bias_walk: float = 0.0005
+    """Gyro white noise per sample [rad/s]."""
+    gyro_bias_walk: float = 3e-5
     """Gyro bias random walk [rad/s per √s]."""
-    accel_noise_mps2: float = 0.03
-    accel_bias_walk: float = 0.002
+    accel_noise_mps2: float = 0.015
+    """Accelerometer white noise per sample [m/s²]."""
+    accel_bias_walk: float = 1e-4
     """Accelerometer bias random walk [m/s² per √s]."""
 
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
@@ -11,7 +11,8 @@ from wow_proto.vessel import VesselConstants
 from wow_vessel.sim.environment import Environment
 from wow_vessel.sim.hull import Hull, initial_state
 from wow_vessel.sim.scenario import Scenario
-from wow_vessel.sim.sensors import GnssFix, ImuSample, SensorConfig, Sensors
+from wow_vessel.backend import SensorBatch
+from wow_vessel.sim.sensors import SensorConfig, Sensors
 
 F64 = npt.NDArray[np.float64]
 PHYSICS_HZ = 100.0
@@ -29,12 +30,6 @@ class Truth:
     sway_mps: float
     yaw_rate_radps: float
     thrust_n: F64
-
-
-@dataclass
-class Readings:
-    imu: list[ImuSample] = field(default_factory=list)
-    gnss: list[GnssFix] = field(default_factory=list)
 
 
 class SimVessel:
@@ -63,7 +58,7 @@ class SimVessel:
         c, sn = np.cos(s[2]), np.sin(s[2])
         return np.array([c * s[3] - sn * s[4], sn * s[3] + c * s[4]])
 
-    def step(self, thrust_cmd_n: F64) -> Readings:
+    def step(self, thrust_cmd_n: F64) -> SensorBatch:
         """Advance one physics step under the commanded thrusts; return what the sensors produced."""
         s = self.state
         loads = self.env.loads(s[:2], self.world_velocity(s), self.t_s)
@@ -72,7 +67,7 @@ class SimVessel:
         self.state, self.t_s = new, self.t_s + self.dt_s
         self.env.advance(self.dt_s)
         self._steps += 1
-        out = Readings()
+        out = SensorBatch()
         # Body-frame specific force of planar motion: ν̇ plus the centripetal terms, as an accelerometer sees.
         u, v, r = new[3:6]
         accel_body = np.array([deriv[3] - v * r, deriv[4] + u * r])

@@ -1,0 +1,34 @@
+"""A minimal signed-command issuer for SITL and tests: what the operator service does, without its state."""
+
+from __future__ import annotations
+
+import secrets
+from dataclasses import dataclass
+
+from wow_proto.commands import Command, CommandArgs, CommandKind, CommandTarget, sign_command
+from wow_proto.timebase import GpsSeconds
+
+COMMAND_LIFETIME_S = 5.0
+
+
+@dataclass
+class Commander:
+    key: bytes
+    issuer: str = "sitl"
+    seq: int = 0
+
+    def make(self, args: CommandArgs, now: GpsSeconds, vessel_id: str | None = None) -> Command:
+        """A fresh, signed command for one vessel, or for the fleet when vessel_id is None."""
+        self.seq += 1
+        target = CommandTarget.vessel(vessel_id) if vessel_id else CommandTarget.fleet()
+        cmd = Command(
+            target=target,
+            kind=CommandKind(args.kind),
+            seq=self.seq,
+            issued_at_gps_s=float(now),
+            expires_at_gps_s=float(now) + COMMAND_LIFETIME_S,
+            nonce=secrets.token_hex(16),
+            issuer=self.issuer,
+            args=args,
+        )
+        return sign_command(cmd, self.key)
