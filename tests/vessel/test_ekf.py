@@ -7,7 +7,9 @@ import math
 import numpy as np
 import pytest
 from wow_proto.vessel import REFERENCE_VESSEL as V
-from wow_vessel.estimation.ekf import PSI, Ekf, wrap
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from wow_vessel.estimation.ekf import PSI, Ekf, initial_covariance, wrap
 from wow_vessel.estimation.init import HeadingBank
 from wow_vessel.sim.scenario import load_scenario
 from wow_vessel.sim.world import SimVessel
@@ -73,11 +75,36 @@ def test_estimates_are_consistent_with_their_covariance() -> None:
 
 
 def test_late_fixes_are_fused_at_their_epoch() -> None:
-    x0 = np.zeros(9)
-    ekf = Ekf(x0, np.eye(9) * 0.01)
+    ekf = Ekf(np.zeros(8), np.eye(8) * 0.01)
     for k in range(1, 51):
         ekf.imu(k * 0.01, 0.0, np.zeros(2))
     nis = ekf.gnss(0.45, np.array([0.1, 0.0]), np.zeros(2), 0.01, 0.02)
     assert nis is not None and ekf.t_s == pytest.approx(0.5)
     assert ekf.x[0] > 0.05
     assert ekf.gnss(-5.0, np.zeros(2), np.zeros(2), 0.01, 0.02) is None
+    assert ekf.stats.stale_fixes == 1
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.floats(-0.5, 0.5), st.floats(-2, 2), st.floats(-2, 2), st.booleans(), st.floats(-0.3, 0.3)
+        ),
+        min_size=20,
+        max_size=200,
+    )
+)
+def test_covariance_stays_symmetric_positive_definite(
+    steps: list[tuple[float, float, float, bool, float]],
+) -> None:
+    """Whatever the IMU and fixes say, P stays a covariance: symmetric with positive eigenvalues."""
+    ekf = Ekf(np.zeros(8), initial_covariance(1.0))
+    for k, (gyro, ax, ay, fix, offset) in enumerate(steps, start=1):
+        t = k * 0.01
+        ekf.imu(t, gyro, np.array([ax, ay]))
+        if fix:
+            ekf.gnss(t - 0.03, np.array([offset, -offset]), np.array([offset, offset]), 0.01, 0.02)
+        assert np.allclose(ekf.p, ekf.p.T, atol=1e-12)
+        assert np.linalg.eigvalsh(ekf.p).min() > 0
+        assert np.all(np.isfinite(ekf.x))

@@ -115,6 +115,8 @@ class VesselAgent:
         self._last_imu_t: float | None = None
         self._last_gps: GpsSeconds = GpsSeconds(0.0)
         self._pending_load: Command | None = None
+        self._payload_now: tuple[npt.NDArray[np.uint8], bool, float] = (DARK, False, 0.0)
+        """Lights and jet, refreshed every control tick (the show samples them at ≤ 10 Hz anyway)."""
 
     # ---- sensors (100 Hz / 10 Hz) ------------------------------------------------------------------
     def imu(self, s: ImuSample) -> None:
@@ -134,10 +136,11 @@ class VesselAgent:
         if self._plan.pose is None or not self.nav.ready:
             self._thrust = self._probe(t_s) if self._wants_control() else np.zeros(4)
         else:
-            tau = self._tau_plan + self.wave.correction(float(self.nav.pose()[2]))
+            cx, cy = self.wave.correction(float(self.nav.heading_rad))
+            tau = self._tau_plan + np.array([cx, cy, 0.0])
             self._thrust = allocate(tau, self.mpc.b_pinv, self.vessel.thruster_max_n)
-        lights, jet_on, jet_h = self._payload(self._last_gps)
-        return Actuation(self._thrust.copy(), lights, jet_on, jet_h)
+        lights, jet_on, jet_h = self._payload_now
+        return Actuation(self._thrust, lights, jet_on, jet_h)
 
     def _wants_control(self) -> bool:
         return self.mode is not VesselMode.IDLE
@@ -157,10 +160,12 @@ class VesselAgent:
         self._check_battery(battery_soc)
         if not self.nav.ready:
             self.faults.add(VesselFault.HEADING_UNCONVERGED)
+            self._payload_now = self._payload()
             return
         self.faults.discard(VesselFault.HEADING_UNCONVERGED)
         self._check_geofence()
         self._advance_show(clock.gps_s)
+        self._payload_now = self._payload()
         if self._plan.pose is None and self.mode is not VesselMode.IDLE:
             self._replan()
         if self._plan.pose is None:
@@ -174,7 +179,7 @@ class VesselAgent:
         cfg = self.mpc.cfg
         x_ref, tau_ref = horizon_reference(self._plan.pose, float(now), cfg.horizon, cfg.dt_s, self.mpc.model)
         x_ref[:, 2] = unwrap_near(x_ref[:, 2], float(x[2]))
-        res = self.mpc.solve(x, x_ref, tau_ref, self.wave.slow_w.copy())
+        res = self.mpc.solve(x, x_ref, tau_ref, self.wave.slow_force_w)
         if res.ok:
             self._tau_plan = res.wrench
         else:
@@ -271,7 +276,7 @@ class VesselAgent:
             self._plan = _Plan(None, "home")
 
     # ---- payload -----------------------------------------------------------------------------------
-    def _payload(self, now: GpsSeconds) -> tuple[npt.NDArray[np.uint8], bool, float]:
+    def _payload(self) -> tuple[npt.NDArray[np.uint8], bool, float]:
         if self.darkened:
             return DARK, False, 0.0
         if self.mode is VesselMode.ABORTED or VesselFault.GEOFENCE in self.faults:
@@ -367,6 +372,7 @@ class VesselAgent:
     def _do_lights(self, cmd: Command, now: GpsSeconds) -> tuple[AckResult, str | None]:
         self.darkened = cmd.kind is CommandKind.LIGHTS_OFF
         (self.faults.add if self.darkened else self.faults.discard)(VesselFault.DARKENED)
+        self._payload_now = self._payload()  # a darkened boat goes dark now, not at the next tick
         return AckResult.COMPLETED, None
 
     def _do_param(self, cmd: Command, now: GpsSeconds) -> tuple[AckResult, str | None]:

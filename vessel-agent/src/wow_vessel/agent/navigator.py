@@ -62,5 +62,9 @@ class Navigator:
         return self.ekf.position_std_m if self.ekf is not None else 10.0
 
     @property
+    def heading_rad(self) -> float:
+        return float(self.ekf.x[2]) if self.ekf is not None else 0.0
+
+    @property
     def heading_std_rad(self) -> float:
         return self.ekf.heading_std_rad if self.ekf is not None else float(np.pi)

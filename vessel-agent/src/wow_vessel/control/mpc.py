@@ -28,7 +28,7 @@ NX = NS + NU
 
 @dataclass(frozen=True)
 class MpcConfig:
-    horizon: int = 20
+    horizon: int = 12
     """Steps N [1]."""
     dt_s: float = 0.1
     """Step [s] (10 Hz)."""

@@ -32,7 +32,7 @@ F64 = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class WaveConfig:
-    smooth_s: float = 0.06
+    smooth_s: float = 0.08
     """Time constant of the fast force estimate [s]."""
     slow_s: float = 1.5
     """Time constant of the slow force handed to the MPC [s]."""
@@ -44,9 +44,13 @@ class WaveConfig:
     """Bound on any force estimate and on the correction [N]."""
 
 
-def _rot(psi: float, vec: F64) -> F64:
+def _rot(psi: float, x: float, y: float) -> tuple[float, float]:
     c, s = math.cos(psi), math.sin(psi)
-    return np.array([c * vec[0] - s * vec[1], s * vec[0] + c * vec[1]])
+    return c * x - s * y, s * x + c * y
+
+
+def _clip(value: float, limit: float) -> float:
+    return min(max(value, -limit), limit)
 
 
 class WaveCompensator:
@@ -55,34 +59,57 @@ class WaveCompensator:
         self.cfg = cfg or WaveConfig()
         self.delivered = np.zeros(3)
         """Wrench the thrusters deliver now [N, N, N·m; body]."""
-        self.fast_w = np.zeros(2)
+        self.fast_w = (0.0, 0.0)
         """Smoothed total external force [N; ENU]."""
-        self.slow_w = np.zeros(2)
+        self.slow_w = (0.0, 0.0)
         """Its slow part, for the MPC [N; ENU]."""
-        self._band_prev = np.zeros(2)
-        self._band_rate = np.zeros(2)
+        self._band = (0.0, 0.0)
+        self._band_rate = (0.0, 0.0)
+        self._alpha: dict[float, tuple[float, float, float]] = {}
+
+    def _alphas(self, dt_s: float) -> tuple[float, float, float]:
+        """Filter gains for a step length, cached: the IMU period hardly ever changes."""
+        got = self._alpha.get(dt_s)
+        if got is None:
+            cfg = self.cfg
+            got = (
+                1.0 - math.exp(-dt_s / cfg.smooth_s),
+                1.0 - math.exp(-dt_s / cfg.slow_s),
+                math.exp(-dt_s / self.lag_s),
+            )
+            if len(self._alpha) < 64:
+                self._alpha[dt_s] = got
+        return got
 
     def sent(self, thrust_n: F64, dt_s: float) -> None:
         """Record the thrusts commanded for the next dt_s."""
         target = self.b_alloc @ thrust_n
-        self.delivered = target + (self.delivered - target) * math.exp(-dt_s / self.lag_s)
+        self.delivered = target + (self.delivered - target) * self._alphas(dt_s)[2]
 
     def observe(self, accel_b: F64, nu_b: F64, heading_rad: float, dt_s: float) -> None:
         """Feed one bias-corrected accelerometer sample [m/s²; body] with the body velocity [m/s]."""
-        m = self.model
+        m, limit = self.model, self.cfg.limit_n
         u, v = float(nu_b[0]), float(nu_b[1])
-        damping = np.array([m.dl * u + m.dq * abs(u) * u, m.dl * v + m.dq * abs(v) * v])
-        force_b = np.array([m.m11 * accel_b[0], m.m22 * accel_b[1]]) - self.delivered[:2] + damping
-        force_w = np.clip(_rot(heading_rad, force_b), -self.cfg.limit_n, self.cfg.limit_n)
-        self.fast_w += (1.0 - math.exp(-dt_s / self.cfg.smooth_s)) * (force_w - self.fast_w)
-        self.slow_w += (1.0 - math.exp(-dt_s / self.cfg.slow_s)) * (force_w - self.slow_w)
-        band = self.fast_w - self.slow_w
-        self._band_rate = (band - self._band_prev) / dt_s
-        self._band_prev = band
+        fbx = m.m11 * float(accel_b[0]) - float(self.delivered[0]) + m.dl * u + m.dq * abs(u) * u
+        fby = m.m22 * float(accel_b[1]) - float(self.delivered[1]) + m.dl * v + m.dq * abs(v) * v
+        fx, fy = _rot(heading_rad, fbx, fby)
+        fx, fy = _clip(fx, limit), _clip(fy, limit)
+        a_fast, a_slow, _ = self._alphas(dt_s)
+        self.fast_w = (self.fast_w[0] + a_fast * (fx - self.fast_w[0]), self.fast_w[1] + a_fast * (fy - self.fast_w[1]))
+        self.slow_w = (self.slow_w[0] + a_slow * (fx - self.slow_w[0]), self.slow_w[1] + a_slow * (fy - self.slow_w[1]))
+        band = (self.fast_w[0] - self.slow_w[0], self.fast_w[1] - self.slow_w[1])
+        self._band_rate = ((band[0] - self._band[0]) / dt_s, (band[1] - self._band[1]) / dt_s)
+        self._band = band
 
-    def correction(self, heading_rad: float) -> F64:
-        """The body wrench to add to the plan's so the wave band is cancelled [N, N, N·m]."""
-        predicted_w = self._band_prev + self.cfg.lead_s * self._band_rate
-        force_b = -self.cfg.gain * _rot(-heading_rad, predicted_w)
-        limit = self.cfg.limit_n
-        return np.array([*np.clip(force_b, -limit, limit), 0.0])
+    @property
+    def slow_force_w(self) -> F64:
+        """The slow external force [N; ENU], held over the MPC's horizon."""
+        return np.array(self.slow_w)
+
+    def correction(self, heading_rad: float) -> tuple[float, float]:
+        """The body force to add to the plan's so the wave band is cancelled [N; body surge, sway]."""
+        lead, gain, limit = self.cfg.lead_s, self.cfg.gain, self.cfg.limit_n
+        px = self._band[0] + lead * self._band_rate[0]
+        py = self._band[1] + lead * self._band_rate[1]
+        bx, by = _rot(-heading_rad, px, py)
+        return _clip(-gain * bx, limit), _clip(-gain * by, limit)

@@ -31,6 +31,8 @@ HISTORY_S = 0.6
 """IMU history kept for late fixes [s]; RTK latency is ~50 ms."""
 MAX_COV_STEP_S = 0.15
 """Longest covariance step without a fix before the covariance is brought forward anyway [s]."""
+FIX_LAG_S = 0.1
+"""A fix is expected at most this late [s]."""
 _DIAG = np.arange(N)
 _EYE = np.eye(N)
 
@@ -133,28 +135,31 @@ class Ekf:
         self.history.append(_Sample(t_s, self._x, gyro_radps, accel))
         while self.history[0].t_s < t_s - HISTORY_S:
             self.history.popleft()
-        if self._p_t_s is not None and t_s - self._p_t_s > MAX_COV_STEP_S:
+        if self._p_t_s is not None and t_s - self._p_t_s > MAX_COV_STEP_S + FIX_LAG_S:
             # No fix for a while: the uncertainty must still grow, or the next fix would be over-trusted.
-            self._propagate_cov(self._x, t_s - self._p_t_s, gyro_radps)
-            self._p_t_s = t_s
+            # It is brought only to FIX_LAG_S ago, so the next fix (that old) still lands after it.
+            idx = self._index_at(t_s - FIX_LAG_S)
+            if idx is not None:
+                base = self.history[idx]
+                self._propagate_cov(base.x, base.t_s - self._p_t_s, base.gyro)
+                self._p_t_s = base.t_s
 
     # ---- 10 Hz -------------------------------------------------------------------------------------
     def gnss(
         self, t_s: float, pos_m: F64, vel_mps: F64, pos_std_m: float, vel_std_mps: float
     ) -> float | None:
         """Fuse a fix taken at t_s (GPS time of its epoch); returns its NIS, or None when it is too old."""
-        if self._p_t_s is None or t_s < self._p_t_s - 1e-9:
-            self.stats.stale_fixes += 1
-            return None
-        idx = self._index_at(t_s)
-        if idx is None:
+        idx = self._index_at(t_s) if self._p_t_s is not None else None
+        if idx is None or self._p_t_s is None:
             self.stats.stale_fixes += 1
             return None
         base = self.history[idx]
         x_e = _integrate(base.x, base.gyro, base.accel, t_s - base.t_s) if t_s > base.t_s else base.x
+        # A fix a little older than the covariance's epoch (after an outage) is fused with the newer,
+        # slightly larger covariance: conservative, and better than throwing the fix away.
         self._propagate_cov(x_e, t_s - self._p_t_s, base.gyro)
         x_e, nis = self._gnss_update(x_e, pos_m, vel_mps, pos_std_m, vel_std_mps)
-        self._p_t_s = t_s
+        self._p_t_s = max(t_s, self._p_t_s)
         self._replay(idx, t_s, x_e)
         return nis
 

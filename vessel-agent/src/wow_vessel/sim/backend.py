@@ -1,20 +1,28 @@
-"""The SITL backend: a simulated hull, its sensors, a GPS clock and a battery, behind the Backend seam."""
+"""The SITL backend: simulated hulls, their sensors, GPS clocks and batteries, behind the Backend seam.
+
+``SitlFleet`` owns the water and steps every hull together; each boat's agent sees only its own
+``SitlBackend``, exactly the interface a Pi backend offers.
+"""
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from wow_proto.telemetry import ClockStatus
 from wow_proto.timebase import GpsSeconds
 from wow_proto.vessel import VesselConstants
 
-from wow_vessel.backend import Actuation, ClockReading, SensorBatch
+from wow_vessel.backend import DARK, Actuation, ClockReading, SensorBatch
 from wow_vessel.sim.scenario import Scenario
-from wow_vessel.sim.world import SimVessel, Truth
+from wow_vessel.sim.sensors import SensorConfig
+from wow_vessel.sim.world import SimFleet, Truth
 
+F64 = npt.NDArray[np.float64]
 SIM_GPS_EPOCH_S = 1_450_000_000.0
 """GPS time at simulation time zero [s; GPS time] (late 2025): any fixed value works, this one is plausible."""
+_IDLE = Actuation(np.zeros(4), DARK, False, 0.0)
 
 
 @dataclass
@@ -30,7 +38,7 @@ class BatteryModel:
     full_v: float = 16.8
     empty_v: float = 13.2
 
-    def drain(self, thrust_n: np.ndarray, dt_s: float) -> None:
+    def drain(self, thrust_n: F64, dt_s: float) -> None:
         used = self.idle_per_s + self.per_newton_s * float(np.sum(np.abs(thrust_n)))
         self.soc = max(0.0, self.soc - used * dt_s)
 
@@ -40,31 +48,30 @@ class BatteryModel:
 
 
 class SitlBackend:
-    def __init__(
-        self,
-        scenario: Scenario,
-        vessel: VesselConstants,
-        *,
-        seed: int,
-        x_m: float,
-        y_m: float,
-        heading_rad: float,
-        battery_soc: float = 1.0,
-    ) -> None:
-        self.sim = SimVessel(scenario, vessel, seed=seed, x_m=x_m, y_m=y_m, heading_rad=heading_rad)
-        self.battery = BatteryModel(soc=battery_soc)
-        self.clock_offset_s = 0.0
-        """Injected receiver clock error, to test stale-clock detection [s]."""
+    """One boat's view of the simulation."""
+
+    def __init__(self, fleet: SitlFleet, index: int) -> None:
+        self._fleet, self.index = fleet, index
+        self.battery = BatteryModel()
         self.clock_status = ClockStatus.SYNCED
-        self._out: Actuation | None = None
+        self.out: Actuation = _IDLE
         self.rtcm_frames = 0
 
-    # ---- Backend -----------------------------------------------------------------------------------
+    @property
+    def clock_offset_s(self) -> float:
+        """Injected receiver clock error [s]."""
+        return float(self._fleet.sim.stamp_offset_s[self.index]) - SIM_GPS_EPOCH_S
+
+    @clock_offset_s.setter
+    def clock_offset_s(self, value: float) -> None:
+        self._fleet.sim.stamp_offset_s[self.index] = SIM_GPS_EPOCH_S + value
+
     def clock(self) -> ClockReading:
-        return ClockReading(GpsSeconds(SIM_GPS_EPOCH_S + self.sim.t_s + self.clock_offset_s), self.clock_status)
+        gps = self._fleet.sim.t_s + float(self._fleet.sim.stamp_offset_s[self.index])
+        return ClockReading(GpsSeconds(gps), self.clock_status)
 
     def actuate(self, out: Actuation) -> None:
-        self._out = out
+        self.out = out
 
     def battery_soc(self) -> float:
         return self.battery.soc
@@ -75,22 +82,34 @@ class SitlBackend:
     def rtcm(self, frame: bytes) -> None:
         self.rtcm_frames += 1
 
-    # ---- simulation side ---------------------------------------------------------------------------
-    def step(self) -> SensorBatch:
-        """Advance the physics one step under the last actuation; sensor readings are stamped in GPS time."""
-        thrust = self._out.thrust_n if self._out is not None else np.zeros(4)
-        batch = self.sim.step(thrust)
-        self.battery.drain(thrust, self.sim.dt_s)
-        offset = SIM_GPS_EPOCH_S + self.clock_offset_s
-        return SensorBatch(
-            imu=[type(s)(s.t_s + offset, s.gyro_z_radps, s.accel_mps2) for s in batch.imu],
-            gnss=[type(f)(f.t_s + offset, f.pos_m, f.vel_mps, f.pos_std_m, f.vel_std_mps) for f in batch.gnss],
-        )
-
     def truth(self) -> Truth:
         """Ground truth, for scoring only: the agent never sees it."""
-        return self.sim.truth()
+        return self._fleet.sim.truth(self.index)
+
+
+class SitlFleet:
+    def __init__(
+        self,
+        scenario: Scenario,
+        vessel: VesselConstants,
+        poses: list[tuple[float, float, float]],
+        *,
+        seed: int = 0,
+        sensors: SensorConfig | None = None,
+    ) -> None:
+        self.sim = SimFleet(scenario, vessel, poses, seed=seed, sensors=sensors)
+        self.sim.stamp_offset_s[:] = SIM_GPS_EPOCH_S
+        self.backends = [SitlBackend(self, i) for i in range(len(poses))]
+
+    def step(self) -> list[SensorBatch]:
+        """Advance every hull one physics step under its backend's last actuation."""
+        thrust = np.array([b.out.thrust_n for b in self.backends])
+        batches = self.sim.step(thrust)
+        for b, t in zip(self.backends, thrust, strict=True):
+            b.battery.drain(t, self.sim.dt_s)
+        return batches
 
     @property
-    def last_actuation(self) -> Actuation | None:
-        return self._out
+    def t_s(self) -> float:
+        """Simulation time [s; since the simulation began]."""
+        return self.sim.t_s

@@ -62,11 +62,12 @@ class WaveField:
         self.phase = rng.uniform(0, 2 * math.pi, N_COMPONENTS)
 
     def kinematics(self, pos_m: F64, t_s: float) -> tuple[F64, F64]:
-        """Horizontal orbital velocity [m/s] and acceleration [m/s²] at the surface, world frame."""
-        arg = self.k * (self.dir @ pos_m) - self.omega * t_s + self.phase
+        """Horizontal orbital velocity [m/s] and acceleration [m/s²] at the surface, world frame, at one
+        position (2,) or many (n, 2)."""
+        arg = self.k * (pos_m @ self.dir.T) - self.omega * t_s + self.phase
         speed = self.amp * self.omega * np.cos(arg)
         accel = self.amp * self.omega**2 * np.sin(arg)
-        return self.dir.T @ speed, self.dir.T @ accel
+        return speed @ self.dir, accel @ self.dir
 
     def elevation(self, pos_m: F64, t_s: float) -> float:
         return float(np.sum(self.amp * np.cos(self.k * (self.dir @ pos_m) - self.omega * t_s + self.phase)))
@@ -113,10 +114,10 @@ class Environment:
         return self.current_dir * c.speed_mps * swing
 
     def loads(self, pos_m: F64, vel_mps: F64, t_s: float) -> Loads:
-        """Loads at the hull for its position and world velocity."""
+        """Loads at hulls for their positions and world velocities, one (2,) or many (n, 2)."""
         orbital_v, orbital_a = self.waves.kinematics(pos_m, t_s)
         rel_wind = self.wind_mps() - vel_mps
-        speed = float(np.hypot(*rel_wind))
+        speed = np.hypot(rel_wind[..., 0], rel_wind[..., 1])[..., None]
         wind_force = 0.5 * RHO_AIR * self.vessel.wind_drag_coeff * self.vessel.wind_area_m2 * speed * rel_wind
         wave_force = self.wave_mass_kg * orbital_a
         return Loads(self.current_mps(t_s) + orbital_v, wind_force + wave_force)

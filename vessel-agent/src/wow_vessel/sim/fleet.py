@@ -24,7 +24,8 @@ from wow_proto.vessel import REFERENCE_VESSEL
 
 from wow_vessel.agent.core import AgentConfig, VesselAgent
 from wow_vessel.sim import testshow
-from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlBackend
+from wow_vessel.backend import SensorBatch
+from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlBackend, SitlFleet
 from wow_vessel.sim.commander import Commander
 from wow_vessel.sim.scenario import load_scenario
 
@@ -97,8 +98,7 @@ class _Boat:
         self.agent_s = 0.0
         """Agent compute since the last control tick [s]."""
 
-    def step(self) -> None:
-        batch = self.backend.step()
+    def sense(self, batch: SensorBatch) -> None:
         t0 = time.perf_counter()
         for s in batch.imu:
             self.agent.imu(s)
@@ -120,7 +120,7 @@ class _Boat:
 def _fly_part(spec: SimSpec, show_raw: bytes, indices: list[int]) -> _Part:
     show = Show.from_bytes(show_raw)
     duration = spec.duration_s if spec.duration_s is not None else show.header.duration_s
-    boats = [_make_boat(spec, show, show_raw, i) for i in indices]
+    fleet, boats = _make_fleet(spec, show, show_raw, indices)
     start = GpsSeconds(SIM_GPS_EPOCH_S + spec.preroll_s)
     commander = Commander(SIM_KEY)
     ticks: list[float] = []
@@ -129,37 +129,36 @@ def _fly_part(spec: SimSpec, show_raw: bytes, indices: list[int]) -> _Part:
     for tick in range(total_ticks + 1):
         now = boats[0].backend.clock().gps_s
         if tick == 10:
-            cmd = commander.make(ArmArgs(content_hash=show.header.content_hash), now)
-            _broadcast(boats, cmd, now)
+            _broadcast(boats, commander.make(ArmArgs(content_hash=show.header.content_hash), now), now)
         if tick == 20:
             _broadcast(boats, commander.make(StartAtArgs(start_gps_time_s=float(start)), now), now)
         spent = [boat.control() for boat in boats]
         if tick > 0:  # the first tick carries no IMU work
             ticks.extend(spent)
         for _ in range(STEPS_PER_TICK):
-            for boat in boats:
-                boat.step()
-        t_show = float(boats[0].backend.clock().gps_s - start)
-        if 0.0 <= t_show <= duration + 1e-6:
+            for boat, batch in zip(boats, fleet.step(), strict=True):
+                boat.sense(batch)
+        t_show = fleet.t_s - spec.preroll_s
+        if -1e-6 <= t_show <= duration + 1e-6:
             positions.append(np.array([_score(b, show, t_show, spec.keep_truth) for b in boats]))
     return _summarise(boats, ticks, positions, spec.preroll_s + duration)
 
 
-def _make_boat(spec: SimSpec, show: Show, show_raw: bytes, i: int) -> _Boat:
-    vid = show.vessel_ids[i]
-    rng = np.random.default_rng([spec.seed, i])
-    first = show.state_at(vid, 0.0)
-    backend = SitlBackend(
-        load_scenario(spec.scenario),
-        REFERENCE_VESSEL,
-        seed=int(rng.integers(2**31)),
-        x_m=first.x_m + float(rng.uniform(-0.3, 0.3)),
-        y_m=first.y_m + float(rng.uniform(-0.3, 0.3)),
-        heading_rad=float(rng.uniform(-math.pi, math.pi)),
-    )
-    agent = VesselAgent(AgentConfig(vessel_id=vid), REFERENCE_VESSEL, SIM_KEY)
-    agent.load_show(show_raw, show.header.content_hash, backend.clock().gps_s)
-    return _Boat(vid, agent, backend)
+def _make_fleet(spec: SimSpec, show: Show, show_raw: bytes, indices: list[int]) -> tuple[SitlFleet, list[_Boat]]:
+    rng = np.random.default_rng([spec.seed, *indices[:1]])
+    poses = []
+    for i in indices:
+        first = show.state_at(show.vessel_ids[i], 0.0)
+        offset = rng.uniform(-0.3, 0.3, 2)
+        poses.append((first.x_m + float(offset[0]), first.y_m + float(offset[1]), float(rng.uniform(-math.pi, math.pi))))
+    fleet = SitlFleet(load_scenario(spec.scenario), REFERENCE_VESSEL, poses, seed=spec.seed)
+    boats = []
+    for i, backend in zip(indices, fleet.backends, strict=True):
+        vid = show.vessel_ids[i]
+        agent = VesselAgent(AgentConfig(vessel_id=vid), REFERENCE_VESSEL, SIM_KEY)
+        agent.load_show(show_raw, show.header.content_hash, backend.clock().gps_s)
+        boats.append(_Boat(vid, agent, backend))
+    return fleet, boats
 
 
 def _broadcast(boats: list[_Boat], cmd: Command, now: GpsSeconds) -> None:

@@ -37,23 +37,29 @@ class Hull:
         self.b = allocation_matrix(vessel)
 
     def derivative(self, s: F64, cmd_n: F64, loads: Loads) -> F64:
-        psi, u, v, r = s[2:6]
-        thrust = s[6:10]
+        """ds/dt for one hull (10,) or a fleet (n, 10), with commands (…, 4) and loads (…, 2)."""
+        single = s.ndim == 1
+        s2, cmd = np.atleast_2d(s), np.atleast_2d(cmd_n)
+        water, force = np.atleast_2d(loads.water_velocity_mps), np.atleast_2d(loads.external_force_n)
+        psi, u, v, r = s2[:, 2], s2[:, 3], s2[:, 4], s2[:, 5]
+        thrust = s2[:, 6:10]
         c, sn = np.cos(psi), np.sin(psi)
         # Water velocity and external force into the body frame.
-        wx, wy = loads.water_velocity_mps
-        uc, vc = c * wx + sn * wy, -sn * wx + c * wy
-        fx, fy = loads.external_force_n
-        fbx, fby = c * fx + sn * fy, -sn * fx + c * fy
+        uc, vc = c * water[:, 0] + sn * water[:, 1], -sn * water[:, 0] + c * water[:, 1]
+        fbx, fby = c * force[:, 0] + sn * force[:, 1], -sn * force[:, 0] + c * force[:, 1]
         ur, vr = u - uc, v - vc
         dl, dq = self.v.linear_damping_nspm, self.v.quadratic_damping_ns2pm2
-        tau = self.b @ thrust
-        du = (tau[0] + fbx + self.m22 * v * r - dl * ur - dq * abs(ur) * ur) / self.m11
-        dv = (tau[1] + fby - self.m11 * u * r - dl * vr - dq * abs(vr) * vr) / self.m22
-        dr = (tau[2] + (self.m11 - self.m22) * u * v - self.v.yaw_damping_nms * r) / self.m33
-        commanded = np.clip(cmd_n, -self.v.thruster_max_n, self.v.thruster_max_n)
-        dthrust = (commanded - thrust) / self.v.thruster_lag_s
-        return np.array([c * u - sn * v, sn * u + c * v, r, du, dv, dr, *dthrust])
+        tau = thrust @ self.b.T
+        out = np.empty_like(s2)
+        out[:, 0] = c * u - sn * v
+        out[:, 1] = sn * u + c * v
+        out[:, 2] = r
+        out[:, 3] = (tau[:, 0] + fbx + self.m22 * v * r - dl * ur - dq * np.abs(ur) * ur) / self.m11
+        out[:, 4] = (tau[:, 1] + fby - self.m11 * u * r - dl * vr - dq * np.abs(vr) * vr) / self.m22
+        out[:, 5] = (tau[:, 2] + (self.m11 - self.m22) * u * v - self.v.yaw_damping_nms * r) / self.m33
+        limit = self.v.thruster_max_n
+        out[:, 6:10] = (np.minimum(np.maximum(cmd, -limit), limit) - thrust) / self.v.thruster_lag_s
+        return out[0] if single else out
 
     def step(self, s: F64, cmd_n: F64, loads: Loads, dt_s: float) -> F64:
         """One RK4 step with the loads held over the step."""

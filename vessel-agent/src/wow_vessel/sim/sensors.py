@@ -39,41 +39,44 @@ class SensorConfig:
 
 
 class Sensors:
-    def __init__(self, cfg: SensorConfig, rng: np.random.Generator) -> None:
-        self.cfg, self.rng = cfg, rng
-        self.gyro_bias = float(rng.normal(0, 0.002))
-        self.accel_bias = rng.normal(0, 0.02, 2)
-        self.pending: deque[GnssFix] = deque()
-        self.fix_lost_until = -1.0
+    """The sensors of n hulls at once. Times are stamped with each hull's clock offset added (GPS time)."""
 
-    def gnss(self, t_s: float, pos_m: F64, vel_mps: F64) -> None:
-        """Take a GNSS epoch now; it is delivered after the receiver's latency (or never, without a fix)."""
+    def __init__(self, cfg: SensorConfig, rng: np.random.Generator, n: int = 1) -> None:
+        self.cfg, self.rng, self.n = cfg, rng, n
+        self.gyro_bias = rng.normal(0, 0.002, n)
+        self.accel_bias = rng.normal(0, 0.02, (n, 2))
+        self.pending: list[deque[GnssFix]] = [deque() for _ in range(n)]
+        self.fix_lost_until = np.full(n, -1.0)
+
+    def gnss(self, t_s: float, pos_m: F64, vel_mps: F64, stamp_offset_s: F64) -> None:
+        """Take a GNSS epoch now for every hull; each is delivered after the receiver's latency, or never
+        while that receiver has lost its fix."""
         c = self.cfg
-        if t_s < self.fix_lost_until:
-            return
-        if self.rng.random() < c.fix_loss_per_s / c.gnss_rate_hz:
-            self.fix_lost_until = t_s + float(self.rng.exponential(c.fix_loss_mean_s))
-            return
-        self.pending.append(
-            GnssFix(
-                t_s,
-                pos_m + self.rng.normal(0, c.pos_std_m, 2),
-                vel_mps + self.rng.normal(0, c.vel_std_mps, 2),
-                c.pos_std_m,
-                c.vel_std_mps,
-            )
-        )
+        lose = self.rng.random(self.n) < c.fix_loss_per_s / c.gnss_rate_hz
+        outage = self.rng.exponential(c.fix_loss_mean_s, self.n)
+        pos = pos_m + self.rng.normal(0, c.pos_std_m, (self.n, 2))
+        vel = vel_mps + self.rng.normal(0, c.vel_std_mps, (self.n, 2))
+        for i in range(self.n):
+            if t_s < self.fix_lost_until[i]:
+                continue
+            if lose[i]:
+                self.fix_lost_until[i] = t_s + outage[i]
+                continue
+            self.pending[i].append(GnssFix(t_s + float(stamp_offset_s[i]), pos[i], vel[i], c.pos_std_m, c.vel_std_mps))
 
-    def deliverable(self, now_s: float) -> list[GnssFix]:
-        out = []
-        while self.pending and self.pending[0].t_s + self.cfg.gnss_latency_s <= now_s + 1e-9:
-            out.append(self.pending.popleft())
+    def deliverable(self, i: int, now_stamp_s: float) -> list[GnssFix]:
+        """Hull i's fixes whose latency has passed by its clock now."""
+        out, queue = [], self.pending[i]
+        while queue and queue[0].t_s + self.cfg.gnss_latency_s <= now_stamp_s + 1e-9:
+            out.append(queue.popleft())
         return out
 
-    def imu(self, t_s: float, yaw_rate_radps: float, accel_body_mps2: F64, dt_s: float) -> ImuSample:
+    def imu(self, t_s: float, yaw_rate_radps: F64, accel_body_mps2: F64, dt_s: float, stamp_offset_s: F64) -> list[ImuSample]:
         c = self.cfg
-        self.gyro_bias += c.gyro_bias_walk * math.sqrt(dt_s) * float(self.rng.standard_normal())
-        self.accel_bias += c.accel_bias_walk * math.sqrt(dt_s) * self.rng.standard_normal(2)
-        gyro = yaw_rate_radps + self.gyro_bias + c.gyro_noise_radps * float(self.rng.standard_normal())
-        acc = accel_body_mps2 + self.accel_bias + c.accel_noise_mps2 * self.rng.standard_normal(2)
-        return ImuSample(t_s, gyro, acc)
+        walk = math.sqrt(dt_s)
+        self.gyro_bias += c.gyro_bias_walk * walk * self.rng.standard_normal(self.n)
+        self.accel_bias += c.accel_bias_walk * walk * self.rng.standard_normal((self.n, 2))
+        gyro = yaw_rate_radps + self.gyro_bias + c.gyro_noise_radps * self.rng.standard_normal(self.n)
+        acc = accel_body_mps2 + self.accel_bias + c.accel_noise_mps2 * self.rng.standard_normal((self.n, 2))
+        stamps = t_s + stamp_offset_s
+        return [ImuSample(float(stamps[i]), float(gyro[i]), acc[i]) for i in range(self.n)]

@@ -1,4 +1,9 @@
-"""One simulated vessel: physics at 100 Hz, sensor readings out, truth kept apart for scoring only."""
+"""Simulated hulls: physics at 100 Hz for one boat or a whole fleet on the same water, sensor readings out,
+truth kept apart for scoring only.
+
+A fleet shares one environment (the same waves, wind and current, felt at each hull's position) and is
+stepped as arrays, so hundreds of hulls cost little more than one.
+"""
 
 from __future__ import annotations
 
@@ -8,10 +13,10 @@ import numpy as np
 import numpy.typing as npt
 from wow_proto.vessel import VesselConstants
 
+from wow_vessel.backend import SensorBatch
 from wow_vessel.sim.environment import Environment
 from wow_vessel.sim.hull import Hull, initial_state
 from wow_vessel.sim.scenario import Scenario
-from wow_vessel.backend import SensorBatch
 from wow_vessel.sim.sensors import SensorConfig, Sensors
 
 F64 = npt.NDArray[np.float64]
@@ -32,7 +37,67 @@ class Truth:
     thrust_n: F64
 
 
+def _world_velocity(s: F64) -> F64:
+    c, sn = np.cos(s[:, 2]), np.sin(s[:, 2])
+    return np.stack([c * s[:, 3] - sn * s[:, 4], sn * s[:, 3] + c * s[:, 4]], axis=1)
+
+
+class SimFleet:
+    def __init__(
+        self,
+        scenario: Scenario,
+        vessel: VesselConstants,
+        poses: list[tuple[float, float, float]],
+        *,
+        seed: int = 0,
+        sensors: SensorConfig | None = None,
+    ) -> None:
+        """poses: each hull's start (x [m; ENU], y [m; ENU], heading [rad])."""
+        rng = np.random.default_rng(seed)
+        self.n = len(poses)
+        self.hull = Hull(vessel)
+        self.env = Environment(scenario, vessel, rng)
+        self.sensors = Sensors(sensors or SensorConfig(), rng, self.n)
+        self.state = np.array([initial_state(*p) for p in poses])
+        self.t_s = 0.0
+        self.dt_s = 1.0 / PHYSICS_HZ
+        self.stamp_offset_s = np.zeros(self.n)
+        """Added to every sensor time stamp: the GPS epoch of the simulation plus any injected clock error [s]."""
+        self._steps = 0
+        self._gnss_every = round(PHYSICS_HZ / self.sensors.cfg.gnss_rate_hz)
+
+    def step(self, thrust_cmd_n: F64) -> list[SensorBatch]:
+        """Advance one physics step under the commanded thrusts (n, 4); return each hull's sensor output."""
+        s, dt = self.state, self.dt_s
+        loads = self.env.loads(s[:, :2], _world_velocity(s), self.t_s)
+        new = self.hull.step(s, thrust_cmd_n, loads, dt)
+        deriv = self.hull.derivative(new, thrust_cmd_n, loads)
+        self.state, self.t_s = new, self.t_s + dt
+        self.env.advance(dt)
+        self._steps += 1
+        # Body-frame specific force of planar motion: ν̇ plus the centripetal terms, as an accelerometer sees.
+        u, v, r = new[:, 3], new[:, 4], new[:, 5]
+        accel_body = np.stack([deriv[:, 3] - v * r, deriv[:, 4] + u * r], axis=1)
+        imu = self.sensors.imu(self.t_s, r, accel_body, dt, self.stamp_offset_s)
+        if self._steps % self._gnss_every == 0:
+            self.sensors.gnss(self.t_s, new[:, :2], _world_velocity(new), self.stamp_offset_s)
+        return [
+            SensorBatch([imu[i]], self.sensors.deliverable(i, self.t_s + float(self.stamp_offset_s[i])))
+            for i in range(self.n)
+        ]
+
+    def truth(self, i: int = 0) -> Truth:
+        s = self.state[i]
+        return Truth(self.t_s, *(float(v) for v in s[:6]), thrust_n=s[6:10].copy())
+
+    def positions(self) -> F64:
+        """Ground-truth positions (n, 2) [m; ENU], for scoring only."""
+        return self.state[:, :2].copy()
+
+
 class SimVessel:
+    """One simulated hull: a fleet of one, with single-boat signatures."""
+
     def __init__(
         self,
         scenario: Scenario,
@@ -44,48 +109,18 @@ class SimVessel:
         heading_rad: float = 0.0,
         sensors: SensorConfig | None = None,
     ) -> None:
-        rng = np.random.default_rng(seed)
-        self.hull = Hull(vessel)
-        self.env = Environment(scenario, vessel, rng)
-        self.sensors = Sensors(sensors or SensorConfig(), rng)
-        self.state = initial_state(x_m, y_m, heading_rad)
-        self.t_s = 0.0
-        self.dt_s = 1.0 / PHYSICS_HZ
-        self._steps = 0
-        self._gnss_every = round(PHYSICS_HZ / self.sensors.cfg.gnss_rate_hz)
+        self.fleet = SimFleet(scenario, vessel, [(x_m, y_m, heading_rad)], seed=seed, sensors=sensors)
 
-    def world_velocity(self, s: F64) -> F64:
-        c, sn = np.cos(s[2]), np.sin(s[2])
-        return np.array([c * s[3] - sn * s[4], sn * s[3] + c * s[4]])
+    @property
+    def t_s(self) -> float:
+        return self.fleet.t_s
+
+    @property
+    def state(self) -> F64:
+        return self.fleet.state[0]
 
     def step(self, thrust_cmd_n: F64) -> SensorBatch:
-        """Advance one physics step under the commanded thrusts; return what the sensors produced."""
-        s = self.state
-        loads = self.env.loads(s[:2], self.world_velocity(s), self.t_s)
-        new = self.hull.step(s, thrust_cmd_n, loads, self.dt_s)
-        deriv = self.hull.derivative(new, thrust_cmd_n, loads)
-        self.state, self.t_s = new, self.t_s + self.dt_s
-        self.env.advance(self.dt_s)
-        self._steps += 1
-        out = SensorBatch()
-        # Body-frame specific force of planar motion: ν̇ plus the centripetal terms, as an accelerometer sees.
-        u, v, r = new[3:6]
-        accel_body = np.array([deriv[3] - v * r, deriv[4] + u * r])
-        out.imu.append(self.sensors.imu(self.t_s, float(new[5]), accel_body, self.dt_s))
-        if self._steps % self._gnss_every == 0:
-            self.sensors.gnss(self.t_s, new[:2].copy(), self.world_velocity(new))
-        out.gnss = self.sensors.deliverable(self.t_s)
-        return out
+        return self.fleet.step(np.asarray(thrust_cmd_n, dtype=np.float64)[None, :])[0]
 
     def truth(self) -> Truth:
-        s = self.state
-        return Truth(
-            self.t_s,
-            float(s[0]),
-            float(s[1]),
-            float(s[2]),
-            float(s[3]),
-            float(s[4]),
-            float(s[5]),
-            s[6:10].copy(),
-        )
+        return self.fleet.truth(0)
