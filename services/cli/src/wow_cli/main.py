@@ -52,6 +52,32 @@ def deploy_render(
         typer.echo(f"wrote {out / 'mosquitto' / name}")
 
 
+_FORWARD = {"allow_extra_args": True, "ignore_unknown_options": True, "help_option_names": []}
+
+
+@app.command(context_settings=_FORWARD)
+def sim(ctx: typer.Context) -> None:
+    """Fly N vessel agents in SITL and score them against ground truth (see `wow sim --help`).
+
+    --vessels N --scenario NAME [--show SHOW] [--duration S] [--workers W] [--json] [--truth-out FILE]
+    """
+    from wow_vessel.cli import main as vessel_main
+
+    raise typer.Exit(vessel_main(["sim", *ctx.args]))
+
+
+vessel_app = typer.Typer(no_args_is_help=True, help="The vessel agent.")
+app.add_typer(vessel_app, name="vessel")
+
+
+@vessel_app.command("run", context_settings=_FORWARD)
+def vessel_run(ctx: typer.Context) -> None:
+    """Run one agent as on a boat (forwards to `wow-vessel run`)."""
+    from wow_vessel.cli import main as vessel_main
+
+    raise typer.Exit(vessel_main(["run", *ctx.args]))
+
+
 @app.command()
 def version() -> None:
     """Print versions."""

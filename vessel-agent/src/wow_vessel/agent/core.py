@@ -318,6 +318,9 @@ class VesselAgent:
         self._pending_load = None
         return self._ack(cmd, now, AckResult.COMPLETED, None) if cmd else None
 
+    def fail_load(self, cmd: Command, now: GpsSeconds, reason: str) -> Ack:
+        return self._ack(cmd, now, AckResult.FAILED, reason)
+
     def take_pending_load(self) -> Command | None:
         cmd, self._pending_load = self._pending_load, None
         return cmd

@@ -6,6 +6,8 @@
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -113,3 +115,26 @@ class SitlFleet:
     def t_s(self) -> float:
         """Simulation time [s; since the simulation began]."""
         return self.sim.t_s
+
+
+class SitlSource:
+    """One simulated boat as a sensor source for ``AgentRuntime``: each poll advances the physics one step,
+    paced to `speed` × real time (0 runs as fast as the CPU allows)."""
+
+    def __init__(self, fleet: SitlFleet, index: int = 0, speed: float = 1.0, clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep) -> None:
+        self.fleet, self.index, self.speed = fleet, index, speed
+        self._clock, self._sleep = clock, sleep
+        self._t0: float | None = None
+
+    def set_speed(self, speed: float) -> None:
+        self.speed, self._t0 = speed, None
+
+    def poll(self) -> SensorBatch:
+        if self._t0 is None:
+            self._t0 = self._clock() - self.fleet.t_s / self.speed if self.speed > 0 else 0.0
+        batch = self.fleet.step()[self.index]
+        if self.speed > 0:
+            ahead = self._t0 + self.fleet.t_s / self.speed - self._clock()
+            if ahead > 0:
+                self._sleep(ahead)
+        return batch

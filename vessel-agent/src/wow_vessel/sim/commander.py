@@ -16,6 +16,7 @@ class Commander:
     key: bytes
     issuer: str = "sitl"
     seq: int = 0
+    lifetime_s: float = COMMAND_LIFETIME_S
 
     def make(self, args: CommandArgs, now: GpsSeconds, vessel_id: str | None = None) -> Command:
         """A fresh, signed command for one vessel, or for the fleet when vessel_id is None."""
@@ -26,7 +27,7 @@ class Commander:
             kind=CommandKind(args.kind),
             seq=self.seq,
             issued_at_gps_s=float(now),
-            expires_at_gps_s=float(now) + COMMAND_LIFETIME_S,
+            expires_at_gps_s=float(now) + self.lifetime_s,
             nonce=secrets.token_hex(16),
             issuer=self.issuer,
             args=args,

@@ -1,0 +1,185 @@
+"""``wow-vessel``: the agent's own entry point, installed on the Pi without any shore package.
+
+    wow-vessel run --id vessel-01 --broker mqtt://shore:1883 [--backend sitl] [--config agent.toml]
+    wow-vessel sim --vessels 24 --scenario lake-moderate [--show SHOW] [--duration S] [--json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import logging
+import os
+import signal
+import sys
+import threading
+from pathlib import Path
+
+from wow_proto.vessel import REFERENCE_VESSEL
+
+from wow_vessel.agent.core import AgentConfig, VesselAgent
+from wow_vessel.config import DEFAULT_CONFIG, AgentFile
+from wow_vessel.hardware import HardwareUnavailable, PiBackend
+from wow_vessel.link import LinkConfig, VesselLink
+from wow_vessel.runtime import AgentRuntime
+from wow_vessel.sim.backend import SitlFleet, SitlSource
+from wow_vessel.sim.fleet import SimReport, SimSpec, run
+from wow_vessel.sim.scenario import SCENARIOS, load_scenario
+
+log = logging.getLogger("wow_vessel")
+
+
+def _run_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--id", dest="vessel_id", help="vessel id (overrides the config file)")
+    p.add_argument("--broker", help="mqtt://[user:password@]host:port (overrides the config file)")
+    p.add_argument("--config", type=Path, help=f"agent config file (default {DEFAULT_CONFIG} if present)")
+    p.add_argument("--backend", choices=("pi", "sitl"), help="hardware or simulation")
+    p.add_argument("--scenario", choices=SCENARIOS, help="SITL environment")
+    p.add_argument("--speed", type=float, default=1.0, help="SITL only: × real time (0 = flat out)")
+    p.add_argument("--x", type=float, default=0.0, help="SITL only: start east [m; local ENU]")
+    p.add_argument("--y", type=float, default=0.0, help="SITL only: start north [m; local ENU]")
+    p.add_argument("--duration", type=float, help="stop after this many seconds of agent time")
+
+
+def _sim_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--vessels", type=int, default=8)
+    p.add_argument("--scenario", choices=SCENARIOS, default="lake-moderate")
+    p.add_argument("--show", type=Path, help="show file; default: the built-in 5-minute test show")
+    p.add_argument("--duration", type=float, help="show seconds to fly (default: all of it)")
+    p.add_argument("--workers", type=int, default=1, help="processes (one per core)")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--truth-out", type=Path, help="write ground truth [t_s, x_m, y_m, heading_rad] at 10 Hz")
+
+
+def _file_config(args: argparse.Namespace) -> AgentFile:
+    path = args.config or (DEFAULT_CONFIG if DEFAULT_CONFIG.exists() else None)
+    base: dict[str, object] = AgentFile.load(path).model_dump() if path else {}
+    for key, value in (("vessel_id", args.vessel_id), ("broker", args.broker), ("backend", args.backend)):
+        if value is not None:
+            base[key] = value
+    if args.scenario:
+        base["scenario"] = args.scenario
+    base.setdefault("backend", "sitl" if args.scenario else "pi")
+    if "show_dir" not in base:
+        base["show_dir"] = Path(os.environ.get("WOW_VESSEL_SHOW_DIR", ".wow-vessel/shows"))
+    return AgentFile.model_validate(base)
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    try:
+        conf = _file_config(args)
+    except (ValueError, OSError) as exc:
+        print(f"wow-vessel: bad configuration: {exc}", file=sys.stderr)
+        return 2
+    key = conf.secret(conf.fleet_key_file, os.environ.get("WOW_FLEET_KEY"))
+    if not key:
+        print("wow-vessel: no fleet signing key (fleet_key_file or WOW_FLEET_KEY)", file=sys.stderr)
+        return 2
+    agent = VesselAgent(
+        AgentConfig(vessel_id=conf.vessel_id, home_x_m=conf.home_x_m, home_y_m=conf.home_y_m),
+        REFERENCE_VESSEL,
+        key.encode(),
+    )
+    if conf.backend == "pi":
+        try:
+            PiBackend()
+        except HardwareUnavailable as exc:
+            print(f"wow-vessel: {exc}", file=sys.stderr)
+            return 3
+    fleet = SitlFleet(load_scenario(conf.scenario), REFERENCE_VESSEL, [(args.x, args.y, 0.3)], seed=hash(conf.vessel_id) % 2**31)
+    password = conf.secret(conf.mqtt_password_file, os.environ.get("WOW_MQTT_PASSWORD"))
+    link = VesselLink(
+        LinkConfig(conf.broker, conf.vessel_id, username=conf.mqtt_username or (conf.vessel_id if password else None), password=password)
+    )
+    runtime = AgentRuntime(agent, fleet.backends[0], SitlSource(fleet, speed=args.speed), link, show_dir=conf.show_dir)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    link.start()
+    log.info("vessel %s running (SITL %s) against %s", conf.vessel_id, conf.scenario, conf.broker)
+    _notify_systemd("READY=1")
+    max_steps = None if args.duration is None else round(args.duration * 100)
+    steps = 0
+    try:
+        while not stop.is_set() and (max_steps is None or steps < max_steps):
+            runtime.step()
+            steps += 1
+            if steps % 100 == 0:  # once a second: the unit's WatchdogSec restarts a stuck loop
+                _notify_systemd("WATCHDOG=1")
+    finally:
+        link.stop()
+    return 0
+
+
+def _notify_systemd(state: str) -> None:
+    """sd_notify without a dependency: the unit's watchdog expects READY and WATCHDOG pings."""
+    path = os.environ.get("NOTIFY_SOCKET")
+    if not path:
+        return
+    import socket
+
+    with socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM) as s:
+        s.connect("\0" + path[1:] if path.startswith("@") else path)
+        s.sendall(state.encode())
+
+
+def report_dict(report: SimReport) -> dict[str, object]:
+    out = dataclasses.asdict(report)
+    out.pop("truth")
+    return out
+
+
+def cmd_sim(args: argparse.Namespace) -> int:
+    if args.vessels < 1:
+        print("wow-vessel sim: --vessels must be at least 1", file=sys.stderr)
+        return 2
+    show = args.show.read_bytes() if args.show else None
+    spec = SimSpec(
+        vessels=args.vessels,
+        scenario=args.scenario,
+        duration_s=args.duration,
+        seed=args.seed,
+        workers=args.workers,
+        keep_truth=args.truth_out is not None,
+    )
+    try:
+        report = run(spec, show)
+    except ValueError as exc:
+        print(f"wow-vessel sim: {exc}", file=sys.stderr)
+        return 2
+    if args.truth_out:
+        args.truth_out.write_text(json.dumps({"rate_hz": 10, "columns": ["t_s", "x_m", "y_m", "heading_rad"], "vessels": report.truth}))
+    if args.json:
+        print(json.dumps(report_dict(report), indent=2))
+    else:
+        _print_table(report)
+    return 0
+
+
+def _print_table(r: SimReport) -> None:
+    print(f"{r.vessels} vessels, {r.scenario}, {r.show_s:.0f} s of show, {r.realtime_factor:.2f}× real time")
+    print(f"fleet: position RMSE {r.pos_rmse_m * 100:.2f} cm, heading RMSE {r.heading_rmse_deg:.2f}°, "
+          f"max {r.max_pos_err_m * 100:.1f} cm, min separation {r.min_separation_m:.2f} m")
+    print(f"control tick p50 {r.tick_p50_ms:.2f} ms, p99 {r.tick_p99_ms:.2f} ms")
+    for v in r.per_vessel:
+        print(f"  {v.vessel_id}: {v.pos_rmse_m * 100:.2f} cm, {v.heading_rmse_deg:.2f}°, max {v.max_pos_err_m * 100:.1f} cm")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="wow-vessel", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True)
+    _run_args(sub.add_parser("run", help="run one agent, as on a boat"))
+    _sim_args(sub.add_parser("sim", help="fly a fleet in SITL and score it against ground truth"))
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    args = build_parser().parse_args(argv)
+    return cmd_run(args) if args.command == "run" else cmd_sim(args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
