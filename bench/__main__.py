@@ -7,7 +7,7 @@ import sys
 
 from bench.common import machine
 
-BENCHES = ["show_file", "planner", "audio", "vessel_tick"]
+BENCHES = ["show_file", "planner", "audio", "vessel_tick", "vessel_sim"]
 
 
 def main(names: list[str]) -> None:

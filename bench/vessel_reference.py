@@ -35,7 +35,12 @@ def reference(ticks: int = 40) -> np.ndarray:
         for i in range(n):
             a_c, b_c = (m[0] for m in mpc.model.jacobians(x_ref[i : i + 1]))
             a_d, b_d = np.eye(6) + a_c * dt, b_c * dt
-            c = x_ref[i] + mpc.model.f(x_ref[i : i + 1], tau_ref[i : i + 1])[0] * dt - a_d @ x_ref[i] - b_d @ tau_ref[i]
+            c = (
+                x_ref[i]
+                + mpc.model.f(x_ref[i : i + 1], tau_ref[i : i + 1])[0] * dt
+                - a_d @ x_ref[i]
+                - b_d @ tau_ref[i]
+            )
             cons += [xs[i + 1] == a_d @ xs[i] + b_d @ us[i] + c, cp.abs(mpc.b_pinv @ us[i]) <= 19.0]
             cost += cp.quad_form(xs[i] - x_ref[i], q) + cp.quad_form(us[i] - tau_ref[i], r)
         cp.Problem(cp.Minimize(cost), cons).solve(solver=cp.OSQP)

@@ -56,14 +56,18 @@ class Solo:
 
     def load(self) -> Ack:
         h = self.show.header.content_hash
-        return self.send(LoadShowArgs(show_id=self.show.header.show_id, content_hash=h, url="http://shore/show"))
+        return self.send(
+            LoadShowArgs(show_id=self.show.header.show_id, content_hash=h, url="http://shore/show")
+        )
 
     def error_now(self) -> tuple[float, float]:
         """Ground-truth position [m] and heading [rad] error against the show at the current show time."""
         assert self.start_gps is not None
         tr = self.backend.truth()
         ref = self.show.state_at("vessel-01", float(self.now) - self.start_gps)
-        return math.hypot(tr.x_m - ref.x_m, tr.y_m - ref.y_m), math.remainder(tr.heading_rad - ref.heading_rad, 2 * math.pi)
+        return math.hypot(tr.x_m - ref.x_m, tr.y_m - ref.y_m), math.remainder(
+            tr.heading_rad - ref.heading_rad, 2 * math.pi
+        )
 
     def truth_xy(self) -> np.ndarray:
         tr = self.backend.truth()

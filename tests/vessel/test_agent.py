@@ -26,11 +26,16 @@ from tests.support.shows import line_show
 from tests.support.solo import Solo
 
 
+def _mode(solo: Solo) -> VesselMode:
+    """The mode now (a call, so the type checker does not pin it from an earlier assert)."""
+    return solo.agent.mode
+
+
 def _armed(solo: Solo, lead_s: float = 3.0) -> None:
     """Load, find the heading, arm, and schedule the start lead_s from now."""
     assert solo.load().result is AckResult.ACCEPTED
     solo.run(0.2)
-    assert solo.agent.mode is VesselMode.LOADED
+    assert _mode(solo) is VesselMode.LOADED
     assert solo.runtime.acks[-1].result is AckResult.COMPLETED
     solo.run(12.0)
     assert solo.agent.nav.ready, "the heading was never found"
@@ -42,12 +47,12 @@ def _armed(solo: Solo, lead_s: float = 3.0) -> None:
 def test_flies_the_show_on_gps_time_from_load_to_finish() -> None:
     solo = Solo(line_show(duration_s=20.0))
     _armed(solo)
-    assert solo.agent.mode is VesselMode.ARMED
+    assert _mode(solo) is VesselMode.ARMED
     solo.run(2.5)  # before the start: holding station at the first pose, dark
     assert np.hypot(*(solo.truth_xy() - [-3.0, 0.0])) < 0.1
     assert solo.agent.actuation(0.0).lights_rgbi.max() == 0
     solo.run(1.0)
-    assert solo.agent.mode is VesselMode.RUNNING
+    assert _mode(solo) is VesselMode.RUNNING
     errors = []
     for _ in range(170):
         solo.run(0.1)
@@ -57,7 +62,7 @@ def test_flies_the_show_on_gps_time_from_load_to_finish() -> None:
     out = solo.agent.actuation(0.0)
     assert out.lights_rgbi[0, 0] == 255 and out.jet_on and out.jet_height_m == pytest.approx(2.0)
     solo.run(3.0)
-    assert solo.agent.mode is VesselMode.FINISHED
+    assert _mode(solo) is VesselMode.FINISHED
     solo.run(3.0)  # holds the last pose
     assert np.hypot(*(solo.truth_xy() - [3.0, 0.0])) < 0.1
 
@@ -69,10 +74,10 @@ def test_hold_stays_put_and_resume_rejoins_the_running_show() -> None:
     assert solo.send(HoldArgs()).result is AckResult.COMPLETED
     held = solo.truth_xy()
     solo.run(4.0)
-    assert solo.agent.mode is VesselMode.HOLD
+    assert _mode(solo) is VesselMode.HOLD
     assert np.hypot(*(solo.truth_xy() - held)) < 0.08
     assert solo.send(ResumeArgs()).result is AckResult.COMPLETED
-    assert solo.agent.mode is VesselMode.RUNNING
+    assert _mode(solo) is VesselMode.RUNNING
     solo.run(6.0)  # the music kept playing: it catches up with where the show is now
     assert solo.error_now()[0] < 0.05
 
@@ -84,7 +89,7 @@ def test_abort_station_keeps_with_safe_lights_and_lights_off_darkens() -> None:
     assert solo.send(LightsOffArgs()).result is AckResult.COMPLETED
     out = solo.agent.actuation(0.0)
     assert np.array_equal(out.lights_rgbi, DARK) and not out.jet_on
-    assert solo.agent.mode is VesselMode.RUNNING and VesselFault.DARKENED in solo.agent.faults
+    assert _mode(solo) is VesselMode.RUNNING and VesselFault.DARKENED in solo.agent.faults
     solo.send(LightsOnArgs())
     solo.run(0.2)
     assert solo.agent.actuation(0.0).lights_rgbi[0, 0] == 255
@@ -92,7 +97,7 @@ def test_abort_station_keeps_with_safe_lights_and_lights_off_darkens() -> None:
     here = solo.truth_xy()
     solo.run(3.0)
     out = solo.agent.actuation(0.0)
-    assert solo.agent.mode is VesselMode.ABORTED
+    assert _mode(solo) is VesselMode.ABORTED
     assert np.array_equal(out.lights_rgbi, SAFE_LIGHTS) and not out.jet_on
     assert np.hypot(*(solo.truth_xy() - here)) < 0.15
 
@@ -103,7 +108,7 @@ def test_return_to_shore_drives_home() -> None:
     solo.run(3.0)
     assert solo.send(ReturnToShoreArgs(speed_mps=0.5)).result is AckResult.COMPLETED
     solo.run(25.0)
-    assert solo.agent.mode is VesselMode.RETURNING
+    assert _mode(solo) is VesselMode.RETURNING
     assert np.hypot(*(solo.truth_xy() - [-3.0, -6.0])) < 0.1
 
 
@@ -111,9 +116,9 @@ def test_geofence_breach_holds_and_reports() -> None:
     solo = Solo(line_show(duration_s=30.0, speed_mps=0.5, area_half_m=4.0))
     _armed(solo, lead_s=1.0)
     solo.run(10.0)  # the show path leaves the 8 m square (plus 1 m margin) at x = 5 m, after 16 s
-    assert solo.agent.mode is VesselMode.RUNNING
+    assert _mode(solo) is VesselMode.RUNNING
     solo.run(10.0)
-    assert solo.agent.mode is VesselMode.HOLD
+    assert _mode(solo) is VesselMode.HOLD
     assert VesselFault.GEOFENCE in solo.agent.faults
     assert np.array_equal(solo.agent.actuation(0.0).lights_rgbi, SAFE_LIGHTS)
     assert solo.truth_xy()[0] < 5.3
@@ -125,7 +130,7 @@ def test_invalid_gps_time_holds_and_refuses_to_resume_until_valid() -> None:
     solo.run(4.0)
     solo.backend.clock_status = ClockStatus.INVALID
     solo.run(0.3)
-    assert solo.agent.mode is VesselMode.HOLD and VesselFault.GPS_TIME_INVALID in solo.agent.faults
+    assert _mode(solo) is VesselMode.HOLD and VesselFault.GPS_TIME_INVALID in solo.agent.faults
     assert solo.send(ResumeArgs()).result is AckResult.REJECTED
     solo.backend.clock_status = ClockStatus.SYNCED
     solo.run(0.3)
@@ -139,7 +144,7 @@ def test_low_battery_returns_to_shore() -> None:
     solo.run(3.0)
     solo.backend.battery.soc = 0.1
     solo.run(0.3)
-    assert solo.agent.mode is VesselMode.RETURNING and VesselFault.LOW_BATTERY in solo.agent.faults
+    assert _mode(solo) is VesselMode.RETURNING and VesselFault.LOW_BATTERY in solo.agent.faults
     solo.run(20.0)
     assert np.hypot(*(solo.truth_xy() - [-3.0, -5.0])) < 0.1
 
@@ -164,11 +169,11 @@ def test_refuses_commands_out_of_order_and_bad_shows() -> None:
     solo.raw = raw[:-20] + b"garbage-garbage-garb"
     solo.load()
     solo.run(0.2)
-    assert solo.runtime.acks[-1].result is AckResult.FAILED and solo.agent.mode is VesselMode.IDLE
+    assert solo.runtime.acks[-1].result is AckResult.FAILED and _mode(solo) is VesselMode.IDLE
     solo.raw = raw
     solo.load()
     solo.run(0.2)
-    assert solo.agent.mode is VesselMode.LOADED
+    assert _mode(solo) is VesselMode.LOADED
     assert solo.send(ArmArgs(content_hash="0" * 64)).result is AckResult.REJECTED
     assert solo.send(StartAtArgs(start_gps_time_s=float(solo.now) + 5)).result is AckResult.REJECTED
     solo.run(12.0)
@@ -178,3 +183,18 @@ def test_refuses_commands_out_of_order_and_bad_shows() -> None:
     assert solo.send(SetParamArgs(name="geofence.margin_m", value=2.0)).result is AckResult.COMPLETED
     assert solo.agent.cfg.geofence_margin_m == 2.0
     assert solo.send(SetParamArgs(name="motor.kill", value=1.0)).result is AckResult.REJECTED
+
+
+def test_the_players_spline_is_the_shows_own_curve() -> None:
+    from wow_proto.show_sampler import Show
+    from wow_vessel.agent.player import ShowPlayer
+    from wow_vessel.sim import testshow
+
+    raw = testshow.build(3)
+    player = ShowPlayer.from_bytes(raw, "vessel-02")
+    show = Show.from_bytes(raw)
+    t = np.linspace(-5.0, 305.0, 2001)
+    m = show.motion_at("vessel-02", t)
+    x, y, psi = player.pose(t)
+    assert np.allclose(x, m["x_m"], atol=1e-9) and np.allclose(y, m["y_m"], atol=1e-9)
+    assert np.allclose(psi, m["heading_rad"], atol=1e-9)

@@ -6,9 +6,9 @@ import math
 
 import numpy as np
 import pytest
-from wow_proto.vessel import REFERENCE_VESSEL as V
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from wow_proto.vessel import REFERENCE_VESSEL as V
 from wow_vessel.estimation.ekf import PSI, Ekf, initial_covariance, wrap
 from wow_vessel.estimation.init import HeadingBank
 from wow_vessel.sim.scenario import load_scenario

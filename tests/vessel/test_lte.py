@@ -6,7 +6,6 @@ import socket
 import threading
 import time
 
-import pytest
 from wow_vessel.sim.lte import LteEmulator, LteProfile, LteThread
 
 
@@ -33,10 +32,22 @@ def _echo(conn: socket.socket) -> None:
             conn.sendall(data)
 
 
+def _dead(conn: socket.socket) -> bool:
+    """True when the peer has closed or reset the connection."""
+    try:
+        conn.sendall(b"y")
+        return conn.recv(1) == b""
+    except OSError:
+        return True
+
+
 def test_round_trips_take_two_one_way_latencies_and_keep_order() -> None:
     srv, port = _echo_server()
     profile = LteProfile(latency_min_s=0.08, latency_max_s=0.12, jitter_s=0.0, loss=0.0)
-    with LteThread(LteEmulator(("127.0.0.1", port), profile)) as lte, socket.create_connection(("127.0.0.1", lte.port)) as c:
+    with (
+        LteThread(LteEmulator(("127.0.0.1", port), profile)) as lte,
+        socket.create_connection(("127.0.0.1", lte.port)) as c,
+    ):
         rtts = []
         for i in range(5):
             t0 = time.monotonic()
@@ -47,7 +58,7 @@ def test_round_trips_take_two_one_way_latencies_and_keep_order() -> None:
             rtts.append(time.monotonic() - t0)
             assert got == f"ping-{i};".encode()
     srv.close()
-    assert 0.16 <= min(rtts) and max(rtts) < 0.4
+    assert min(rtts) >= 0.16 and max(rtts) < 0.4
 
 
 def test_a_blackout_cuts_open_links_and_refuses_new_ones_until_it_ends() -> None:
@@ -61,10 +72,8 @@ def test_a_blackout_cuts_open_links_and_refuses_new_ones_until_it_ends() -> None
         c.sendall(b"x")
         assert c.recv(1) == b"x"
         time.sleep(0.6)  # inside the window: the open connection was cut
-        with pytest.raises(OSError):
-            c.sendall(b"y" * 100_000)
-            if not c.recv(1):
-                raise ConnectionResetError
+        c.settimeout(1)
+        assert _dead(c)
         c.close()
         with socket.create_connection(("127.0.0.1", lte.port)) as refused:
             refused.settimeout(1)

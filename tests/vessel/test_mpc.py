@@ -1,4 +1,5 @@
-"""MPC plus wave compensation on the SITL hull (true state fed back, to isolate the controller): a step and a\nmoving circle, in calm water and in lake-moderate waves."""
+"""MPC plus wave compensation on the SITL hull (true state fed back, to isolate the controller): a step
+and a moving circle, in calm water and in lake-moderate waves."""
 
 from __future__ import annotations
 

@@ -104,12 +104,7 @@ class Show:
     def state_at(self, vessel_id: str, t_s: float) -> VesselSample:
         """Expected state of a vessel at show time t_s (clamped to the show)."""
         m = self.motion_at(vessel_id, [t_s])
-        tr = self._tracks[vessel_id]
-        li = self._hold_index(t_s, self.header.light_rate_hz, len(tr.lights))
-        jdt = 1.0 / self.header.jet_rate_hz
-        jidx, jfrac = self._locate(np.asarray([t_s]), jdt, len(tr.jet_h))
-        jet_h = float(tr.jet_h[jidx[0]] * (1 - jfrac[0]) + tr.jet_h[jidx[0] + 1] * jfrac[0])
-        ji = self._hold_index(t_s, self.header.jet_rate_hz, len(tr.jet_on))
+        lights, jet_on, jet_h = self.payload_at(vessel_id, t_s)
         return VesselSample(
             t_s=float(np.clip(t_s, 0.0, self.header.duration_s)),
             x_m=float(m["x_m"][0]),
@@ -118,10 +113,20 @@ class Show:
             vx_mps=float(m["vx_mps"][0]),
             vy_mps=float(m["vy_mps"][0]),
             yaw_rate_radps=float(m["yaw_rate_radps"][0]),
-            lights_rgbi=tr.lights[li].copy(),
+            lights_rgbi=lights,
             jet_height_m=jet_h,
-            jet_on=bool(tr.jet_on[ji]),
+            jet_on=jet_on,
         )
+
+    def payload_at(self, vessel_id: str, t_s: float) -> tuple[npt.NDArray[np.uint8], bool, float]:
+        """Lights [3 zones × rgbi], jet valve and jet height [m] at show time t_s, without the motion."""
+        tr = self._tracks[vessel_id]
+        li = self._hold_index(t_s, self.header.light_rate_hz, len(tr.lights))
+        jdt = 1.0 / self.header.jet_rate_hz
+        jidx, jfrac = self._locate(np.asarray([t_s]), jdt, len(tr.jet_h))
+        jet_h = float(tr.jet_h[jidx[0]] * (1 - jfrac[0]) + tr.jet_h[jidx[0] + 1] * jfrac[0])
+        ji = self._hold_index(t_s, self.header.jet_rate_hz, len(tr.jet_on))
+        return tr.lights[li].copy(), bool(tr.jet_on[ji]), jet_h
 
     def _locate(self, t: F64, dt: float, n: int) -> tuple[npt.NDArray[np.intp], F64]:
         pos = np.clip(t, 0.0, self.header.duration_s) / dt

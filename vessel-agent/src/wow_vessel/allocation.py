@@ -24,5 +24,5 @@ def allocation_matrix(vessel: VesselConstants) -> F64:
 def allocate(tau: F64, b_pinv: F64, t_max_n: float) -> F64:
     """Minimum-norm thrusts for τ, scaled down together when any thruster would saturate (keeps direction)."""
     thrust = b_pinv @ tau
-    peak = max(abs(float(t)) for t in thrust)
+    peak = max(map(abs, thrust.tolist()))
     return thrust * (t_max_n / peak) if peak > t_max_n else thrust

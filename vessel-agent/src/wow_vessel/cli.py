@@ -1,7 +1,7 @@
 """``wow-vessel``: the agent's own entry point, installed on the Pi without any shore package.
 
-    wow-vessel run --id vessel-01 --broker mqtt://shore:1883 [--backend sitl] [--config agent.toml]
-    wow-vessel sim --vessels 24 --scenario lake-moderate [--show SHOW] [--duration S] [--json]
+wow-vessel run --id vessel-01 --broker mqtt://shore:1883 [--backend sitl] [--config agent.toml]
+wow-vessel sim --vessels 24 --scenario lake-moderate [--show SHOW] [--duration S] [--json]
 """
 
 from __future__ import annotations
@@ -20,7 +20,7 @@ from wow_proto.vessel import REFERENCE_VESSEL
 
 from wow_vessel.agent.core import AgentConfig, VesselAgent
 from wow_vessel.config import DEFAULT_CONFIG, AgentFile
-from wow_vessel.hardware import HardwareUnavailable, PiBackend
+from wow_vessel.hardware import HardwareUnavailableError, PiBackend
 from wow_vessel.link import LinkConfig, VesselLink
 from wow_vessel.runtime import AgentRuntime
 from wow_vessel.sim.backend import SitlFleet, SitlSource
@@ -85,15 +85,27 @@ def cmd_run(args: argparse.Namespace) -> int:
     if conf.backend == "pi":
         try:
             PiBackend()
-        except HardwareUnavailable as exc:
+        except HardwareUnavailableError as exc:
             print(f"wow-vessel: {exc}", file=sys.stderr)
             return 3
-    fleet = SitlFleet(load_scenario(conf.scenario), REFERENCE_VESSEL, [(args.x, args.y, 0.3)], seed=hash(conf.vessel_id) % 2**31)
+    fleet = SitlFleet(
+        load_scenario(conf.scenario),
+        REFERENCE_VESSEL,
+        [(args.x, args.y, 0.3)],
+        seed=hash(conf.vessel_id) % 2**31,
+    )
     password = conf.secret(conf.mqtt_password_file, os.environ.get("WOW_MQTT_PASSWORD"))
     link = VesselLink(
-        LinkConfig(conf.broker, conf.vessel_id, username=conf.mqtt_username or (conf.vessel_id if password else None), password=password)
+        LinkConfig(
+            conf.broker,
+            conf.vessel_id,
+            username=conf.mqtt_username or (conf.vessel_id if password else None),
+            password=password,
+        )
     )
-    runtime = AgentRuntime(agent, fleet.backends[0], SitlSource(fleet, speed=args.speed), link, show_dir=conf.show_dir)
+    runtime = AgentRuntime(
+        agent, fleet.backends[0], SitlSource(fleet, speed=args.speed), link, show_dir=conf.show_dir
+    )
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -150,7 +162,11 @@ def cmd_sim(args: argparse.Namespace) -> int:
         print(f"wow-vessel sim: {exc}", file=sys.stderr)
         return 2
     if args.truth_out:
-        args.truth_out.write_text(json.dumps({"rate_hz": 10, "columns": ["t_s", "x_m", "y_m", "heading_rad"], "vessels": report.truth}))
+        args.truth_out.write_text(
+            json.dumps(
+                {"rate_hz": 10, "columns": ["t_s", "x_m", "y_m", "heading_rad"], "vessels": report.truth}
+            )
+        )
     if args.json:
         print(json.dumps(report_dict(report), indent=2))
     else:
@@ -160,11 +176,16 @@ def cmd_sim(args: argparse.Namespace) -> int:
 
 def _print_table(r: SimReport) -> None:
     print(f"{r.vessels} vessels, {r.scenario}, {r.show_s:.0f} s of show, {r.realtime_factor:.2f}× real time")
-    print(f"fleet: position RMSE {r.pos_rmse_m * 100:.2f} cm, heading RMSE {r.heading_rmse_deg:.2f}°, "
-          f"max {r.max_pos_err_m * 100:.1f} cm, min separation {r.min_separation_m:.2f} m")
+    print(
+        f"fleet: position RMSE {r.pos_rmse_m * 100:.2f} cm, heading RMSE {r.heading_rmse_deg:.2f}°, "
+        f"max {r.max_pos_err_m * 100:.1f} cm, min separation {r.min_separation_m:.2f} m"
+    )
     print(f"control tick p50 {r.tick_p50_ms:.2f} ms, p99 {r.tick_p99_ms:.2f} ms")
     for v in r.per_vessel:
-        print(f"  {v.vessel_id}: {v.pos_rmse_m * 100:.2f} cm, {v.heading_rmse_deg:.2f}°, max {v.max_pos_err_m * 100:.1f} cm")
+        print(
+            f"  {v.vessel_id}: {v.pos_rmse_m * 100:.2f} cm, {v.heading_rmse_deg:.2f}°, "
+            f"max {v.max_pos_err_m * 100:.1f} cm"
+        )
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -16,7 +16,9 @@ class AgentFile(BaseModel):
 
     vessel_id: str = Field(pattern=r"^[a-z0-9][a-z0-9-]{0,31}$")
     broker: str = Field(description="mqtt://host:port of the shore broker")
-    mqtt_username: str | None = Field(default=None, description="Defaults to the vessel id, as the ACL expects")
+    mqtt_username: str | None = Field(
+        default=None, description="Defaults to the vessel id, as the ACL expects"
+    )
     mqtt_password_file: Path | None = Field(default=None, description="File holding the MQTT password")
     fleet_key_file: Path | None = Field(default=None, description="File holding the command signing key")
     show_dir: Path = Field(default=Path("/var/lib/wow-vessel/shows"), description="Show store on the SD card")

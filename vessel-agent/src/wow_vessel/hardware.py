@@ -27,7 +27,7 @@ LEDS_PER_ZONE = (24, 36, 24)
 DRIVERS = ("pigpio", "spidev", "serial")
 
 
-class HardwareUnavailable(RuntimeError):
+class HardwareUnavailableError(RuntimeError):
     """This machine is not a wired Way of Water boat."""
 
 
@@ -57,7 +57,7 @@ class PiBackend:
     def __init__(self) -> None:
         missing = missing_drivers()
         if missing:
-            raise HardwareUnavailable(
+            raise HardwareUnavailableError(
                 f"the Pi backend needs {', '.join(missing)} (install on the boat); use --backend sitl here"
             )
-        raise HardwareUnavailable("no ESC, LED, GNSS or IMU device answered; is this the boat's Pi?")
+        raise HardwareUnavailableError("no ESC, LED, GNSS or IMU device answered; is this the boat's Pi?")

@@ -22,6 +22,7 @@ import paho.mqtt.client as mqtt
 from paho.mqtt.enums import CallbackAPIVersion
 from paho.mqtt.packettypes import PacketTypes
 from paho.mqtt.properties import Properties
+from paho.mqtt.reasoncodes import ReasonCode
 from pydantic import BaseModel, ValidationError
 from wow_proto import topics
 from wow_proto.commands import Ack, Command
@@ -85,7 +86,9 @@ class VesselLink:
             c.username_pw_set(cfg.username or user, cfg.password or password)
         offline = VesselStatus.offline(vid).to_json_bytes()
         c.will_set(self._topics["status"], offline, qos=1, retain=True)
-        c.reconnect_delay_set(min_delay=max(1, round(cfg.reconnect_min_s)), max_delay=round(cfg.reconnect_max_s))
+        c.reconnect_delay_set(
+            min_delay=max(1, round(cfg.reconnect_min_s)), max_delay=round(cfg.reconnect_max_s)
+        )
         c.max_queued_messages_set(ACK_BUFFER)
         c.on_connect = self._on_connect
         c.on_disconnect = self._on_disconnect
@@ -97,7 +100,7 @@ class VesselLink:
     def start(self) -> None:
         # A persistent session: the broker keeps the subscriptions and queues QoS 1 commands through a
         # short outage (each still carries its own expiry, which the broker and the gate both honour).
-        props = Properties(PacketTypes.CONNECT)
+        props = Properties(PacketTypes.CONNECT)  # type: ignore[no-untyped-call]
         props.SessionExpiryInterval = SESSION_EXPIRY_S
         self._client.connect_async(
             self._host, self._port, keepalive=self.cfg.keepalive_s, clean_start=False, properties=props
@@ -141,7 +144,11 @@ class VesselLink:
 
     def stats(self, rtt_ms: float | None = None) -> LinkStats:
         return LinkStats(
-            rtt_ms=rtt_ms, tx_msgs=self.tx, rx_msgs=self.rx, dropped_msgs=self.dropped, reconnects=self.reconnects
+            rtt_ms=rtt_ms,
+            tx_msgs=self.tx,
+            rx_msgs=self.rx,
+            dropped_msgs=self.dropped,
+            reconnects=self.reconnects,
         )
 
     def _flush_acks(self) -> None:
@@ -155,7 +162,7 @@ class VesselLink:
         spec = topics.spec_of(topic)
         props = None
         if spec.message_expiry_s is not None:
-            props = Properties(PacketTypes.PUBLISH)
+            props = Properties(PacketTypes.PUBLISH)  # type: ignore[no-untyped-call]
             props.MessageExpiryInterval = spec.message_expiry_s
         info = self._client.publish(
             topic, model.model_dump_json().encode(), qos=spec.qos, retain=spec.retain, properties=props
@@ -167,18 +174,20 @@ class VesselLink:
         return info
 
     # ---- paho callbacks (network thread) -----------------------------------------------------------
-    def _on_connect(self, client: mqtt.Client, userdata: object, flags: object, rc: object, props: object) -> None:
+    def _on_connect(
+        self, client: mqtt.Client, userdata: object, flags: object, rc: object, props: object
+    ) -> None:
         if getattr(rc, "is_failure", False):
             log.warning("broker refused the connection: %s", rc)
             return
         if self._ever_connected:
             self.reconnects += 1
         self._ever_connected = True
-        client.subscribe(
-            [(self._topics["cmd"], 1), (self._topics["fleet"], 1), (self._topics["rtk"], 0)]
-        )
+        client.subscribe([(self._topics["cmd"], 1), (self._topics["fleet"], 1), (self._topics["rtk"], 0)])
 
-    def _on_subscribe(self, client: mqtt.Client, userdata: object, mid: int, codes: list[object], props: object) -> None:
+    def _on_subscribe(
+        self, client: mqtt.Client, userdata: object, mid: int, codes: list[ReasonCode], props: Properties
+    ) -> None:
         # Up only once the broker has the subscriptions: a command sent before that would be lost.
         refused = [c for c in codes if getattr(c, "is_failure", False)]
         if refused:
@@ -189,14 +198,16 @@ class VesselLink:
         self._flush_acks()
         log.info("link up to %s:%s", self._host, self._port)
 
-    def _on_disconnect(self, client: mqtt.Client, userdata: object, flags: object, rc: object, props: object) -> None:
+    def _on_disconnect(
+        self, client: mqtt.Client, userdata: object, flags: object, rc: object, props: object
+    ) -> None:
         self._connected.clear()
         log.warning("link down (%s); paho reconnects with backoff", rc)
 
     def _on_message(self, client: mqtt.Client, userdata: object, msg: mqtt.MQTTMessage) -> None:
         self.rx += 1
         try:
-            item = self._parse(msg.topic, msg.payload)
+            item = self._parse(msg.topic, bytes(msg.payload))
         except (ValidationError, ValueError) as exc:
             self.malformed += 1
             log.warning("dropped malformed message on %s: %s", msg.topic, str(exc).splitlines()[0])

@@ -16,7 +16,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.commands import Ack, AckResult, Command, CommandKind, ReturnToShoreArgs, SetParamArgs, StartAtArgs
+from wow_proto.commands import (
+    Ack,
+    AckResult,
+    Command,
+    CommandKind,
+    ReturnToShoreArgs,
+    SetParamArgs,
+    StartAtArgs,
+)
 from wow_proto.telemetry import ClockStatus, VesselFault, VesselMode
 from wow_proto.timebase import GpsSeconds, ShowSeconds, show_time
 from wow_proto.vessel import VesselConstants
@@ -25,7 +33,7 @@ from wow_vessel.agent.gate import CommandGate
 from wow_vessel.agent.geofence import outside_by_m
 from wow_vessel.agent.modes import transition
 from wow_vessel.agent.navigator import Navigator
-from wow_vessel.agent.player import ShowPlayer, ShowRejected
+from wow_vessel.agent.player import ShowPlayer, ShowRejectedError
 from wow_vessel.allocation import allocate
 from wow_vessel.backend import DARK, Actuation, ClockReading, GnssFix, ImuSample
 from wow_vessel.control.mpc import Mpc, MpcConfig, unwrap_near
@@ -35,6 +43,8 @@ from wow_vessel.control.wave import WaveCompensator, WaveConfig
 F64 = npt.NDArray[np.float64]
 SAFE_LIGHTS = np.array([[255, 120, 0, 60]] * 3, dtype=np.uint8)
 """Abort lights: steady dim amber on every zone, so the boat stays visible but out of the show."""
+GEOFENCE_EVERY = 5
+"""Control ticks between geofence checks: at 0.6 m/s a boat moves 0.3 m in that time [1]."""
 LATE_START_S = 1.0
 """A start time further in the past than this is refused: the boat would join mid-show [s]."""
 
@@ -60,7 +70,10 @@ class AgentConfig:
 
     def set_param(self, name: str, value: float | bool | str) -> str | None:
         """Apply an operator's set_param; returns why not, or None."""
-        tunable = {"geofence.margin_m": "geofence_margin_m", "failsafe.battery_return_soc": "battery_return_soc"}
+        tunable = {
+            "geofence.margin_m": "geofence_margin_m",
+            "failsafe.battery_return_soc": "battery_return_soc",
+        }
         if name not in tunable or isinstance(value, bool) or not isinstance(value, float | int):
             return f"unknown or non-numeric parameter {name!r}; tunable: {', '.join(sorted(tunable))}"
         setattr(self, tunable[name], float(value))
@@ -115,6 +128,7 @@ class VesselAgent:
         self._last_imu_t: float | None = None
         self._last_gps: GpsSeconds = GpsSeconds(0.0)
         self._pending_load: Command | None = None
+        self._ticks = 0
         self._payload_now: tuple[npt.NDArray[np.uint8], bool, float] = (DARK, False, 0.0)
         """Lights and jet, refreshed every control tick (the show samples them at ≤ 10 Hz anyway)."""
 
@@ -163,7 +177,9 @@ class VesselAgent:
             self._payload_now = self._payload()
             return
         self.faults.discard(VesselFault.HEADING_UNCONVERGED)
-        self._check_geofence()
+        self._ticks += 1
+        if self._ticks % GEOFENCE_EVERY == 0:
+            self._check_geofence()
         self._advance_show(clock.gps_s)
         self._payload_now = self._payload()
         if self._plan.pose is None and self.mode is not VesselMode.IDLE:
@@ -200,9 +216,14 @@ class VesselAgent:
 
     def _check_battery(self, soc: float) -> None:
         low = soc < self.cfg.battery_return_soc
-        if low and VesselFault.LOW_BATTERY not in self.faults and self.mode not in (
-            VesselMode.IDLE,
-            VesselMode.RETURNING,
+        if (
+            low
+            and VesselFault.LOW_BATTERY not in self.faults
+            and self.mode
+            not in (
+                VesselMode.IDLE,
+                VesselMode.RETURNING,
+            )
         ):
             self._enter_return(0.4)
         if low:
@@ -232,7 +253,11 @@ class VesselAgent:
             self._replan()
 
     def show_time_s(self) -> ShowSeconds | None:
-        if self.start_gps_s is None or self.mode not in (VesselMode.RUNNING, VesselMode.HOLD, VesselMode.FINISHED):
+        if self.start_gps_s is None or self.mode not in (
+            VesselMode.RUNNING,
+            VesselMode.HOLD,
+            VesselMode.FINISHED,
+        ):
             return None
         return show_time(self._last_gps, self.start_gps_s)
 
@@ -271,7 +296,9 @@ class VesselAgent:
         self.mode = VesselMode.RETURNING
         if self.nav.ready:
             home = (self.cfg.home_x_m, self.cfg.home_y_m)
-            self._plan = _Plan(_straight_line(self.nav.pose()[:3], home, speed_mps, float(self._last_gps)), "home")
+            self._plan = _Plan(
+                _straight_line(self.nav.pose()[:3], home, speed_mps, float(self._last_gps)), "home"
+            )
         else:
             self._plan = _Plan(None, "home")
 
@@ -291,7 +318,7 @@ class VesselAgent:
         """Run a command; the ack says what happened. Load-show only starts here (see ``load_show``)."""
         reason = self.gate.check(cmd, now)
         if reason is None:
-            target, reason = transition(self.mode, cmd.kind)
+            _, reason = transition(self.mode, cmd.kind)
         if reason is not None:
             return self._ack(cmd, now, AckResult.REJECTED, reason)
         result, reason = self._apply(cmd, now)
@@ -306,12 +333,18 @@ class VesselAgent:
         self._pending_load = cmd
         return AckResult.ACCEPTED, "fetching the show"
 
-    def load_show(self, raw: bytes, expected_hash: str | None, now: GpsSeconds, cmd: Command | None = None) -> Ack | None:
+    def load_show(
+        self, raw: bytes, expected_hash: str | None, now: GpsSeconds, cmd: Command | None = None
+    ) -> Ack | None:
         """Verify and take a show (bytes fetched by the runtime). Returns the completing ack for cmd."""
         try:
-            player = ShowPlayer(raw, self.cfg.vessel_id, expected_hash)
-        except ShowRejected as exc:
+            player = ShowPlayer.from_bytes(raw, self.cfg.vessel_id, expected_hash)
+        except ShowRejectedError as exc:
             return self._ack(cmd, now, AckResult.FAILED, str(exc)) if cmd else None
+        return self.take_show(player, now, cmd)
+
+    def take_show(self, player: ShowPlayer, now: GpsSeconds, cmd: Command | None = None) -> Ack | None:
+        """Take a verified show; returns the completing ack for cmd."""
         self.player, self.start_gps_s = player, None
         self.mode = VesselMode.LOADED
         self._replan()

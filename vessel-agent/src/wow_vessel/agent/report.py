@@ -31,7 +31,13 @@ def lights_of(out: Actuation) -> LightState:
 
 
 def telemetry(
-    agent: VesselAgent, seq: int, clock: ClockReading, out: Actuation, soc: float, voltage_v: float, link: LinkStats
+    agent: VesselAgent,
+    seq: int,
+    clock: ClockReading,
+    out: Actuation,
+    soc: float,
+    voltage_v: float,
+    link: LinkStats,
 ) -> Telemetry:
     x = agent.nav.pose()
     show_t = agent.show_time_s()
@@ -51,7 +57,12 @@ def telemetry(
         uncertainty=StateUncertainty(
             position_std_m=agent.nav.position_std_m, heading_std_rad=agent.nav.heading_std_rad
         ),
-        thrust_n=(float(out.thrust_n[0]), float(out.thrust_n[1]), float(out.thrust_n[2]), float(out.thrust_n[3])),
+        thrust_n=(
+            float(out.thrust_n[0]),
+            float(out.thrust_n[1]),
+            float(out.thrust_n[2]),
+            float(out.thrust_n[3]),
+        ),
         lights=lights_of(out),
         jet=JetState(on=out.jet_on, height_m=float(np.clip(out.jet_height_m, 0.0, 6.0))),
         battery=BatteryState(voltage_v=voltage_v, state_of_charge=float(np.clip(soc, 0.0, 1.0))),

@@ -168,7 +168,12 @@ class Mpc:
         ab = np.concatenate([a_d, b_d], axis=2)
         f = np.zeros((n, NX))
         f[:, :NS] = self.model.f(xs, taus, force_w)
-        c = x_ref[:n] + f * dt - np.einsum("kij,kj->ki", a_d, x_ref[:n]) - np.einsum("kij,kj->ki", b_d, tau_ref)
+        c = (
+            x_ref[:n]
+            + f * dt
+            - np.einsum("kij,kj->ki", a_d, x_ref[:n])
+            - np.einsum("kij,kj->ki", b_d, tau_ref)
+        )
         data[self._ab_idx] = ab
         self.l[:NX] = self.u[:NX] = -x0
         self.l[NX : NX * (n + 1)] = self.u[NX : NX * (n + 1)] = -c.ravel()
@@ -187,6 +192,7 @@ class Mpc:
 
 
 def unwrap_near(angles: F64, reference: float) -> F64:
-    """Shift a heading sequence by whole turns so its first value is within π of `reference`."""
+    """Shift a continuous heading sequence (horizon_reference unwraps it) by whole turns so that its first
+    value is within π of `reference`."""
     shift = 2 * math.pi * round((reference - float(angles[0])) / (2 * math.pi))
-    return np.asarray(np.unwrap(angles) + shift, dtype=np.float64)
+    return angles + shift

@@ -54,7 +54,9 @@ def _clip(value: float, limit: float) -> float:
 
 
 class WaveCompensator:
-    def __init__(self, model: ControlModel, b_alloc: F64, thruster_lag_s: float, cfg: WaveConfig | None = None):
+    def __init__(
+        self, model: ControlModel, b_alloc: F64, thruster_lag_s: float, cfg: WaveConfig | None = None
+    ):
         self.model, self.b_alloc, self.lag_s = model, b_alloc, thruster_lag_s
         self.cfg = cfg or WaveConfig()
         self.delivered = np.zeros(3)
@@ -95,8 +97,14 @@ class WaveCompensator:
         fx, fy = _rot(heading_rad, fbx, fby)
         fx, fy = _clip(fx, limit), _clip(fy, limit)
         a_fast, a_slow, _ = self._alphas(dt_s)
-        self.fast_w = (self.fast_w[0] + a_fast * (fx - self.fast_w[0]), self.fast_w[1] + a_fast * (fy - self.fast_w[1]))
-        self.slow_w = (self.slow_w[0] + a_slow * (fx - self.slow_w[0]), self.slow_w[1] + a_slow * (fy - self.slow_w[1]))
+        self.fast_w = (
+            self.fast_w[0] + a_fast * (fx - self.fast_w[0]),
+            self.fast_w[1] + a_fast * (fy - self.fast_w[1]),
+        )
+        self.slow_w = (
+            self.slow_w[0] + a_slow * (fx - self.slow_w[0]),
+            self.slow_w[1] + a_slow * (fy - self.slow_w[1]),
+        )
         band = (self.fast_w[0] - self.slow_w[0], self.fast_w[1] - self.slow_w[1])
         self._band_rate = ((band[0] - self._band[0]) / dt_s, (band[1] - self._band[1]) / dt_s)
         self._band = band

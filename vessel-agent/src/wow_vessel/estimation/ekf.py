@@ -27,8 +27,8 @@ import numpy.typing as npt
 F64 = npt.NDArray[np.float64]
 N = 8
 X, Y, PSI, U, V, BG, BAX, BAY = range(N)
-HISTORY_S = 0.6
-"""IMU history kept for late fixes [s]; RTK latency is ~50 ms."""
+HISTORY_SAMPLES = 64
+"""IMU samples kept for late fixes: 0.64 s at 100 Hz, where RTK latency is ~50 ms [1]."""
 MAX_COV_STEP_S = 0.15
 """Longest covariance step without a fix before the covariance is brought forward anyway [s]."""
 FIX_LAG_S = 0.1
@@ -109,7 +109,7 @@ class Ekf:
         """Time of the newest IMU sample [s; GPS time]."""
         self._p_t_s: float | None = None
         """The epoch the covariance belongs to [s; GPS time]."""
-        self.history: deque[_Sample] = deque()
+        self.history: deque[_Sample] = deque(maxlen=HISTORY_SAMPLES)
         self.stats = EkfStats()
         self._gyro = 0.0
         n = self.noise
@@ -133,8 +133,6 @@ class Ekf:
         self.t_s = t_s
         self._gyro = gyro_radps
         self.history.append(_Sample(t_s, self._x, gyro_radps, accel))
-        while self.history[0].t_s < t_s - HISTORY_S:
-            self.history.popleft()
         if self._p_t_s is not None and t_s - self._p_t_s > MAX_COV_STEP_S + FIX_LAG_S:
             # No fix for a while: the uncertainty must still grow, or the next fix would be over-trusted.
             # It is brought only to FIX_LAG_S ago, so the next fix (that old) still lands after it.
@@ -184,7 +182,7 @@ class Ekf:
             s = samples[i]
             x = _integrate(x, prev.gyro, prev.accel, s.t_s - prev.t_s)
             samples[i] = prev = _Sample(s.t_s, x, s.gyro, s.accel)
-        self.history = deque(samples)
+        self.history = deque(samples, maxlen=HISTORY_SAMPLES)
         self._x = samples[-1].x
 
     def _propagate_cov(self, x: F64, dt: float, gyro: float) -> None:
@@ -205,9 +203,7 @@ class Ekf:
         p[_DIAG, _DIAG] += self._q_rate * dt
         self.p = (p + p.T) / 2
 
-    def _gnss_update(
-        self, x: F64, pos: F64, vel: F64, pos_std: float, vel_std: float
-    ) -> tuple[F64, float]:
+    def _gnss_update(self, x: F64, pos: F64, vel: F64, pos_std: float, vel_std: float) -> tuple[F64, float]:
         psi, u, v = x[PSI], x[U], x[V]
         c, s = math.cos(psi), math.sin(psi)
         predicted = np.array([x[X], x[Y], c * u - s * v, s * u + c * v])

@@ -23,16 +23,14 @@ from wow_vessel.sim.world import SimFleet, Truth
 
 F64 = npt.NDArray[np.float64]
 SIM_GPS_EPOCH_S = 1_450_000_000.0
-"""GPS time at simulation time zero [s; GPS time] (late 2025): any fixed value works, this one is plausible."""
+"""GPS time at simulation time zero [s; GPS time] (late 2025): any fixed value works; this is plausible."""
 _IDLE = Actuation(np.zeros(4), DARK, False, 0.0)
 
 
-@dataclass
+@dataclass(frozen=True)
 class BatteryModel:
     """A pack that drains with time and thrust: enough to exercise the low-battery failsafe."""
 
-    soc: float = 1.0
-    """State of charge [1]."""
     idle_per_s: float = 1.0 / 3600 / 3
     """Drain at rest: three hours on a charge [1/s]."""
     per_newton_s: float = 1.0 / 3600 / 3 / 40
@@ -40,13 +38,28 @@ class BatteryModel:
     full_v: float = 16.8
     empty_v: float = 13.2
 
-    def drain(self, thrust_n: F64, dt_s: float) -> None:
-        used = self.idle_per_s + self.per_newton_s * float(np.sum(np.abs(thrust_n)))
-        self.soc = max(0.0, self.soc - used * dt_s)
+    def drained(self, soc: F64, thrust_n: F64, dt_s: float) -> F64:
+        """States of charge (n,) after dt_s under thrusts (n, 4)."""
+        used = self.idle_per_s + self.per_newton_s * np.abs(thrust_n).sum(axis=1)
+        return np.asarray(np.maximum(0.0, soc - used * dt_s), dtype=np.float64)
+
+    def voltage_v(self, soc: float) -> float:
+        return self.empty_v + (self.full_v - self.empty_v) * soc
+
+
+class _Battery:
+    """One boat's view of the fleet's pack states."""
+
+    def __init__(self, fleet: SitlFleet, index: int) -> None:
+        self._fleet, self._i = fleet, index
 
     @property
-    def voltage_v(self) -> float:
-        return self.empty_v + (self.full_v - self.empty_v) * self.soc
+    def soc(self) -> float:
+        return float(self._fleet.soc[self._i])
+
+    @soc.setter
+    def soc(self, value: float) -> None:
+        self._fleet.soc[self._i] = value
 
 
 class SitlBackend:
@@ -54,7 +67,7 @@ class SitlBackend:
 
     def __init__(self, fleet: SitlFleet, index: int) -> None:
         self._fleet, self.index = fleet, index
-        self.battery = BatteryModel()
+        self.battery = _Battery(fleet, index)
         self.clock_status = ClockStatus.SYNCED
         self.out: Actuation = _IDLE
         self.rtcm_frames = 0
@@ -79,7 +92,7 @@ class SitlBackend:
         return self.battery.soc
 
     def battery_voltage_v(self) -> float:
-        return self.battery.voltage_v
+        return self._fleet.pack.voltage_v(self.battery.soc)
 
     def rtcm(self, frame: bytes) -> None:
         self.rtcm_frames += 1
@@ -101,14 +114,16 @@ class SitlFleet:
     ) -> None:
         self.sim = SimFleet(scenario, vessel, poses, seed=seed, sensors=sensors)
         self.sim.stamp_offset_s[:] = SIM_GPS_EPOCH_S
+        self.pack = BatteryModel()
+        self.soc = np.ones(len(poses))
+        """State of charge per boat [1]."""
         self.backends = [SitlBackend(self, i) for i in range(len(poses))]
 
     def step(self) -> list[SensorBatch]:
         """Advance every hull one physics step under its backend's last actuation."""
         thrust = np.array([b.out.thrust_n for b in self.backends])
         batches = self.sim.step(thrust)
-        for b, t in zip(self.backends, thrust, strict=True):
-            b.battery.drain(t, self.sim.dt_s)
+        self.soc = self.pack.drained(self.soc, thrust, self.sim.dt_s)
         return batches
 
     @property
@@ -116,12 +131,23 @@ class SitlFleet:
         """Simulation time [s; since the simulation began]."""
         return self.sim.t_s
 
+    def truth_poses(self) -> F64:
+        """Ground truth (n, 3): x [m; ENU], y [m; ENU], heading [rad], for scoring only."""
+        return np.array(self.sim.state[:, :3], dtype=np.float64)
+
 
 class SitlSource:
     """One simulated boat as a sensor source for ``AgentRuntime``: each poll advances the physics one step,
     paced to `speed` × real time (0 runs as fast as the CPU allows)."""
 
-    def __init__(self, fleet: SitlFleet, index: int = 0, speed: float = 1.0, clock: Callable[[], float] = time.monotonic, sleep: Callable[[float], None] = time.sleep) -> None:
+    def __init__(
+        self,
+        fleet: SitlFleet,
+        index: int = 0,
+        speed: float = 1.0,
+        clock: Callable[[], float] = time.monotonic,
+        sleep: Callable[[float], None] = time.sleep,
+    ) -> None:
         self.fleet, self.index, self.speed = fleet, index, speed
         self._clock, self._sleep = clock, sleep
         self._t0: float | None = None

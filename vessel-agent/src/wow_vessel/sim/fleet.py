@@ -23,8 +23,10 @@ from wow_proto.timebase import GpsSeconds
 from wow_proto.vessel import REFERENCE_VESSEL
 
 from wow_vessel.agent.core import AgentConfig, VesselAgent
-from wow_vessel.sim import testshow
+from wow_vessel.agent.player import ShowPlayer
 from wow_vessel.backend import SensorBatch
+from wow_vessel.control.wave import WaveConfig
+from wow_vessel.sim import testshow
 from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlBackend, SitlFleet
 from wow_vessel.sim.commander import Commander
 from wow_vessel.sim.scenario import load_scenario
@@ -45,6 +47,10 @@ class SimSpec:
     seed: int = 0
     workers: int = 1
     keep_truth: bool = False
+    wave_gain: float = 1.0
+    """Fraction of the wave band the agents cancel (0 = plain MPC, for comparison) [1]."""
+    vectorised: bool = True
+    """Step all hulls of a process as arrays (False steps each hull on its own, for comparison)."""
 
 
 @dataclass
@@ -68,7 +74,8 @@ class SimReport:
     tick_p99_ms: float
     wall_s: float
     realtime_factor: float
-    """Simulated seconds per wall-clock second, pre-roll included [1]."""
+    """Simulated seconds per wall-clock second of the simulation loop, pre-roll included and set-up (show
+    decoding, process start) excluded; with several workers, of the slowest one [1]."""
     min_separation_m: float
     """Closest ground-truth approach of any two hulls (centre to centre) during the show [m]."""
     per_vessel: list[VesselScore]
@@ -87,14 +94,13 @@ class _Part:
     """(T, n, 2) ground-truth positions at 10 Hz during the show [m; ENU]."""
     truth: dict[str, list[list[float]]]
     sim_s: float
+    loop_s: float = 0.0
+    """Wall time of the simulation loop, set-up excluded [s]."""
 
 
 class _Boat:
     def __init__(self, vid: str, agent: VesselAgent, backend: SitlBackend) -> None:
         self.vid, self.agent, self.backend = vid, agent, backend
-        self.err_pos: list[float] = []
-        self.err_head: list[float] = []
-        self.truth: list[list[float]] = []
         self.agent_s = 0.0
         """Agent compute since the last control tick [s]."""
 
@@ -124,8 +130,10 @@ def _fly_part(spec: SimSpec, show_raw: bytes, indices: list[int]) -> _Part:
     start = GpsSeconds(SIM_GPS_EPOCH_S + spec.preroll_s)
     commander = Commander(SIM_KEY)
     ticks: list[float] = []
-    positions: list[F64] = []
+    times: list[float] = []
+    poses: list[F64] = []
     total_ticks = round((spec.preroll_s + duration) * 10)
+    t_loop = time.perf_counter()
     for tick in range(total_ticks + 1):
         now = boats[0].backend.clock().gps_s
         if tick == 10:
@@ -140,23 +148,61 @@ def _fly_part(spec: SimSpec, show_raw: bytes, indices: list[int]) -> _Part:
                 boat.sense(batch)
         t_show = fleet.t_s - spec.preroll_s
         if -1e-6 <= t_show <= duration + 1e-6:
-            positions.append(np.array([_score(b, show, t_show, spec.keep_truth) for b in boats]))
-    return _summarise(boats, ticks, positions, spec.preroll_s + duration)
+            times.append(t_show)
+            poses.append(fleet.truth_poses())
+    loop_s = time.perf_counter() - t_loop
+    part = _summarise(boats, show, ticks, np.array(times), np.array(poses), spec)
+    part.loop_s = loop_s
+    return part
 
 
-def _make_fleet(spec: SimSpec, show: Show, show_raw: bytes, indices: list[int]) -> tuple[SitlFleet, list[_Boat]]:
+class _Hulls:
+    """Hulls stepped one by one (each its own fleet of one): the straightforward way, for comparison."""
+
+    def __init__(self, fleets: list[SitlFleet]) -> None:
+        self.fleets = fleets
+        self.backends = [f.backends[0] for f in fleets]
+
+    def step(self) -> list[SensorBatch]:
+        return [f.step()[0] for f in self.fleets]
+
+    @property
+    def t_s(self) -> float:
+        return self.fleets[0].t_s
+
+    def truth_poses(self) -> F64:
+        return np.concatenate([f.truth_poses() for f in self.fleets])
+
+
+def _make_fleet(
+    spec: SimSpec, show: Show, show_raw: bytes, indices: list[int]
+) -> tuple[SitlFleet | _Hulls, list[_Boat]]:
     rng = np.random.default_rng([spec.seed, *indices[:1]])
     poses = []
     for i in indices:
         first = show.state_at(show.vessel_ids[i], 0.0)
         offset = rng.uniform(-0.3, 0.3, 2)
-        poses.append((first.x_m + float(offset[0]), first.y_m + float(offset[1]), float(rng.uniform(-math.pi, math.pi))))
-    fleet = SitlFleet(load_scenario(spec.scenario), REFERENCE_VESSEL, poses, seed=spec.seed)
+        poses.append(
+            (
+                first.x_m + float(offset[0]),
+                first.y_m + float(offset[1]),
+                float(rng.uniform(-math.pi, math.pi)),
+            )
+        )
+    scenario = load_scenario(spec.scenario)
+    if spec.vectorised:
+        fleet: SitlFleet | _Hulls = SitlFleet(scenario, REFERENCE_VESSEL, poses, seed=spec.seed)
+    else:
+        fleet = _Hulls(
+            [SitlFleet(scenario, REFERENCE_VESSEL, [p], seed=spec.seed + k) for k, p in enumerate(poses)]
+        )
     boats = []
     for i, backend in zip(indices, fleet.backends, strict=True):
         vid = show.vessel_ids[i]
-        agent = VesselAgent(AgentConfig(vessel_id=vid), REFERENCE_VESSEL, SIM_KEY)
-        agent.load_show(show_raw, show.header.content_hash, backend.clock().gps_s)
+        cfg = AgentConfig(vessel_id=vid, wave=WaveConfig(gain=spec.wave_gain))
+        agent = VesselAgent(cfg, REFERENCE_VESSEL, SIM_KEY)
+        # The show was verified once for the whole process; on a boat, load_show verifies its own copy.
+        agent.take_show(ShowPlayer(show, vid), backend.clock().gps_s)
         boats.append(_Boat(vid, agent, backend))
     return fleet, boats
 
@@ -166,20 +212,15 @@ def _broadcast(boats: list[_Boat], cmd: Command, now: GpsSeconds) -> None:
         boat.agent.handle(cmd, now)
 
 
-def _score(boat: _Boat, show: Show, t_show: float, keep: bool) -> F64:
-    tr = boat.backend.truth()
-    ref = show.state_at(boat.vid, t_show)
-    boat.err_pos.append(math.hypot(tr.x_m - ref.x_m, tr.y_m - ref.y_m))
-    boat.err_head.append(math.remainder(tr.heading_rad - ref.heading_rad, 2 * math.pi))
-    if keep:
-        boat.truth.append([round(t_show, 3), tr.x_m, tr.y_m, tr.heading_rad])
-    return np.array([tr.x_m, tr.y_m])
-
-
-def _summarise(boats: list[_Boat], ticks: list[float], positions: list[F64], sim_s: float) -> _Part:
-    scores, sq_pos, sq_head, n = [], 0.0, 0.0, 0
-    for b in boats:
-        pe, he = np.asarray(b.err_pos), np.asarray(b.err_head)
+def _summarise(
+    boats: list[_Boat], show: Show, ticks: list[float], times: F64, truth: F64, spec: SimSpec
+) -> _Part:
+    """Score the recorded ground truth (T, n, 3: x, y, heading) against the show, vessel by vessel."""
+    scores, sq_pos, sq_head = [], 0.0, 0.0
+    for k, b in enumerate(boats):
+        ref = show.motion_at(b.vid, times)
+        pe = np.hypot(truth[:, k, 0] - ref["x_m"], truth[:, k, 1] - ref["y_m"])
+        he = np.remainder(truth[:, k, 2] - ref["heading_rad"] + math.pi, 2 * math.pi) - math.pi
         scores.append(
             VesselScore(
                 b.vid,
@@ -189,9 +230,15 @@ def _summarise(boats: list[_Boat], ticks: list[float], positions: list[F64], sim
                 b.agent.fallbacks,
             )
         )
-        sq_pos, sq_head, n = sq_pos + float(np.sum(pe**2)), sq_head + float(np.sum(he**2)), n + len(pe)
-    truth = {b.vid: b.truth for b in boats if b.truth}
-    return _Part(scores, sq_pos, sq_head, n, ticks, np.asarray(positions), truth, sim_s)
+        sq_pos, sq_head = sq_pos + float(np.sum(pe**2)), sq_head + float(np.sum(he**2))
+    kept = {}
+    if spec.keep_truth:
+        for k, b in enumerate(boats):
+            rows = np.column_stack([np.round(times, 3), truth[:, k, :]])
+            kept[b.vid] = rows.tolist()
+    positions = truth[:, :, :2]
+    sim_s = spec.preroll_s + float(times[-1]) if len(times) else spec.preroll_s
+    return _Part(scores, sq_pos, sq_head, len(times) * len(boats), ticks, positions, kept, sim_s)
 
 
 def min_separation_m(positions: F64) -> float:
@@ -238,9 +285,8 @@ def _merge(spec: SimSpec, parts: list[_Part], wall: float) -> SimReport:
         tick_p50_ms=float(np.percentile(ticks, 50) * 1e3),
         tick_p99_ms=float(np.percentile(ticks, 99) * 1e3),
         wall_s=wall,
-        realtime_factor=parts[0].sim_s / wall,
+        realtime_factor=parts[0].sim_s / max(p.loop_s for p in parts),
         min_separation_m=min_separation_m(positions),
         per_vessel=scores,
         truth=truth,
     )
-

@@ -62,7 +62,9 @@ class Sensors:
             if lose[i]:
                 self.fix_lost_until[i] = t_s + outage[i]
                 continue
-            self.pending[i].append(GnssFix(t_s + float(stamp_offset_s[i]), pos[i], vel[i], c.pos_std_m, c.vel_std_mps))
+            self.pending[i].append(
+                GnssFix(t_s + float(stamp_offset_s[i]), pos[i], vel[i], c.pos_std_m, c.vel_std_mps)
+            )
 
     def deliverable(self, i: int, now_stamp_s: float) -> list[GnssFix]:
         """Hull i's fixes whose latency has passed by its clock now."""
@@ -71,7 +73,9 @@ class Sensors:
             out.append(queue.popleft())
         return out
 
-    def imu(self, t_s: float, yaw_rate_radps: F64, accel_body_mps2: F64, dt_s: float, stamp_offset_s: F64) -> list[ImuSample]:
+    def imu(
+        self, t_s: float, yaw_rate_radps: F64, accel_body_mps2: F64, dt_s: float, stamp_offset_s: F64
+    ) -> list[ImuSample]:
         c = self.cfg
         walk = math.sqrt(dt_s)
         self.gyro_bias += c.gyro_bias_walk * walk * self.rng.standard_normal(self.n)

@@ -30,7 +30,7 @@ def _window(t: F64, start: float, end: float, ramp: float) -> F64:
     up = np.clip((t - start) / ramp, 0, 1)
     down = np.clip((end - t) / ramp, 0, 1)
     w = np.minimum(up, down)
-    return w * w * (3 - 2 * w)
+    return np.asarray(w * w * (3 - 2 * w), dtype=np.float64)
 
 
 def _integral(rate: F64, dt: float) -> F64:

@@ -62,7 +62,7 @@ class SimFleet:
         self.t_s = 0.0
         self.dt_s = 1.0 / PHYSICS_HZ
         self.stamp_offset_s = np.zeros(self.n)
-        """Added to every sensor time stamp: the GPS epoch of the simulation plus any injected clock error [s]."""
+        """Added to every sensor time stamp: the simulation's GPS epoch plus any injected clock error [s]."""
         self._steps = 0
         self._gnss_every = round(PHYSICS_HZ / self.sensors.cfg.gnss_rate_hz)
 
@@ -88,11 +88,12 @@ class SimFleet:
 
     def truth(self, i: int = 0) -> Truth:
         s = self.state[i]
-        return Truth(self.t_s, *(float(v) for v in s[:6]), thrust_n=s[6:10].copy())
+        x, y, psi, u, v, r = (float(a) for a in s[:6])
+        return Truth(self.t_s, x, y, psi, u, v, r, s[6:10].copy())
 
     def positions(self) -> F64:
         """Ground-truth positions (n, 2) [m; ENU], for scoring only."""
-        return self.state[:, :2].copy()
+        return np.array(self.state[:, :2], dtype=np.float64)
 
 
 class SimVessel:
@@ -117,7 +118,7 @@ class SimVessel:
 
     @property
     def state(self) -> F64:
-        return self.fleet.state[0]
+        return np.asarray(self.fleet.state[0], dtype=np.float64)
 
     def step(self, thrust_cmd_n: F64) -> SensorBatch:
         return self.fleet.step(np.asarray(thrust_cmd_n, dtype=np.float64)[None, :])[0]
