@@ -37,7 +37,7 @@ def accuracy(scenario: str) -> dict[str, object]:
     )
 
 
-def scale(vessels: int, workers: int, duration_s: float = 30.0) -> dict[str, object]:
+def scale(vessels: int, workers: int, duration_s: float = 60.0) -> dict[str, object]:
     spec = SimSpec(vessels=vessels, scenario="lake-moderate", duration_s=duration_s, workers=workers)
     ours = fly(spec)
     plain = fly(dataclasses.replace(spec, vectorised=False))

@@ -101,3 +101,14 @@ class BandResult(WowModel):
     envelope: list[float] | None = Field(
         default=None, description="The unit-peak envelope, when asked for [1]"
     )
+
+
+class AudioAnalysis(WowModel):
+    """Everything the show compiler reads of an analysed track, in one document (track time throughout)."""
+
+    audio_id: Sha256Hex
+    duration_s: float = Field(gt=0, description="Track length [s]")
+    beats: BeatGrid
+    onsets: OnsetList
+    sections: SectionList
+    features: FeatureSet

@@ -5,12 +5,12 @@ from __future__ import annotations
 import asyncio
 from typing import Annotated, Literal
 
-import numpy as np
 from fastapi import APIRouter, Path, Query, Request
 from fastapi.responses import JSONResponse
 from wow_kit.auth import Authorized
 from wow_kit.problems import ProblemError
 from wow_proto.audio import (
+    AudioAnalysis,
     AudioInfo,
     BandResult,
     BeatGrid,
@@ -19,9 +19,8 @@ from wow_proto.audio import (
     SectionList,
     WaveformLevel,
 )
-from wow_proto.show_codec import pack
 
-from wow_audio import results
+from wow_audio import documents, results
 from wow_audio.analysis.bands import BANDS_HZ, BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
 from wow_audio.intake import check_file
@@ -70,36 +69,28 @@ async def features(
     audio_id: AudioId, request: Request, format: Literal["json", "f32"] = "json"
 ) -> FeatureSet:
     """Frame times and every per-frame feature; `format=f32` packs each array as base64 float32."""
-    feats = await _svc(request).features(audio_id)
-    series = {name: np.asarray(getattr(feats, name)) for name in results.SERIES}
-    series |= {f"band_{k}": v for k, v in feats.bands.items()}
-    base = {"frame_rate_hz": feats.frame_rate_hz, "n_frames": len(feats.frame_times_s), "format": format}
-    if format == "f32":
-        return FeatureSet(**base, packed={k: pack(v, "<f4") for k, v in series.items()})
-    return FeatureSet(**base, arrays={k: v.astype(float).round(6).tolist() for k, v in series.items()})
+    return documents.feature_set(await _svc(request).features(audio_id), format)
+
+
+@router.get("/{audio_id}/analysis", response_model=AudioAnalysis)
+async def analysis(audio_id: AudioId, request: Request) -> AudioAnalysis:
+    """Beats, onsets, sections and packed features in one document: what the show compiler reads."""
+    return documents.analysis(audio_id, await _svc(request).features(audio_id))
 
 
 @router.get("/{audio_id}/beats", response_model=BeatGrid)
 async def beats(audio_id: AudioId, request: Request) -> BeatGrid:
-    f = await _svc(request).features(audio_id)
-    return BeatGrid(
-        tempo_bpm=f.tempo_bpm,
-        beats_s=f.beats_s.tolist(),
-        beat_positions=f.beat_positions.tolist(),
-        downbeats_s=f.downbeats_s.tolist(),
-    )
+    return documents.beat_grid(await _svc(request).features(audio_id))
 
 
 @router.get("/{audio_id}/onsets", response_model=OnsetList)
 async def onsets(audio_id: AudioId, request: Request) -> OnsetList:
-    f = await _svc(request).features(audio_id)
-    return OnsetList(onsets_s=f.onsets_s.tolist(), onset_strength=f.onset_strength.tolist())
+    return documents.onset_list(await _svc(request).features(audio_id))
 
 
 @router.get("/{audio_id}/sections", response_model=SectionList)
 async def sections(audio_id: AudioId, request: Request) -> SectionList:
-    f = await _svc(request).features(audio_id)
-    return SectionList(sections_s=f.sections_s.tolist(), energy_peaks_s=f.energy_peaks_s.tolist())
+    return documents.section_list(await _svc(request).features(audio_id))
 
 
 @router.get("/{audio_id}/waveform", response_model=WaveformLevel)
