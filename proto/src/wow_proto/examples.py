@@ -9,6 +9,7 @@ from pydantic import BaseModel
 
 from wow_proto.audio import (
     AnalyzeSummary,
+    AudioAnalysis,
     AudioInfo,
     AudioStatus,
     BandResult,
@@ -36,6 +37,18 @@ from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarg
 from wow_proto.curves import Curve, Keyframe
 from wow_proto.events import AudioAnalyzed, Event
 from wow_proto.geo import GeoPoint, Polygon
+from wow_proto.planner import (
+    CompileOutcome,
+    CompileRequest,
+    FormationPreview,
+    FormationPreviewRequest,
+    PreviewRequest,
+    PreviewResponse,
+    TransitionPreview,
+    TransitionPreviewRequest,
+    ValidateRequest,
+    VesselPreview,
+)
 from wow_proto.project import (
     AudioRef,
     FleetConfig,
@@ -357,4 +370,64 @@ def all_examples() -> dict[str, BaseModel]:
             peaks_s=[0.5, 1.0],
             peak_heights=[1.0, 0.93],
         ),
+        **_planner_examples(),
+    }
+
+
+def audio_analysis() -> AudioAnalysis:
+    return AudioAnalysis(
+        audio_id=EXAMPLE_HASH,
+        duration_s=2.0,
+        beats=BeatGrid(tempo_bpm=120.0, beats_s=[0.5, 1.0, 1.5], beat_positions=[1, 2, 3], downbeats_s=[0.5]),
+        onsets=OnsetList(onsets_s=[0.5, 1.0], onset_strength=[1.0, 0.6]),
+        sections=SectionList(sections_s=[0.0], energy_peaks_s=[1.0]),
+        features=FeatureSet(
+            frame_rate_hz=2.0,
+            n_frames=3,
+            format="json",
+            arrays={"frame_times_s": [0.0, 0.5, 1.0], "rms": [0.1, 0.5, 0.2], "band_bass": [0.0, 1.0, 0.3]},
+        ),
+    )
+
+
+def _planner_examples() -> dict[str, BaseModel]:
+    proj = project()
+    motion = proj.tracks.motion[0].params
+    formation = FormationPreview(
+        t_s=[0.0], x_m=[[1.0], [2.0]], y_m=[[0.0], [0.5]], heading_rad=[[1.57], [1.57]]
+    )
+    return {
+        "AudioAnalysis": audio_analysis(),
+        "CompileRequest": CompileRequest(project=proj, analysis=audio_analysis()),
+        "CompileOutcome": CompileOutcome(
+            content_hash=EXAMPLE_HASH,
+            show_id="7f3e9a2c-1b4d-4e8f-9a6b-2c5d7e8f9a0b",
+            size_bytes=512_000,
+            report=validation_report(),
+            clips_rendered=3,
+            elapsed_s=0.12,
+        ),
+        "PreviewRequest": PreviewRequest(project=proj, t0_s=10.0, t1_s=20.0, rate_hz=5.0),
+        "PreviewResponse": PreviewResponse(
+            t_s=[10.0],
+            vessels=[
+                VesselPreview(
+                    vessel_id="vessel-01",
+                    x_m=[1.0],
+                    y_m=[2.0],
+                    heading_rad=[1.57],
+                    rgb=[[[255, 0, 0]] * 3],
+                    jet_m=[3.0],
+                )
+            ],
+            report=validation_report(),
+            elapsed_s=0.02,
+        ),
+        "ValidateRequest": ValidateRequest(project=proj),
+        "FormationPreviewRequest": FormationPreviewRequest(params=motion, vessel_count=2, t_s=[0.0]),
+        "FormationPreview": formation,
+        "TransitionPreviewRequest": TransitionPreviewRequest(
+            start=motion, end=motion, fleet=proj.fleet, duration_s=10.0
+        ),
+        "TransitionPreview": TransitionPreview(formation=formation, report=validation_report()),
     }

@@ -6,6 +6,7 @@ from pydantic import BaseModel
 
 from wow_proto.audio import (
     AnalyzeSummary,
+    AudioAnalysis,
     AudioInfo,
     BandResult,
     BeatGrid,
@@ -16,6 +17,17 @@ from wow_proto.audio import (
 )
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
+from wow_proto.planner import (
+    CompileOutcome,
+    CompileRequest,
+    FormationPreview,
+    FormationPreviewRequest,
+    PreviewRequest,
+    PreviewResponse,
+    TransitionPreview,
+    TransitionPreviewRequest,
+    ValidateRequest,
+)
 from wow_proto.project import Project
 from wow_proto.rest import Health, JobStatus, Problem, Readiness, ServiceInfo, ValidationReport
 from wow_proto.rtk import RtkCorrection
@@ -47,5 +59,15 @@ MODELS: dict[str, type[BaseModel]] = {
         WaveformLevel,
         FeatureSet,
         BandResult,
+        AudioAnalysis,
+        CompileRequest,
+        CompileOutcome,
+        PreviewRequest,
+        PreviewResponse,
+        ValidateRequest,
+        FormationPreviewRequest,
+        FormationPreview,
+        TransitionPreviewRequest,
+        TransitionPreview,
     )
 }

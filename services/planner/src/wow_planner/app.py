@@ -5,8 +5,11 @@ from __future__ import annotations
 from fastapi import FastAPI
 from wow_kit.app import create_service_app
 
+from wow_planner.api import router
+from wow_planner.service import lifespan_hook
 from wow_planner.settings import PlannerSettings
 
 
 def create_app(settings: PlannerSettings | None = None) -> FastAPI:
-    return create_service_app(settings or PlannerSettings())
+    settings = settings or PlannerSettings()
+    return create_service_app(settings, routers=[router], hooks=[lifespan_hook(settings)])

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
+from pydantic import Field
 from pydantic_settings import SettingsConfigDict
 from wow_kit.settings import ServiceSettings
 
@@ -12,3 +13,10 @@ class PlannerSettings(ServiceSettings):
     model_config = SettingsConfigDict(env_prefix="WOW_PLANNER_", extra="ignore", frozen=True)
     service_name: ClassVar[str] = "planner"
     port: int = 8702
+    audio_url: str = Field(default="http://127.0.0.1:8701", description="Audio service, for analyses")
+    showstore_url: str = Field(default="http://127.0.0.1:8703", description="Show store, for projects by id")
+    workers: int = Field(default=1, ge=0, le=16, description="Compile workers in this process [1]")
+    claim_idle_s: float = Field(
+        default=15.0, gt=0, description="A job pending this long with a silent worker is taken over [s]"
+    )
+    max_body_mb: int = Field(default=64, gt=0, description="Largest request body accepted [MB]")

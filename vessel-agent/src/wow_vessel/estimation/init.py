@@ -24,6 +24,8 @@ AGREE_RAD = 0.1
 """… or the runner-up must have reached the same heading [rad]."""
 CONSISTENT_NIS = 4.0
 """Expected NIS of a 4-dimensional fix [1]."""
+PRUNE = 20.0
+"""A hypothesis whose summed NIS is this many times the best one's is dropped: it will not come back [1]."""
 
 
 class HeadingBank:
@@ -48,6 +50,17 @@ class HeadingBank:
             nis = f.gnss(t_s, pos, vel, pos_std, vel_std)
             if nis is not None:
                 self.scores[i] += nis
+        self._prune()
+
+    def _prune(self) -> None:
+        """Drop hopeless hypotheses (keeping at least two), so the bank costs little after its first seconds."""
+        if len(self.filters) <= 2 or self.filters[0].stats.gnss_updates < MIN_UPDATES:
+            return
+        best = float(np.min(self.scores))
+        keep = [i for i in np.argsort(self.scores) if self.scores[i] <= PRUNE * max(best, 1.0)]
+        keep = sorted(keep if len(keep) >= 2 else list(np.argsort(self.scores)[:2]))
+        self.filters = [self.filters[i] for i in keep]
+        self.scores = self.scores[keep]
 
     def chosen(self) -> Ekf | None:
         """The winning filter once the evidence is clear, else None."""

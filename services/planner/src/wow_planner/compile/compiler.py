@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 from wow_proto.clips import GradientEffect
 from wow_proto.ids import vessel_ids as default_vessel_ids
-from wow_proto.project import IntensityClip, LightClip, Project
+from wow_proto.project import IntensityClip, JetClip, LightClip, Project
 from wow_proto.rest import ValidationReport
 from wow_proto.show import ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
@@ -78,6 +78,21 @@ class CompileStats:
 
 
 @dataclass
+class Rendered:
+    """Every track on its own grid, before packing into a show file."""
+
+    plan: MotionPlan
+    report: ValidationReport
+    lights: npt.NDArray[np.uint8]
+    """(T_light, n, 3 zones, rgbi) on the LIGHT_HZ grid."""
+    heights_m: F64
+    """Slew-limited jet heights (T_jet, n) [m] on the JET_HZ grid."""
+    valve: npt.NDArray[np.bool_]
+    stats: CompileStats
+    warnings: list[str] = field(default_factory=list)
+
+
+@dataclass
 class CompileResult:
     show: ShowFile
     report: ValidationReport
@@ -111,6 +126,14 @@ class Compiler:
     # ---- entry ------------------------------------------------------------------------------------
     def compile(self, project: Project, audio: AudioContext, *, incremental: bool = True) -> CompileResult:
         t0 = self.clock()
+        r = self.render(project, audio, incremental=incremental)
+        show = self._assemble(project, audio, r.plan, r.lights, r.heights_m, r.valve)
+        r.stats.elapsed_s = self.clock() - t0
+        return CompileResult(show, r.report, r.plan, r.stats, r.warnings)
+
+    def render(self, project: Project, audio: AudioContext, *, incremental: bool = True) -> Rendered:
+        """All tracks as arrays (what previews read); incremental against this project's last render."""
+        t0 = self.clock()
         stats = CompileStats()
         n = project.fleet.vessel_count
         plan, report = self._motion(project, audio, stats)
@@ -131,9 +154,8 @@ class Compiler:
         self._state[project.id] = _State(
             base, light_keys | gain_keys, jet_keys | gain_keys, lights, jet_target, valve, jet_gain, spans
         )
-        show = self._assemble(project, audio, plan, lights, heights, valve)
         stats.elapsed_s = self.clock() - t0
-        return CompileResult(show, report, plan, stats, list(plan.warnings))
+        return Rendered(plan, report, lights, heights, valve, stats, list(plan.warnings))
 
     # ---- motion ------------------------------------------------------------------------------------
     def _motion(
@@ -237,6 +259,7 @@ class Compiler:
             c.id: self._render(gain_keys[c.id] + ":jet", partial(_envelope_render, c, t, n, audio), stats)
             for c in gains
         }
+        renders = {c.id: self._render(keys[c.id], partial(_jet_render, c, t), stats) for c in clips}
         spans = _changed_spans(prev, prev.jet_clips if prev else None, keys | gain_keys, project)
         if prev is not None and spans is not None:
             target, valve, gain = prev.jet_target.copy(), prev.valve.copy(), prev.jet_gain.copy()
@@ -246,7 +269,7 @@ class Compiler:
         for lo, hi in spans:
             sel = np.flatnonzero((t >= lo - 1e-9) & (t <= hi + 1e-9))
             if len(sel):
-                target[sel], valve[sel] = jet_track.composite(clips, t[sel], n)
+                target[sel], valve[sel] = _composite_jets(clips, renders, sel, n)
                 gain[sel] = _gain(gains, envs, t, sel, n)
         return target, valve, gain
 
@@ -306,6 +329,25 @@ def _span_render(clip: LightClip, t: F64, n: int, plan: MotionPlan) -> tuple[F64
     return inside.astype(np.float64), color, level
 
 
+def _jet_render(clip: JetClip, t: F64) -> tuple[F64, ...]:
+    inside = np.flatnonzero((t >= clip.start_s - 1e-9) & (t < clip.end_s - 1e-9))
+    h, on = jet_track.render_clip(clip, t[inside])
+    return inside.astype(np.float64), h, on.astype(np.float64)
+
+
+def _composite_jets(
+    clips: Sequence[JetClip], renders: dict[str, tuple[F64, ...]], sel: npt.NDArray[np.intp], n: int
+) -> tuple[F64, npt.NDArray[np.bool_]]:
+    height = np.zeros((len(sel), n))
+    valve = np.zeros((len(sel), n), dtype=np.bool_)
+    for clip in sorted(clips, key=lambda c: (c.layer, c.start_s, c.id)):
+        idx, h, on = renders[clip.id]
+        rows, src = _overlap(sel, idx)
+        height[rows] = h[src, None]
+        valve[rows] = on[src, None] > 0.5
+    return height, valve
+
+
 def _envelope_render(clip: IntensityClip, t: F64, n: int, audio: AudioContext) -> tuple[F64, ...]:
     inside = np.flatnonzero((t >= clip.start_s - 1e-9) & (t < clip.end_s - 1e-9))
     return inside.astype(np.float64), envelope(clip.params, audio, t[inside], n)
@@ -326,7 +368,18 @@ def _changed_spans(
             spans.append((clips[cid].start_s, clips[cid].end_s))
         if cid in prev.spans:
             spans.append(prev.spans[cid])
-    return spans
+    return _union(spans)
+
+
+def _union(spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """Overlapping spans merged, so no time is re-composited twice."""
+    out: list[tuple[float, float]] = []
+    for lo, hi in sorted(spans):
+        if out and lo <= out[-1][1]:
+            out[-1] = (out[-1][0], max(out[-1][1], hi))
+        else:
+            out.append((lo, hi))
+    return out
 
 
 def _composite_lights(

@@ -77,10 +77,12 @@ def jumping(p: JumpingPattern, triggers: F64, t_s: F64, n: int) -> F64:
         rng = np.random.default_rng(p.seed)
         chosen = [rng.choice(n, size=group, replace=False) for _ in range(len(trig))]
     last = np.full((len(t_s), n), -np.inf)
+    half = (float(t_s[1] - t_s[0]) if len(t_s) > 1 else 0.0) / 2
     for when, vessels in zip(trig, chosen, strict=True):
-        # The first sample at or after the trigger is the activation, so it lands on the beat exactly.
-        first = int(np.searchsorted(t_s, when - 1e-9))
-        last[first:, vessels] = when
+        # The sample nearest the trigger is the activation, at full intensity: on the beat to half a sample.
+        first = int(np.searchsorted(t_s, when - half + 1e-9))  # a tie goes to the later sample, never early
+        if first < len(t_s):
+            last[first:, vessels] = t_s[first]
     return np.where(np.isfinite(last), np.exp(-np.maximum(t_s[:, None] - last, 0.0) / p.decay_s), 0.0)
 
 

@@ -22,28 +22,34 @@ JET_SLEW_MPS = 4.0
 JET_MAX_M = 6.0
 
 
+def render_clip(clip: JetClip, t_s: F64) -> tuple[F64, npt.NDArray[np.bool_]]:
+    """One clip's height [m] and valve over times t_s inside it (its whole span: pulse phase counts from the
+    clip's start)."""
+    p = clip.params
+    rel = t_s - clip.start_s
+    dt = float(t_s[1] - t_s[0]) if len(t_s) > 1 else 1.0
+    h = np.clip(param_series(p.height_m, p.curves.get("height_m"), rel), 0.0, JET_MAX_M)
+    if p.mode == "off":
+        on = np.zeros(len(rel), dtype=np.bool_)
+    elif p.mode == "pulse":
+        rate = param_series(p.pulse_rate_hz, p.curves.get("pulse_rate_hz"), rel)
+        phase = np.concatenate([[0.0], np.cumsum(rate[:-1]) * dt])
+        on = ((phase + 1e-9) % 1.0) < p.pulse_duty - 1e-9
+    else:
+        on = np.ones(len(rel), dtype=np.bool_)
+    return np.asarray(h, dtype=np.float64), on
+
+
 def composite(clips: Sequence[JetClip], t_s: F64, n: int) -> tuple[F64, npt.NDArray[np.bool_]]:
     """Height targets (T, n) [m] and valve states (T, n) before slew limiting and intensity."""
     height = np.zeros((len(t_s), n))
     valve = np.zeros((len(t_s), n), dtype=np.bool_)
-    dt = float(t_s[1] - t_s[0]) if len(t_s) > 1 else 1.0
     for clip in sorted((c for c in clips if not c.muted), key=lambda c: (c.layer, c.start_s, c.id)):
         inside = (t_s >= clip.start_s - 1e-9) & (t_s < clip.end_s - 1e-9)
-        if not inside.any():
-            continue
-        p = clip.params
-        rel = t_s[inside] - clip.start_s
-        h = np.clip(param_series(p.height_m, p.curves.get("height_m"), rel), 0.0, JET_MAX_M)
-        if p.mode == "off":
-            on = np.zeros(len(rel), dtype=np.bool_)
-        elif p.mode == "pulse":
-            rate = param_series(p.pulse_rate_hz, p.curves.get("pulse_rate_hz"), rel)
-            phase = np.concatenate([[0.0], np.cumsum(rate[:-1]) * dt])
-            on = (phase % 1.0) < p.pulse_duty
-        else:
-            on = np.ones(len(rel), dtype=np.bool_)
-        height[inside] = h[:, None]
-        valve[inside] = on[:, None]
+        if inside.any():
+            h, on = render_clip(clip, t_s[inside])
+            height[inside] = h[:, None]
+            valve[inside] = on[:, None]
     return height, valve
 
 

@@ -79,7 +79,7 @@ def _effect(  # noqa: PLR0911 - one return per effect of a closed union
             return _hsv(hue), ones
         case StrobeEffect():
             rate = param_series(e.rate_hz, curves.get("rate_hz"), rel)
-            on = (_phase(rate, dt) % 1.0) < e.duty
+            on = ((_phase(rate, dt) + 1e-9) % 1.0) < e.duty - 1e-9
             return np.broadcast_to(rgb(e.color), (steps, n, 3)).copy(), np.repeat(on[:, None], n, 1).astype(
                 float
             )

@@ -220,25 +220,6 @@ def _scp_path(
     return np.asarray(path[:, : len(rel)], dtype=np.float64)
 
 
-def _scp_path(
-    start: F64, end: F64, duration: float, rel: F64, fleet: FleetConfig, plan: MotionPlan, name: str
-) -> F64 | None:
-    """SCP-planned paths on the motion grid, or None (with a warning) when SCP cannot plan this move."""
-    lim = limits_for(fleet)
-    cfg = ScpConfig(r_safe_m=fleet.separation_m, v_max_mps=lim.max_speed_mps, a_max_mps2=lim.max_accel_mps2)
-    try:
-        res = plan_transition(start, end, duration, cfg, out_rate_hz=1.0 / float(rel[1] - rel[0]))
-    except ScpError as exc:
-        plan.warnings.append(f"transition {name}: SCP cannot plan it ({exc}); straight lines instead")
-        return None
-    if not res.verified:
-        plan.warnings.append(f"transition {name}: the SCP plan did not verify; see the validation")
-    path = res.trajectory.pos_m
-    if path.shape[1] < len(rel):
-        path = np.concatenate([path, np.repeat(path[:, -1:], len(rel) - path.shape[1], axis=1)], axis=1)
-    return np.asarray(path[:, : len(rel)], dtype=np.float64)
-
-
 def _targets(
     params: TransitionParams, start: F64, slots: F64, fleet: FleetConfig, plan: MotionPlan
 ) -> npt.NDArray[np.intp]:

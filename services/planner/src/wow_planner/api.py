@@ -1,0 +1,209 @@
+"""The planner's REST surface (/v1): compile jobs, job status and results, shows, previews, validation."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from typing import Annotated
+
+import numpy as np
+from fastapi import APIRouter, Path, Request
+from fastapi.responses import FileResponse
+from wow_kit.auth import Authorized
+from wow_kit.problems import ProblemError
+from wow_proto.events import JobState
+from wow_proto.ids import vessel_ids
+from wow_proto.planner import (
+    CompileOutcome,
+    CompileRequest,
+    FormationPreview,
+    FormationPreviewRequest,
+    PreviewRequest,
+    PreviewResponse,
+    TransitionPreview,
+    TransitionPreviewRequest,
+    ValidateRequest,
+    VesselPreview,
+)
+from wow_proto.project import MotionClip, Project, TransitionClip
+from wow_proto.rest import JobStatus, ValidationReport
+
+from wow_planner.compile.audio import AudioContext, AudioFeatureError
+from wow_planner.compile.compiler import JET_HZ, LIGHT_HZ, Rendered
+from wow_planner.compile.motion import plan_motion
+from wow_planner.motion.formation import sample_formation
+from wow_planner.motion.limits import limits_for
+from wow_planner.motion.trajectory import Trajectory
+from wow_planner.motion.validate import validate
+from wow_planner.service import PlannerService
+
+router = APIRouter(prefix="/v1", tags=["planner"])
+JobId = Annotated[str, Path(pattern=r"^[0-9a-f-]{36}$")]
+ShowHash = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$")]
+SHOW_MEDIA = "application/vnd.wow.show+gzip"
+
+
+def _svc(request: Request) -> PlannerService:
+    svc: PlannerService = request.app.state.planner
+    return svc
+
+
+def _check_size(request: Request) -> None:
+    limit = _svc(request).settings.max_body_mb * 1024 * 1024
+    length = request.headers.get("content-length")
+    if length is not None and length.isdigit() and int(length) > limit:
+        raise ProblemError(413, "Body too large", f"{length} bytes; the planner accepts up to {limit}")
+
+
+@router.post("/compile", status_code=202, response_model=JobStatus)
+async def compile_show(req: CompileRequest, request: Request, _who: Authorized) -> JobStatus:
+    """Queue a compile; poll GET /v1/jobs/{id} (progress also goes out on MQTT)."""
+    _check_size(request)
+    svc = _svc(request)
+    if req.project_id is not None:  # fail now, not in the worker, when the store has no such project
+        await svc.project_for(req)
+    status = await svc.queue.submit(req.model_dump_json().encode())
+    svc.event(status.job_id, JobState.QUEUED, 0.0, "queued")
+    return status
+
+
+@router.get("/jobs/{job_id}", response_model=JobStatus)
+async def job(job_id: JobId, request: Request) -> JobStatus:
+    status = await _svc(request).queue.status(job_id)
+    if status is None:
+        raise ProblemError(404, "No such job", f"job {job_id} is unknown or has expired")
+    return status
+
+
+@router.get("/jobs/{job_id}/result", response_model=CompileOutcome)
+async def job_result(job_id: JobId, request: Request) -> CompileOutcome:
+    svc = _svc(request)
+    raw = await svc.queue.result(job_id)
+    if raw is None:
+        status = await svc.queue.status(job_id)
+        if status is None:
+            raise ProblemError(404, "No such job", f"job {job_id} is unknown or has expired")
+        raise ProblemError(
+            409, "Not finished", f"job {job_id} is {status.state.value}: {status.message or ''}"
+        )
+    return CompileOutcome.model_validate_json(raw)
+
+
+@router.get("/shows/{content_hash}", response_class=FileResponse)
+async def show_file(content_hash: ShowHash, request: Request) -> FileResponse:
+    path = _svc(request).show_path(content_hash)
+    if path is None:
+        raise ProblemError(404, "No such show", f"no compiled show has hash {content_hash}")
+    return FileResponse(path, media_type=SHOW_MEDIA, filename=f"{content_hash[:12]}.wowshow")
+
+
+async def _rendered(svc: PlannerService, project: Project, req: PreviewRequest | ValidateRequest) -> Rendered:
+    try:
+        audio = await svc.audio_for(project, req.analysis)
+        return await asyncio.to_thread(svc.render, project, audio)
+    except AudioFeatureError as exc:
+        raise ProblemError(422, "Audio feature missing", str(exc), slug="audio-feature") from exc
+
+
+@router.post("/preview", response_model=PreviewResponse)
+async def preview(req: PreviewRequest, request: Request) -> PreviewResponse:
+    """A decimated render of a time window, for the Studio's 3D view; incremental after an edit."""
+    _check_size(request)
+    t0 = time.perf_counter()
+    svc = _svc(request)
+    r = await _rendered(svc, req.project, req)
+    end = req.project.duration_s if req.t1_s is None else min(req.t1_s, req.project.duration_s)
+    if end < req.t0_s:
+        raise ProblemError(422, "Empty window", f"t1_s {end} is before t0_s {req.t0_s}", slug="window")
+    t = np.arange(req.t0_s, end + 1e-9, 1.0 / req.rate_hz)
+    return PreviewResponse(
+        t_s=np.round(t, 4).tolist(),
+        vessels=_vessel_previews(req, r, t),
+        report=r.report,
+        warnings=r.warnings,
+        elapsed_s=time.perf_counter() - t0,
+    )
+
+
+def _vessel_previews(req: PreviewRequest, r: Rendered, t: np.ndarray) -> list[VesselPreview]:
+    n = req.project.fleet.vessel_count
+    chosen = [i for i in (req.vessels if req.vessels is not None else range(n)) if 0 <= i < n]
+    ids = vessel_ids(n)
+    pos = r.plan.positions_at(t)
+    head = np.stack([np.interp(t, r.plan.t_s, r.plan.heading_rad[i]) for i in range(n)], axis=1)
+    li = np.clip(np.round(t * LIGHT_HZ).astype(int), 0, len(r.lights) - 1)
+    ji = np.clip(np.round(t * JET_HZ).astype(int), 0, len(r.heights_m) - 1)
+    lit = r.lights[li].astype(np.float64)
+    rgb = np.round(lit[..., :3] * lit[..., 3:4] / 255.0).astype(int)
+    jet = np.where(r.valve[ji], r.heights_m[ji], 0.0)
+    return [
+        VesselPreview(
+            vessel_id=ids[i],
+            x_m=np.round(pos[:, i, 0], 4).tolist(),
+            y_m=np.round(pos[:, i, 1], 4).tolist(),
+            heading_rad=np.round(head[:, i], 4).tolist(),
+            rgb=rgb[:, i].tolist(),
+            jet_m=np.round(jet[:, i], 3).tolist(),
+        )
+        for i in chosen
+    ]
+
+
+@router.post("/validate", response_model=ValidationReport)
+async def validate_project(req: ValidateRequest, request: Request) -> ValidationReport:
+    _check_size(request)
+    return (await _rendered(_svc(request), req.project, req)).report
+
+
+@router.post("/preview/formation", response_model=FormationPreview)
+async def preview_formation(req: FormationPreviewRequest) -> FormationPreview:
+    f = sample_formation(req.params, req.vessel_count, np.asarray(req.t_s))
+    return FormationPreview(
+        t_s=req.t_s,
+        x_m=np.round(f.pos_m[..., 0], 4).tolist(),
+        y_m=np.round(f.pos_m[..., 1], 4).tolist(),
+        heading_rad=np.round(f.heading_rad, 4).tolist(),
+    )
+
+
+@router.post("/preview/transition", response_model=TransitionPreview)
+async def preview_transition(req: TransitionPreviewRequest) -> TransitionPreview:
+    """The move from one formation to the next, as the compiler would plan it, with its validation."""
+    hold = 1.0
+    d = req.duration_s
+    mk = {"id": "00000000-0000-4000-8000-000000000001", "start_s": 0.0, "duration_s": hold}
+    clips = [
+        MotionClip.model_validate({**mk, "params": req.start.model_dump()}),
+        MotionClip.model_validate(
+            {
+                **mk,
+                "id": "00000000-0000-4000-8000-000000000002",
+                "start_s": hold + d,
+                "params": req.end.model_dump(),
+            }
+        ),
+    ]
+    trans = TransitionClip.model_validate(
+        {
+            "id": "00000000-0000-4000-8000-000000000003",
+            "start_s": hold,
+            "duration_s": d,
+            "params": req.transition.model_dump(),
+        }
+    )
+    t = np.arange(0.0, 2 * hold + d + 1e-9, 1.0 / req.rate_hz)
+    plan = plan_motion(clips, [trans], req.fleet, t, AudioContext.silence())
+    report = validate(
+        Trajectory(t, plan.pos_m, plan.heading_rad), limits_for(req.fleet), vessel_ids(req.fleet.vessel_count)
+    )
+    inside = (t >= hold - 1e-9) & (t <= hold + d + 1e-9)
+    return TransitionPreview(
+        formation=FormationPreview(
+            t_s=np.round(t[inside] - hold, 4).tolist(),
+            x_m=np.round(plan.pos_m[:, inside, 0], 4).tolist(),
+            y_m=np.round(plan.pos_m[:, inside, 1], 4).tolist(),
+            heading_rad=np.round(plan.heading_rad[:, inside], 4).tolist(),
+        ),
+        report=report,
+        warnings=plan.warnings,
+    )
