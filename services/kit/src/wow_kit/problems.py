@@ -126,3 +126,20 @@ def _title(status: int) -> str:
         return HTTPStatus(status).phrase
     except ValueError:
         return "Error"
+
+
+def install_body_limit(app: FastAPI, max_bytes: int) -> None:
+    """Refuse a request whose declared body exceeds max_bytes with 413, before anything reads or parses it."""
+
+    @app.middleware("http")
+    async def _limit(request: Request, call_next: Any) -> Any:
+        length = request.headers.get("content-length", "")
+        if length.isdigit() and int(length) > max_bytes:
+            problem = Problem(
+                title="Payload Too Large",
+                status=413,
+                detail=f"{length} bytes; at most {max_bytes} accepted",
+                instance=_instance(request),
+            )
+            return problem_response(problem)
+        return await call_next(request)

@@ -48,17 +48,9 @@ def _svc(request: Request) -> PlannerService:
     return svc
 
 
-def _check_size(request: Request) -> None:
-    limit = _svc(request).settings.max_body_mb * 1024 * 1024
-    length = request.headers.get("content-length")
-    if length is not None and length.isdigit() and int(length) > limit:
-        raise ProblemError(413, "Body too large", f"{length} bytes; the planner accepts up to {limit}")
-
-
 @router.post("/compile", status_code=202, response_model=JobStatus)
 async def compile_show(req: CompileRequest, request: Request, _who: Authorized) -> JobStatus:
     """Queue a compile; poll GET /v1/jobs/{id} (progress also goes out on MQTT)."""
-    _check_size(request)
     svc = _svc(request)
     if req.project_id is not None:  # fail now, not in the worker, when the store has no such project
         await svc.project_for(req)
@@ -108,7 +100,6 @@ async def _rendered(svc: PlannerService, project: Project, req: PreviewRequest |
 @router.post("/preview", response_model=PreviewResponse)
 async def preview(req: PreviewRequest, request: Request) -> PreviewResponse:
     """A decimated render of a time window, for the Studio's 3D view; incremental after an edit."""
-    _check_size(request)
     t0 = time.perf_counter()
     svc = _svc(request)
     r = await _rendered(svc, req.project, req)
@@ -151,7 +142,6 @@ def _vessel_previews(req: PreviewRequest, r: Rendered, t: np.ndarray) -> list[Ve
 
 @router.post("/validate", response_model=ValidationReport)
 async def validate_project(req: ValidateRequest, request: Request) -> ValidationReport:
-    _check_size(request)
     return (await _rendered(_svc(request), req.project, req)).report
 
 

@@ -102,7 +102,7 @@ class JobQueue:
     async def begin(self, claimed: Claimed) -> int:
         """Mark running; returns the attempt number (1 for the first)."""
         attempts = int(await self.redis.hincrby(self.keys.job(claimed.job_id), "attempts", 1))
-        await self.progress(claimed.job_id, JobState.RUNNING, 0.05, f"attempt {attempts}")
+        await self.progress(claimed.job_id, JobState.RUNNING, 0.05, f"attempt {attempts} on {self.consumer}")
         return attempts
 
     async def progress(

@@ -145,7 +145,7 @@ class PlannerService:
             await self.queue.ack(claimed)
             return
         attempt = await self.queue.begin(claimed)
-        self.event(claimed.job_id, JobState.RUNNING, 0.05, f"attempt {attempt}")
+        self.event(claimed.job_id, JobState.RUNNING, 0.05, f"attempt {attempt} on {self.queue.consumer}")
         keeper = asyncio.create_task(self._keep_alive(claimed))
         try:
             outcome = await self._compile_job(claimed)
@@ -166,8 +166,9 @@ class PlannerService:
         req = CompileRequest.model_validate_json(doc)
         project = await self.project_for(req)
         audio = await self.audio_for(project, req.analysis)
-        await self.queue.progress(claimed.job_id, JobState.RUNNING, 0.2, "compiling")
-        self.event(claimed.job_id, JobState.RUNNING, 0.2, "compiling")
+        message = f"compiling on {self.queue.consumer}"
+        await self.queue.progress(claimed.job_id, JobState.RUNNING, 0.2, message)
+        self.event(claimed.job_id, JobState.RUNNING, 0.2, message)
         return await asyncio.to_thread(self.compile_to_file, project, audio)
 
     async def _keep_alive(self, claimed: Claimed) -> None:

@@ -53,7 +53,7 @@ class HeadingBank:
         self._prune()
 
     def _prune(self) -> None:
-        """Drop hopeless hypotheses (keeping at least two), so the bank costs little after its first seconds."""
+        """Drop hopeless hypotheses (keeping two at least): the bank costs little after its first seconds."""
         if len(self.filters) <= 2 or self.filters[0].stats.gnss_updates < MIN_UPDATES:
             return
         best = float(np.min(self.scores))

@@ -1,0 +1,139 @@
+"""The planner over REST against the real Redis: compile jobs, previews, validation, bad input."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+from fastapi.testclient import TestClient
+from wow_kit.problems import PROBLEM_JSON
+from wow_planner.app import create_app
+from wow_planner.settings import PlannerSettings
+from wow_proto.examples import audio_analysis
+from wow_proto.show_codec import decode_show
+
+from tests.support.projects import clip, project
+
+pytestmark = pytest.mark.integration
+TOKEN = {"Authorization": "Bearer test-token-123"}
+
+
+def settings(tmp_path: Path, redis_url: str, unique: str, **over: object) -> PlannerSettings:
+    base: dict[str, object] = {
+        "dev_mode": True,
+        "api_token": "test-token-123",
+        "redis_url": redis_url,
+        "mqtt_url": None,
+        "data_dir": tmp_path / "data",
+        "redis_prefix": f"wowtest-{unique}",
+        "claim_idle_s": 2.0,
+    }
+    return PlannerSettings(**(base | over))  # type: ignore[arg-type]
+
+
+@pytest.fixture
+def client(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
+    with TestClient(create_app(settings(tmp_path, redis_url, unique, max_body_mb=2))) as c:
+        yield c
+
+
+def _doc(**tracks: list[dict[str, Any]]) -> dict[str, Any]:
+    light = [clip("red", 0, 10, {"effect": {"kind": "solid", "color": "#ff0000"}})]
+    return project(4, 20.0, light=tracks.pop("light", light), **tracks).model_dump(mode="json")
+
+
+def _wait(client: TestClient, job_id: str, timeout_s: float = 60) -> dict[str, Any]:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        status = client.get(f"/v1/jobs/{job_id}").json()
+        if status["state"] in ("done", "failed"):
+            return dict(status)
+        time.sleep(0.05)
+    raise AssertionError("job did not finish")
+
+
+def test_compile_job_produces_a_downloadable_verified_show(client: TestClient) -> None:
+    body = {"project": _doc(), "analysis": audio_analysis().model_dump(mode="json")}
+    resp = client.post("/v1/compile", json=body, headers=TOKEN)
+    assert resp.status_code == 202 and resp.json()["state"] == "queued"
+    status = _wait(client, resp.json()["job_id"])
+    assert status["state"] == "done", status
+    result = client.get(f"/v1/jobs/{status['job_id']}/result").json()
+    assert result["content_hash"] == status["result_id"] and result["report"]["ok"]
+    raw = client.get(f"/v1/shows/{result['content_hash']}")
+    assert raw.status_code == 200 and len(raw.content) == result["size_bytes"]
+    show = decode_show(raw.content)  # verifies the content hash
+    assert show.header.content_hash == result["content_hash"] and len(show.vessels) == 4
+
+
+def test_compile_needs_the_token_and_exactly_one_project(client: TestClient) -> None:
+    assert client.post("/v1/compile", json={"project": _doc()}).status_code == 401
+    resp = client.post("/v1/compile", json={}, headers=TOKEN)
+    assert resp.status_code == 422 and resp.headers["content-type"].startswith(PROBLEM_JSON)
+    assert client.get("/v1/jobs/00000000-0000-4000-8000-000000000000").status_code == 404
+
+
+def test_a_bad_document_gets_422_with_the_path_of_the_bad_field(client: TestClient) -> None:
+    doc = _doc()
+    doc["tracks"]["light"][0]["params"]["effect"]["color"] = "red"
+    resp = client.post("/v1/validate", json={"project": doc})
+    assert resp.status_code == 422 and resp.headers["content-type"].startswith(PROBLEM_JSON)
+    pointers = [e["pointer"] for e in resp.json()["errors"]]
+    assert any(p.startswith("/project/tracks/light/0/params/effect") for p in pointers), pointers
+
+
+def test_oversized_bodies_get_413(client: TestClient) -> None:
+    body = b"{}" + b" " * (3 * 1024 * 1024)
+    resp = client.post("/v1/preview", content=body, headers={"content-type": "application/json"})
+    assert resp.status_code == 413 and resp.headers["content-type"].startswith(PROBLEM_JSON)
+
+
+def test_preview_is_decimated_and_follows_an_edit(client: TestClient) -> None:
+    body: dict[str, Any] = {"project": _doc(), "t0_s": 2.0, "t1_s": 4.0, "rate_hz": 5.0}
+    first = client.post("/v1/preview", json=body).json()
+    assert first["t_s"] == [2.0, 2.2, 2.4, 2.6, 2.8, 3.0, 3.2, 3.4, 3.6, 3.8, 4.0]
+    assert len(first["vessels"]) == 4 and first["vessels"][0]["rgb"][0] == [[255, 0, 0]] * 3
+    body["project"]["tracks"]["light"][0]["params"]["effect"]["color"] = "#0000ff"
+    body["vessels"] = [1]
+    second = client.post("/v1/preview", json=body).json()
+    assert [v["vessel_id"] for v in second["vessels"]] == ["vessel-02"]
+    assert second["vessels"][0]["rgb"][0] == [[0, 0, 255]] * 3
+
+
+def test_validate_names_the_clip_that_breaks_the_limits(client: TestClient) -> None:
+    fast = clip(
+        "spin",
+        0,
+        20,
+        {
+            "shape": {"kind": "circle"},
+            "scale_m": 30.0,
+            "curves": {"rotation_rad": {"keyframes": [{"t_s": 0, "value": 0}, {"t_s": 4, "value": 0.4}]}},
+        },
+    )
+    report = client.post("/v1/validate", json={"project": _doc(motion=[fast])}).json()
+    assert not report["ok"]
+    assert {v["clip_id"] for v in report["violations"] if v["kind"] == "speed"} == {fast["id"]}
+
+
+def test_formation_and_transition_previews(client: TestClient) -> None:
+    circle = {"shape": {"kind": "circle"}, "scale_m": 10.0}
+    f = client.post("/v1/preview/formation", json={"params": circle, "vessel_count": 6, "t_s": [0, 1]}).json()
+    assert len(f["x_m"]) == 6 and len(f["x_m"][0]) == 2
+    line = {"shape": {"kind": "line"}, "scale_m": 14.0}
+    fleet = project(6).fleet.model_dump(mode="json")
+    t = client.post(
+        "/v1/preview/transition",
+        json={
+            "start": circle,
+            "end": line,
+            "fleet": fleet,
+            "duration_s": 20.0,
+            "transition": {"mode": "lsap"},
+        },
+    ).json()
+    assert t["formation"]["t_s"][0] == 0.0 and t["formation"]["t_s"][-1] == pytest.approx(20.0)
+    assert t["report"]["ok"], t["report"]["violations"][:2]
