@@ -10,6 +10,7 @@ import typer
 
 from wow_cli.analyze_cmd import analyze
 from wow_cli.plan_cmd import plan_app
+from wow_cli.show_cmd import compile_cmd, example, show_app
 from wow_cli.stack.plan import UpOptions
 
 app = typer.Typer(no_args_is_help=True, add_completion=False, help="Way of Water: fleet choreography tools.")
@@ -17,6 +18,9 @@ deploy_app = typer.Typer(no_args_is_help=True, help="Deployment artefacts.")
 app.add_typer(deploy_app, name="deploy")
 app.add_typer(plan_app, name="plan")
 app.command("analyze")(analyze)
+app.command("compile")(compile_cmd)
+app.command("example")(example)
+app.add_typer(show_app, name="show")
 
 
 @app.command()

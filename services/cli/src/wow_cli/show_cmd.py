@@ -1,0 +1,197 @@
+"""``wow compile``, ``wow show inspect|export``, ``wow example``: the compiler and show files in a shell."""
+
+from __future__ import annotations
+
+import csv
+import hashlib
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import numpy as np
+import numpy.typing as npt
+import typer
+
+show_app = typer.Typer(no_args_is_help=True, help="Show files: inspect and export.")
+F64 = npt.NDArray[np.float64]
+
+
+def _fail(message: str) -> typer.Exit:
+    typer.echo(f"error: {message}", err=True)
+    return typer.Exit(2)
+
+
+def compile_cmd(
+    project_file: Annotated[Path, typer.Argument(help="project.json")],
+    audio: Annotated[Path | None, typer.Option("--audio", help="The master audio (analysed here)")] = None,
+    out: Annotated[Path, typer.Option("-o", "--out", help="Show file to write")] = Path("show.wowshow"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print the validation report as JSON")] = False,
+) -> None:
+    """Compile a project document (and its audio) into a show file; print the validation summary."""
+    from pydantic import ValidationError
+    from wow_planner.compile.audio import AudioContext, AudioFeatureError
+    from wow_planner.compile.compiler import Compiler
+    from wow_proto.project import Project
+    from wow_proto.show_codec import encode_show
+
+    try:
+        project = Project.model_validate_json(project_file.read_bytes())
+    except (OSError, ValidationError) as exc:
+        raise _fail(f"{project_file}: {str(exc).splitlines()[0]}") from exc
+    context = _audio_context(audio, project.audio.offset_s if project.audio else 0.0) if audio else None
+    try:
+        result = Compiler().compile(project, context or AudioContext.silence())
+    except AudioFeatureError as exc:
+        raise _fail(f"{exc} (pass --audio)") from exc
+    raw = encode_show(result.show)
+    tmp = out.with_name(out.name + ".part")
+    tmp.write_bytes(raw)
+    tmp.replace(out)
+    r = result.report
+    if as_json:
+        sys.stdout.write(r.model_dump_json() + "\n")
+        return
+    typer.echo(f"wrote {out} ({len(raw) / 1e6:.2f} MB, hash {result.show.header.content_hash[:16]}…)")
+    typer.echo(
+        f"  {'valid' if r.ok else f'{len(r.violations)} violations'}; min separation "
+        f"{r.min_separation_m or 0:.2f} m, max speed {r.max_speed_mps or 0:.2f} m/s, compiled in "
+        f"{result.stats.elapsed_s:.2f} s"
+    )
+    for v in r.violations[:10]:
+        typer.echo(f"  - {v.message} (clip {v.clip_id})")
+    for w in result.warnings[:10]:
+        typer.echo(f"  ! {w}")
+
+
+def _audio_context(path: Path, offset_s: float):  # type: ignore[no-untyped-def]
+    from wow_audio import documents
+    from wow_audio.analysis.decode import AudioRejectedError, probe
+    from wow_audio.analysis.pipeline import analyze, mono_from_file
+    from wow_planner.compile.audio import AudioContext
+
+    try:
+        probe(path)
+        mono, sr = mono_from_file(path)
+    except (AudioRejectedError, OSError) as exc:
+        raise _fail(f"{path}: {exc}") from exc
+    audio_id = hashlib.sha256(path.read_bytes()).hexdigest()
+    return AudioContext.from_analysis(documents.analysis(audio_id, analyze(mono, sr)), offset_s)
+
+
+def _load(path: Path):  # type: ignore[no-untyped-def]
+    from wow_proto.show_codec import ShowIntegrityError
+    from wow_proto.show_sampler import Show
+
+    try:
+        return Show.from_bytes(path.read_bytes())
+    except (OSError, ShowIntegrityError, ValueError) as exc:
+        raise _fail(f"{path}: not a valid show file ({str(exc).splitlines()[0]})") from exc
+
+
+@show_app.command("inspect")
+def inspect(
+    show_file: Annotated[Path, typer.Argument(help="A .wowshow file")],
+    as_json: Annotated[bool, typer.Option("--json", help="One JSON object on stdout")] = False,
+) -> None:
+    """Header, and per vessel its maximum speed and acceleration and its closest approach to any other."""
+    show = _load(show_file)
+    h = show.header
+    t = np.arange(h.samples(h.motion_rate_hz)) / h.motion_rate_hz
+    pos = np.stack([_xy(show, vid, t) for vid in show.vessel_ids])  # (n, T, 2)
+    vel = np.gradient(pos, t, axis=1)
+    acc = np.gradient(vel, t, axis=1)
+    gaps = _closest(pos)
+    vessels = [
+        {
+            "vessel_id": vid,
+            "max_speed_mps": round(float(np.hypot(*vel[i].T).max()), 4),
+            "max_accel_mps2": round(float(np.hypot(*acc[i].T).max()), 4),
+            "min_separation_m": None if not np.isfinite(gaps[i]) else round(float(gaps[i]), 4),
+        }
+        for i, vid in enumerate(show.vessel_ids)
+    ]
+    report = {"header": json.loads(h.model_dump_json()), "vessels": vessels}
+    if as_json:
+        sys.stdout.write(json.dumps(report) + "\n")
+        return
+    typer.echo(f"{show_file}: {len(vessels)} vessels, {h.duration_s:.0f} s, hash {h.content_hash[:16]}…")
+    for v in vessels:
+        typer.echo(
+            f"  {v['vessel_id']}: max {v['max_speed_mps']:.2f} m/s, {v['max_accel_mps2']:.2f} m/s², "
+            f"closest {v['min_separation_m']} m"
+        )
+
+
+def _xy(show, vid: str, t: F64) -> F64:  # type: ignore[no-untyped-def]
+    m = show.motion_at(vid, t)
+    return np.stack([m["x_m"], m["y_m"]], axis=1)
+
+
+def _closest(pos: F64) -> F64:
+    """Each vessel's smallest distance to any other over the show [m]."""
+    n = len(pos)
+    best = np.full(n, np.inf)
+    for k in range(pos.shape[1]):
+        frame = pos[:, k]
+        d = np.hypot(frame[:, None, 0] - frame[None, :, 0], frame[:, None, 1] - frame[None, :, 1])
+        np.fill_diagonal(d, np.inf)
+        best = np.minimum(best, d.min(axis=1))
+    return best
+
+
+@show_app.command("export")
+def export(
+    show_file: Annotated[Path, typer.Argument(help="A .wowshow file")],
+    csv_dir: Annotated[Path, typer.Option("--csv", help="Directory for one CSV per vessel")],
+) -> None:
+    """One CSV per vessel: t_s, x_m, y_m, heading_rad, r,g,b per zone, jet_m (motion-rate samples)."""
+    show = _load(show_file)
+    h = show.header
+    csv_dir.mkdir(parents=True, exist_ok=True)
+    t = np.arange(h.samples(h.motion_rate_hz)) / h.motion_rate_hz
+    zones = ("internal", "waterline", "submersible")
+    columns = ["t_s", "x_m", "y_m", "heading_rad", *(f"{z}_{c}" for z in zones for c in "rgb"), "jet_m"]
+    for vid in show.vessel_ids:
+        m = show.motion_at(vid, t)
+        with (csv_dir / f"{vid}.csv").open("w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(columns)
+            for k, tk in enumerate(t):
+                s = show.state_at(vid, float(tk))
+                rgb = [round(int(c) * int(z[3]) / 255) for z in s.lights_rgbi for c in z[:3]]
+                jet = s.jet_height_m if s.jet_on else 0.0
+                w.writerow(
+                    [
+                        f"{tk:.3f}",
+                        f"{m['x_m'][k]:.4f}",
+                        f"{m['y_m'][k]:.4f}",
+                        f"{m['heading_rad'][k]:.5f}",
+                        *rgb,
+                        f"{jet:.3f}",
+                    ]
+                )
+    typer.echo(f"wrote {len(show.vessel_ids)} CSV files to {csv_dir}")
+
+
+def example(
+    out: Annotated[Path, typer.Option("--out", help="Directory to write project.json and audio.wav to")],
+) -> None:
+    """Write the example project (3 minutes, 12 vessels) with its generated audio."""
+    import soundfile as sf
+    from wow_audio.synth import click_track
+    from wow_planner.example import DURATION_S, example_project
+
+    out.mkdir(parents=True, exist_ok=True)
+    audio = out / "audio.wav"
+    sf.write(
+        str(audio),
+        click_track(DURATION_S, sr=22050, stereo=False, second_half_pad=True),
+        22050,
+        format="WAV",
+        subtype="PCM_16",
+    )
+    audio_id = hashlib.sha256(audio.read_bytes()).hexdigest()
+    (out / "project.json").write_text(example_project(audio_id).model_dump_json(indent=2))
+    typer.echo(f"wrote {out / 'project.json'} and {audio}")
+    typer.echo(f"compile it: wow compile {out / 'project.json'} --audio {audio} -o {out / 'show.wowshow'}")

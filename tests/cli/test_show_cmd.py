@@ -1,0 +1,66 @@
+"""`wow example`, `wow compile`, `wow show inspect` and `wow show export` end to end on the example project."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pytest
+from typer.testing import CliRunner
+from wow_cli.main import app
+from wow_proto.show_sampler import Show
+
+runner = CliRunner()
+
+
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("example")
+    assert runner.invoke(app, ["example", "--out", str(out)]).exit_code == 0
+    res = runner.invoke(
+        app,
+        [
+            "compile",
+            str(out / "project.json"),
+            "--audio",
+            str(out / "audio.wav"),
+            "-o",
+            str(out / "s.wowshow"),
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert "valid" in res.output
+    return out
+
+
+def test_inspect_reports_speed_acceleration_and_separation(compiled: Path) -> None:
+    res = runner.invoke(app, ["show", "inspect", str(compiled / "s.wowshow"), "--json"])
+    assert res.exit_code == 0
+    report = json.loads(res.output)
+    assert report["header"]["duration_s"] == 180.0 and len(report["vessels"]) == 12
+    v = report["vessels"][0]
+    assert 0 < v["max_speed_mps"] <= 0.8 and v["min_separation_m"] > 0.75
+
+
+def test_export_writes_one_csv_per_vessel(compiled: Path) -> None:
+    res = runner.invoke(app, ["show", "export", str(compiled / "s.wowshow"), "--csv", str(compiled / "csv")])
+    assert res.exit_code == 0
+    with (compiled / "csv" / "vessel-03.csv").open() as fh:
+        rows = list(csv.reader(fh))
+    assert (
+        rows[0][:4] == ["t_s", "x_m", "y_m", "heading_rad"] and rows[0][-1] == "jet_m" and len(rows[0]) == 14
+    )
+    assert len(rows) == 1 + 1801
+    show = Show.from_bytes((compiled / "s.wowshow").read_bytes())
+    assert float(rows[101][1]) == pytest.approx(show.state_at("vessel-03", 10.0).x_m, abs=1e-3)
+
+
+def test_bad_files_are_refused_cleanly(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.wowshow"
+    bad.write_bytes(b"not a show")
+    res = runner.invoke(app, ["show", "inspect", str(bad)])
+    assert res.exit_code == 2 and "not a valid show file" in res.output
+    doc = tmp_path / "p.json"
+    doc.write_text('{"id": "x"}')
+    assert runner.invoke(app, ["compile", str(doc)]).exit_code == 2
