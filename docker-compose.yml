@@ -85,6 +85,8 @@ services:
       WOW_PLANNER_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_PLANNER_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_PLANNER_DATA_DIR: /data/planner
+      WOW_PLANNER_AUDIO_URL: http://audio:8701
+      WOW_PLANNER_SHOWSTORE_URL: http://showstore:8703
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request,sys; sys.exit(urllib.request.urlopen('http://127.0.0.1:8702/readyz', timeout=3).status != 200)"]
       interval: 5s

@@ -1,4 +1,4 @@
-"""`wow example`, `wow compile`, `wow show inspect` and `wow show export` end to end on the example project."""
+"""`wow example`, `wow compile`, `wow show inspect`, `wow show export` end to end on the example project."""
 
 from __future__ import annotations
 

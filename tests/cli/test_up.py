@@ -47,10 +47,47 @@ def _alive(pid: int) -> bool:
     return state != "Z"
 
 
+def _vessels_online(data_dir: Path, count: int, timeout_s: float = 30.0) -> set[str]:
+    """Vessel ids whose retained status says online, read with the operator's credentials."""
+    from wow_proto.telemetry import VesselStatus
+
+    from tests.support.mqtt import TestClient as MqttClient
+
+    creds = json.loads((data_dir / "credentials.json").read_text())
+    conf = (data_dir / "mqtt" / "mosquitto.conf").read_text()
+    port = int(next(line.split()[1] for line in conf.splitlines() if line.startswith("listener")))
+    client = MqttClient(f"mqtt://operator:{creds['operator_password']}@127.0.0.1:{port}")
+    online: set[str] = set()
+    try:
+        client.subscribe("wow/v1/vessels/+/status")
+        deadline = time.monotonic() + timeout_s
+        while len(online) < count and time.monotonic() < deadline:
+            if client.messages.empty():
+                time.sleep(0.2)
+                continue
+            status = VesselStatus.model_validate_json(client.expect(1.0).payload)
+            if status.availability == "online":
+                online.add(status.vessel_id)
+    finally:
+        client.close()
+    return online
+
+
 def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
     port = free_port()
     proc = subprocess.Popen(
-        [sys.executable, "-m", "wow_cli", "up", "--data-dir", str(tmp_path), "--port", str(port)],
+        [
+            sys.executable,
+            "-m",
+            "wow_cli",
+            "up",
+            "--data-dir",
+            str(tmp_path),
+            "--port",
+            str(port),
+            "--vessels",
+            "2",
+        ],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         env={**os.environ, "COLUMNS": "200"},
@@ -63,7 +100,7 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
         assert line.startswith("WOW_READY"), proc.stderr.read().decode() if proc.stderr else ""
         assert elapsed < 20, f"stack took {elapsed:.1f} s"
         children = _descendants(proc.pid)
-        assert len(children) >= len(SERVICES) + 3  # services, gateway, broker, redis
+        assert len(children) >= len(SERVICES) + 5  # services, gateway, broker, redis, two vessels
         for svc in SERVICES:
             status, body = _get(f"http://127.0.0.1:{port}/api/{svc.name}/readyz")
             assert status == 200
@@ -71,6 +108,7 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
             assert body["service"] == svc.name
         status, body = _get(f"http://127.0.0.1:{port}/readyz")
         assert body["service"] == "gateway"
+        assert _vessels_online(tmp_path, 2) == {"vessel-01", "vessel-02"}  # the SITL fleet joined the broker
     finally:
         proc.send_signal(signal.SIGINT)
         code = proc.wait(30)

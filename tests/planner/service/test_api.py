@@ -137,3 +137,25 @@ def test_formation_and_transition_previews(client: TestClient) -> None:
     ).json()
     assert t["formation"]["t_s"][0] == 0.0 and t["formation"]["t_s"][-1] == pytest.approx(20.0)
     assert t["report"]["ok"], t["report"]["violations"][:2]
+
+
+def test_job_progress_goes_out_on_mqtt(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> None:
+    from wow_proto.events import Event
+
+    from tests.support.mqtt import TestClient as MqttClient
+
+    listener = MqttClient(mqtt_url)
+    listener.subscribe("wow/v1/events/planner/job-progress")
+    try:
+        with TestClient(create_app(settings(tmp_path, redis_url, unique, mqtt_url=mqtt_url))) as client:
+            job = client.post("/v1/compile", json={"project": _doc()}, headers=TOKEN).json()["job_id"]
+            assert _wait(client, job)["state"] == "done"
+            states = []
+            deadline = time.monotonic() + 10
+            while "done" not in states and time.monotonic() < deadline:
+                ev = Event.model_validate_json(listener.expect(5).payload)
+                if getattr(ev.data, "job_id", None) == job:
+                    states.append(ev.data.state.value)  # type: ignore[union-attr]
+    finally:
+        listener.close()
+    assert states[0] == "queued" and "running" in states and states[-1] == "done"

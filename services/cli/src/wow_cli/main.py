@@ -30,6 +30,8 @@ def up(
     redis_url: Annotated[str | None, typer.Option(envvar="WOW_REDIS_URL", help="External Redis")] = None,
     port: Annotated[int, typer.Option(help="Gateway (Studio) port")] = 8700,
     web_dir: Annotated[Path | None, typer.Option(help="Built Studio to serve")] = None,
+    vessels: Annotated[int, typer.Option(min=0, max=200, help="Simulated vessels (SITL agents) to run")] = 0,
+    scenario: Annotated[str, typer.Option(help="SITL environment for --vessels")] = "calm",
 ) -> None:
     """Start the whole shore stack on this machine."""
     from wow_cli.up import default_web_dir, run_up
@@ -40,6 +42,8 @@ def up(
         redis_url=redis_url,
         gateway_port=port,
         web_dir=web_dir or default_web_dir(),
+        vessels=vessels,
+        scenario=scenario,
     )
     raise typer.Exit(run_up(opts))
 

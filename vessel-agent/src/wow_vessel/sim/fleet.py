@@ -10,7 +10,9 @@ Several agents share one process; ``workers`` splits the fleet over processes (o
 
 from __future__ import annotations
 
+import gc
 import math
+import multiprocessing
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -133,6 +135,9 @@ def _fly_part(spec: SimSpec, show_raw: bytes, indices: list[int]) -> _Part:
     times: list[float] = []
     poses: list[F64] = []
     total_ticks = round((spec.preroll_s + duration) * 10)
+    # Everything built so far lives for the whole run: keep the collector from walking it every cycle.
+    gc.collect()
+    gc.freeze()
     t_loop = time.perf_counter()
     for tick in range(total_ticks + 1):
         now = boats[0].backend.clock().gps_s
@@ -151,6 +156,7 @@ def _fly_part(spec: SimSpec, show_raw: bytes, indices: list[int]) -> _Part:
             times.append(t_show)
             poses.append(fleet.truth_poses())
     loop_s = time.perf_counter() - t_loop
+    gc.unfreeze()
     part = _summarise(boats, show, ticks, np.array(times), np.array(poses), spec)
     part.loop_s = loop_s
     return part
@@ -263,7 +269,8 @@ def run(spec: SimSpec, show_raw: bytes | None = None) -> SimReport:
     if len(chunks) == 1:
         parts = [_fly_part(spec, raw, chunks[0])]
     else:
-        with ProcessPoolExecutor(len(chunks)) as pool:
+        # Fresh interpreters, not forks: a fork would drag the caller's heap (and its GC work) along.
+        with ProcessPoolExecutor(len(chunks), mp_context=multiprocessing.get_context("spawn")) as pool:
             parts = list(pool.map(_fly_part, [spec] * len(chunks), [raw] * len(chunks), chunks))
     wall = time.perf_counter() - t0
     return _merge(spec, parts, wall)

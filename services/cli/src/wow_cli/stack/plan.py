@@ -7,6 +7,8 @@ import sys
 from dataclasses import dataclass, field
 from pathlib import Path
 
+from wow_proto.ids import vessel_ids
+
 from wow_cli.stack.acl import SHORE_USER
 from wow_cli.stack.credentials import StackCredentials, load_or_create
 from wow_cli.stack.ports import pick_port
@@ -25,6 +27,9 @@ class UpOptions:
     gateway_port: int = GATEWAY.port
     web_dir: Path | None = None
     host: str = "127.0.0.1"
+    vessels: int = 0
+    """Simulated vessels (SITL agents) to run against the stack's broker [1]."""
+    scenario: str = "calm"
 
 
 @dataclass
@@ -53,16 +58,21 @@ def plan_stack(opts: UpOptions) -> StackPlan:
     plan.redis_flavour = redis.flavour if redis else "external"
     plan.infra = [s.spec for s in (broker, redis) if s is not None]
     upstreams: dict[str, str] = {}
+    ports = {svc.name: pick_port(svc.port, taken) for svc in SERVICES}
     for svc in SERVICES:
-        port = pick_port(svc.port, taken)
+        port = ports[svc.name]
         env = _service_env(
             svc.env_prefix, port=port, plan=plan, creds=creds, data_dir=data / svc.name, mqtt_auth=mqtt_auth
         )
+        if svc.name == "planner":  # the planner reads analyses and projects from its neighbours
+            env[svc.env_prefix + "AUDIO_URL"] = f"http://127.0.0.1:{ports['audio']}"
+            env[svc.env_prefix + "SHOWSTORE_URL"] = f"http://127.0.0.1:{ports['showstore']}"
         argv = [sys.executable, "-m", svc.module]
         ready = http_ready(f"http://127.0.0.1:{port}/readyz")
         plan.services.append(ProcessSpec(svc.name, argv, ready, env, data / "logs" / f"{svc.name}.log"))
         upstreams[svc.name] = f"http://127.0.0.1:{port}"
         plan.urls[svc.name] = f"http://127.0.0.1:{port}"
+    plan.services += _vessels(opts, plan, data, creds, mqtt_auth)
     gw_port = pick_port(opts.gateway_port, taken)
     plan.services.append(_gateway(gw_port, upstreams, opts, data, creds))
     plan.urls = {"studio": f"http://127.0.0.1:{gw_port}/", **plan.urls, "mqtt": plan.mqtt_url}
@@ -73,7 +83,42 @@ def plan_stack(opts: UpOptions) -> StackPlan:
 def _broker(opts: UpOptions, data: Path, creds: StackCredentials, taken: set[int]) -> ServerPlan | None:
     if opts.mqtt_url:
         return None
-    return plan_broker(data / "mqtt", pick_port(18830, taken), creds, vessel_ids=[])
+    return plan_broker(data / "mqtt", pick_port(18830, taken), creds, vessel_ids=vessel_ids(opts.vessels))
+
+
+def _vessels(
+    opts: UpOptions, plan: StackPlan, data: Path, creds: StackCredentials, mqtt_auth: bool
+) -> list[ProcessSpec]:
+    """One SITL vessel agent per vessel, each its own process as on a boat, 3 m apart near the origin."""
+    host_port = plan.mqtt_url.split("://", 1)[-1].split("@")[-1]
+    specs = []
+    for i, vid in enumerate(vessel_ids(opts.vessels)):
+        auth = f"{vid}:{creds.vessel_password}@" if mqtt_auth else ""
+        x, y = 3.0 * (i % 8) - 10.5, -12.0 - 3.0 * (i // 8)
+        argv = [
+            sys.executable,
+            "-m",
+            "wow_vessel.cli",
+            "run",
+            "--backend",
+            "sitl",
+            "--id",
+            vid,
+            "--broker",
+            f"mqtt://{auth}{host_port}",
+            "--scenario",
+            opts.scenario,
+            "--x",
+            str(x),
+            "--y",
+            str(y),
+        ]
+        env = {
+            "WOW_FLEET_KEY": creds.signing_key,
+            "WOW_VESSEL_SHOW_DIR": str(data / "vessels" / vid / "shows"),
+        }
+        specs.append(ProcessSpec(vid, argv, lambda: True, env, data / "logs" / f"{vid}.log"))
+    return specs
 
 
 def _service_env(
