@@ -75,6 +75,15 @@ from wow_proto.rest import (
 from wow_proto.rtk import RtkCorrection, rtcm3_frame
 from wow_proto.show import ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
+from wow_proto.store import (
+    ProjectList,
+    ProjectSummary,
+    RevisionInfo,
+    RevisionList,
+    ShowList,
+    ShowUpload,
+    StoredShow,
+)
 from wow_proto.telemetry import (
     BatteryState,
     ClockStatus,
@@ -371,6 +380,31 @@ def all_examples() -> dict[str, BaseModel]:
             peak_heights=[1.0, 0.93],
         ),
         **_planner_examples(),
+        **_store_examples(),
+    }
+
+
+def _store_examples() -> dict[str, BaseModel]:
+    when = datetime(2026, 12, 13, 12, 0, tzinfo=UTC)
+    summary = ProjectSummary(id=project().id, name="Lakeside premiere", revision=3, updated_at=when)
+    stored = StoredShow(
+        content_hash=EXAMPLE_HASH,
+        show_id="7f3e9a2c-1b4d-4e8f-9a6b-2c5d7e8f9a0b",
+        project_id=project().id,
+        project_revision=3,
+        size_bytes=512_000,
+        stored_at=when,
+        report=validation_report(),
+    )
+    revision = RevisionInfo(revision=3, saved_at=when, name="Lakeside premiere")
+    return {
+        "ProjectSummary": summary,
+        "ProjectList": ProjectList(projects=[summary]),
+        "RevisionInfo": revision,
+        "RevisionList": RevisionList(project_id=project().id, revisions=[revision]),
+        "StoredShow": stored,
+        "ShowList": ShowList(shows=[stored]),
+        "ShowUpload": ShowUpload(project_revision=3, show=b"\x1f\x8b", report=validation_report()),
     }
 
 

@@ -32,6 +32,15 @@ from wow_proto.project import Project
 from wow_proto.rest import Health, JobStatus, Problem, Readiness, ServiceInfo, ValidationReport
 from wow_proto.rtk import RtkCorrection
 from wow_proto.show import ShowFile
+from wow_proto.store import (
+    ProjectList,
+    ProjectSummary,
+    RevisionInfo,
+    RevisionList,
+    ShowList,
+    ShowUpload,
+    StoredShow,
+)
 from wow_proto.telemetry import Telemetry, VesselStatus
 
 MODELS: dict[str, type[BaseModel]] = {
@@ -69,5 +78,12 @@ MODELS: dict[str, type[BaseModel]] = {
         FormationPreview,
         TransitionPreviewRequest,
         TransitionPreview,
+        ProjectSummary,
+        ProjectList,
+        RevisionInfo,
+        RevisionList,
+        StoredShow,
+        ShowList,
+        ShowUpload,
     )
 }

@@ -1,0 +1,58 @@
+"""The show store's REST contract: projects with revision history, and immutable, content-addressed shows."""
+
+from __future__ import annotations
+
+from datetime import datetime
+
+from pydantic import Field
+
+from wow_proto.base import WowModel
+from wow_proto.ids import ObjectId, Sha256Hex
+from wow_proto.rest import ValidationReport
+
+
+class ProjectSummary(WowModel):
+    id: ObjectId
+    name: str = Field(max_length=200)
+    revision: int = Field(ge=1, description="Current revision [1]")
+    updated_at: datetime
+    audio_id: Sha256Hex | None = None
+
+
+class ProjectList(WowModel):
+    projects: list[ProjectSummary]
+
+
+class RevisionInfo(WowModel):
+    revision: int = Field(ge=1, description="Revision number [1]")
+    saved_at: datetime
+    name: str = Field(max_length=200)
+
+
+class RevisionList(WowModel):
+    project_id: ObjectId
+    revisions: list[RevisionInfo]
+
+
+class StoredShow(WowModel):
+    """An immutable show: the file by content hash, the project revision it was compiled from, its report."""
+
+    content_hash: Sha256Hex
+    show_id: ObjectId
+    project_id: ObjectId
+    project_revision: int = Field(ge=1, description="The project revision it was compiled from [1]")
+    size_bytes: int = Field(gt=0, description="Show file size [bytes]")
+    stored_at: datetime
+    report: ValidationReport | None = None
+
+
+class ShowList(WowModel):
+    shows: list[StoredShow]
+
+
+class ShowUpload(WowModel):
+    """A compiled show handed to the store, with the project revision it came from and its validation."""
+
+    project_revision: int = Field(ge=1, description="The project revision it was compiled from [1]")
+    show: bytes = Field(description="The show file (gzip'd canonical JSON) [bytes; base64]")
+    report: ValidationReport | None = None

@@ -1,0 +1,194 @@
+"""The show store's REST surface (/v1): projects with revisions and optimistic concurrency, immutable shows.
+
+Every project response carries ``ETag: "r<revision>"``. Updating or deleting needs ``If-Match`` with the
+revision the client last saw: without it 428, with a stale one 412 (and the current ETag), so two browser
+tabs never silently overwrite each other.
+"""
+
+from __future__ import annotations
+
+import contextlib
+from collections.abc import AsyncIterator, Iterator
+from typing import Annotated
+
+from fastapi import APIRouter, Header, Path, Request, Response
+from fastapi.responses import FileResponse, JSONResponse
+from wow_kit.auth import Authorized
+from wow_kit.context import ServiceContext
+from wow_kit.problems import ProblemError
+from wow_proto.project import Project
+from wow_proto.show_codec import ShowIntegrityError, decode_show
+from wow_proto.store import ProjectList, RevisionList, ShowList, ShowUpload, StoredShow
+
+from wow_showstore.repository import ConflictError, NotFoundError, Repository
+from wow_showstore.settings import ShowstoreSettings
+
+router = APIRouter(prefix="/v1", tags=["showstore"])
+ProjectId = Annotated[str, Path(pattern=r"^[0-9a-f-]{36}$")]
+ShowHash = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$")]
+SHOW_MEDIA = "application/vnd.wow.show+gzip"
+
+
+def _repo(request: Request) -> Repository:
+    repo: Repository = request.app.state.repository
+    return repo
+
+
+def etag(revision: int) -> str:
+    return f'"r{revision}"'
+
+
+def _revision_of(if_match: str | None) -> int:
+    if if_match is None:
+        raise ProblemError(428, "Precondition required", "send If-Match with the ETag you last saw")
+    tag = if_match.strip().removeprefix("W/").strip('"')
+    if not tag.startswith("r") or not tag[1:].isdigit():
+        raise ProblemError(412, "Precondition failed", f"If-Match {if_match!r} is not a project ETag")
+    return int(tag[1:])
+
+
+def _project_response(project: Project, revision: int, status: int = 200) -> JSONResponse:
+    return JSONResponse(project.model_dump(mode="json"), status_code=status, headers={"ETag": etag(revision)})
+
+
+@contextlib.contextmanager
+def _mapped() -> Iterator[None]:
+    try:
+        yield
+    except NotFoundError as exc:
+        raise ProblemError(404, "Not found", f"no such project, revision or show: {exc}") from exc
+    except ConflictError as exc:
+        raise ProblemError(
+            412,
+            "Precondition failed",
+            f"{exc}; reload it and apply your change again",
+            headers={"ETag": etag(exc.current)},
+        ) from exc
+
+
+@router.post("/projects", status_code=201)
+async def create_project(project: Project, request: Request, _who: Authorized) -> JSONResponse:
+    with _mapped():
+        try:
+            revision = await _repo(request).create(project)
+        except ConflictError as exc:
+            raise ProblemError(409, "Project exists", f"project {project.id} already exists") from exc
+    return _project_response(project, revision, 201)
+
+
+@router.get("/projects", response_model=ProjectList)
+async def list_projects(request: Request) -> ProjectList:
+    return ProjectList(projects=await _repo(request).summaries())
+
+
+@router.get("/projects/{project_id}")
+async def get_project(project_id: ProjectId, request: Request) -> JSONResponse:
+    with _mapped():
+        project, revision = await _repo(request).get(project_id)
+    return _project_response(project, revision)
+
+
+@router.put("/projects/{project_id}")
+async def update_project(
+    project_id: ProjectId,
+    project: Project,
+    request: Request,
+    _who: Authorized,
+    if_match: Annotated[str | None, Header()] = None,
+) -> JSONResponse:
+    if project.id != project_id:
+        raise ProblemError(422, "Id mismatch", f"the document's id {project.id} is not {project_id}")
+    expected = _revision_of(if_match)
+    with _mapped():
+        revision = await _repo(request).update(project, expected)
+    return _project_response(project, revision)
+
+
+@router.delete("/projects/{project_id}", status_code=204)
+async def delete_project(
+    project_id: ProjectId,
+    request: Request,
+    _who: Authorized,
+    if_match: Annotated[str | None, Header()] = None,
+) -> Response:
+    expected = _revision_of(if_match)
+    with _mapped():
+        await _repo(request).delete(project_id, expected)
+    return Response(status_code=204)
+
+
+@router.get("/projects/{project_id}/revisions", response_model=RevisionList)
+async def revisions(project_id: ProjectId, request: Request) -> RevisionList:
+    with _mapped():
+        return RevisionList(project_id=project_id, revisions=await _repo(request).revisions(project_id))
+
+
+@router.get("/projects/{project_id}/revisions/{revision}")
+async def get_revision(project_id: ProjectId, revision: int, request: Request) -> JSONResponse:
+    with _mapped():
+        project, rev = await _repo(request).get(project_id, revision)
+    return _project_response(project, rev)
+
+
+@router.post("/projects/{project_id}/shows", status_code=201, response_model=StoredShow)
+async def put_show(
+    project_id: ProjectId, upload: ShowUpload, request: Request, _who: Authorized
+) -> StoredShow:
+    """Store a compiled show (verified against its content hash) for one revision of the project."""
+    repo = _repo(request)
+    with _mapped():
+        await repo.get(project_id, upload.project_revision)
+    try:
+        show = decode_show(upload.show, verify=True)
+    except (ShowIntegrityError, ValueError) as exc:
+        raise ProblemError(
+            422, "Not a show", f"the show does not decode or verify: {exc}", slug="show"
+        ) from exc
+    if show.header.project_id not in (None, project_id):
+        raise ProblemError(
+            422, "Wrong project", f"the show was compiled from project {show.header.project_id}"
+        )
+    meta = StoredShow(
+        content_hash=show.header.content_hash,
+        show_id=show.header.show_id,
+        project_id=project_id,
+        project_revision=upload.project_revision,
+        size_bytes=len(upload.show),
+        stored_at=repo.utc_now(),
+        report=upload.report,
+    )
+    return await repo.put_show(meta, upload.show)
+
+
+@router.get("/projects/{project_id}/shows", response_model=ShowList)
+async def shows_of(project_id: ProjectId, request: Request) -> ShowList:
+    return ShowList(shows=await _repo(request).shows_of(project_id))
+
+
+@router.get("/shows/{content_hash}", response_model=StoredShow)
+async def show_meta(content_hash: ShowHash, request: Request) -> StoredShow:
+    with _mapped():
+        return await _repo(request).show(content_hash)
+
+
+@router.get("/shows/{content_hash}/file", response_class=FileResponse)
+async def show_file(content_hash: ShowHash, request: Request) -> FileResponse:
+    """The show file itself: what vessels fetch over shore WiFi."""
+    repo = _repo(request)
+    with _mapped():
+        await repo.show(content_hash)
+    return FileResponse(repo.show_path(content_hash), media_type=SHOW_MEDIA)
+
+
+def lifespan_hook(settings: ShowstoreSettings):  # type: ignore[no-untyped-def]
+    @contextlib.asynccontextmanager
+    async def hook(ctx: ServiceContext) -> AsyncIterator[None]:
+        ctx.extras["repository"] = Repository(
+            ctx.require_redis(),
+            lambda *parts: settings.redis_key("showstore", *parts),
+            settings.data_dir / "showstore",
+            ctx.clock.wall_s,
+        )
+        yield
+
+    return hook
