@@ -148,3 +148,39 @@ def test_nothing_is_lost_across_a_redis_restart(tmp_path: Path, unique: str) -> 
             assert c.get(f"/v1/shows/{digest}/file").content == raw
     finally:
         redis.stop()
+
+
+def test_bundles_round_trip_and_bad_ones_leave_no_trace(tmp_path: Path, redis_url: str, unique: str) -> None:
+    import base64
+    import hashlib
+    import io
+    import zipfile
+
+    audio = b"RIFF fake master audio " * 100
+    audio_id = hashlib.sha256(audio).hexdigest()
+    doc = _doc("bundled")
+    doc["audio"] = {"audio_id": audio_id, "filename": "master.wav"}
+    raw = _compiled(doc)
+    with TestClient(create_app(_settings(tmp_path / "a", redis_url, unique + "a"))) as a:
+        a.post("/v1/projects", json=doc, headers=TOKEN)
+        assert a.put(f"/v1/audio/{audio_id}", content=audio, headers=TOKEN).status_code == 204
+        assert a.put(f"/v1/audio/{'0' * 64}", content=audio, headers=TOKEN).status_code == 422
+        body = {"project_revision": 1, "show": base64.b64encode(raw).decode()}
+        digest = a.post(f"/v1/projects/{doc['id']}/shows", json=body, headers=TOKEN).json()["content_hash"]
+        zipped = a.get(f"/v1/projects/{doc['id']}/bundle")
+        assert zipped.status_code == 200 and zipped.headers["content-type"] == "application/zip"
+    with TestClient(create_app(_settings(tmp_path / "b", redis_url, unique + "b"))) as b:
+        broken = io.BytesIO()
+        with zipfile.ZipFile(io.BytesIO(zipped.content)) as src, zipfile.ZipFile(broken, "w") as dst:
+            for item in src.infolist():
+                data = src.read(item)
+                dst.writestr(item, data[:-1] + b"x" if item.filename.startswith("shows/") else data)
+        bad = b.post("/v1/bundles", content=broken.getvalue(), headers=TOKEN)
+        assert bad.status_code == 422 and "does not verify" in bad.json()["detail"]
+        assert b.get("/v1/projects").json()["projects"] == []  # nothing half-imported
+        assert b.post("/v1/bundles", content=b"not a zip", headers=TOKEN).status_code == 422
+        ok = b.post("/v1/bundles", content=zipped.content, headers=TOKEN)
+        assert ok.status_code == 201 and ok.json()["name"] == "bundled"
+        assert b.get(f"/v1/audio/{audio_id}").content == audio
+        assert b.get(f"/v1/shows/{digest}/file").content == raw
+        assert b.post("/v1/bundles", content=zipped.content, headers=TOKEN).status_code == 409

@@ -76,6 +76,7 @@ from wow_proto.rtk import RtkCorrection, rtcm3_frame
 from wow_proto.show import ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
 from wow_proto.store import (
+    BundleManifest,
     ProjectList,
     ProjectSummary,
     RevisionInfo,
@@ -404,6 +405,13 @@ def _store_examples() -> dict[str, BaseModel]:
         "RevisionList": RevisionList(project_id=project().id, revisions=[revision]),
         "StoredShow": stored,
         "ShowList": ShowList(shows=[stored]),
+        "BundleManifest": BundleManifest(
+            project_id=project().id,
+            project_revision=3,
+            audio_id=EXAMPLE_HASH,
+            shows=[EXAMPLE_HASH],
+            exported_at=when,
+        ),
         "ShowUpload": ShowUpload(project_revision=3, show=b"\x1f\x8b", report=validation_report()),
     }
 

@@ -33,6 +33,7 @@ from wow_proto.rest import Health, JobStatus, Problem, Readiness, ServiceInfo, V
 from wow_proto.rtk import RtkCorrection
 from wow_proto.show import ShowFile
 from wow_proto.store import (
+    BundleManifest,
     ProjectList,
     ProjectSummary,
     RevisionInfo,
@@ -85,5 +86,6 @@ MODELS: dict[str, type[BaseModel]] = {
         StoredShow,
         ShowList,
         ShowUpload,
+        BundleManifest,
     )
 }

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
+from typing import Literal
 
 from pydantic import Field
 
@@ -56,3 +57,18 @@ class ShowUpload(WowModel):
     project_revision: int = Field(ge=1, description="The project revision it was compiled from [1]")
     show: bytes = Field(description="The show file (gzip'd canonical JSON) [bytes; base64]")
     report: ValidationReport | None = None
+
+
+BUNDLE_FORMAT = "wow-bundle"
+
+
+class BundleManifest(WowModel):
+    """manifest.json of a project bundle (a zip with project.json, audio/<id>, shows/<hash>.wowshow)."""
+
+    format: Literal["wow-bundle"] = "wow-bundle"
+    format_version: Literal[1] = Field(default=1, description="Bundle format version [1]")
+    project_id: ObjectId
+    project_revision: int = Field(ge=1, description="The exported revision [1]")
+    audio_id: Sha256Hex | None = Field(default=None, description="The master audio, when the bundle has it")
+    shows: list[Sha256Hex] = Field(default_factory=list, max_length=1000)
+    exported_at: datetime

@@ -8,6 +8,7 @@ tabs never silently overwrite each other.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 from collections.abc import AsyncIterator, Iterator
 from typing import Annotated
 
@@ -20,6 +21,7 @@ from wow_proto.project import Project
 from wow_proto.show_codec import ShowIntegrityError, decode_show
 from wow_proto.store import ProjectList, RevisionList, ShowList, ShowUpload, StoredShow
 
+from wow_showstore import bundle
 from wow_showstore.repository import ConflictError, NotFoundError, Repository
 from wow_showstore.settings import ShowstoreSettings
 
@@ -178,6 +180,72 @@ async def show_file(content_hash: ShowHash, request: Request) -> FileResponse:
     with _mapped():
         await repo.show(content_hash)
     return FileResponse(repo.show_path(content_hash), media_type=SHOW_MEDIA)
+
+
+@router.put("/audio/{audio_id}", status_code=204)
+async def put_audio(audio_id: ShowHash, request: Request, _who: Authorized) -> Response:
+    """Archive a project's master audio, addressed by the sha256 of its bytes (checked)."""
+    raw = await request.body()
+    if hashlib.sha256(raw).hexdigest() != audio_id:
+        raise ProblemError(422, "Hash mismatch", "the body's sha256 is not the audio id in the path")
+    _repo(request).put_audio(audio_id, raw)
+    return Response(status_code=204)
+
+
+@router.get("/audio/{audio_id}")
+async def get_audio(audio_id: ShowHash, request: Request) -> Response:
+    raw = _repo(request).audio(audio_id)
+    if raw is None:
+        raise ProblemError(404, "Not found", f"no archived audio {audio_id}")
+    return Response(raw, media_type="application/octet-stream")
+
+
+@router.get("/projects/{project_id}/bundle")
+async def export_bundle(project_id: ProjectId, request: Request) -> Response:
+    """A zip with the current project revision, its archived audio and every show compiled from it."""
+    repo = _repo(request)
+    with _mapped():
+        project, revision = await repo.get(project_id)
+        shows = await repo.shows_of(project_id)
+    audio_id = project.audio.audio_id if project.audio else None
+    audio = repo.audio(audio_id) if audio_id else None
+    files = {s.content_hash: repo.show_path(s.content_hash).read_bytes() for s in shows}
+    manifest = bundle.manifest_for(
+        project, revision, audio_id if audio else None, list(files), repo.utc_now()
+    )
+    raw = bundle.pack(bundle.Bundle(manifest, project, audio, files))
+    name = f"{project.name[:40] or project_id}.wowbundle.zip".replace("/", "_")
+    return Response(
+        raw, media_type="application/zip", headers={"Content-Disposition": f'attachment; filename="{name}"'}
+    )
+
+
+@router.post("/bundles", status_code=201)
+async def import_bundle(request: Request, _who: Authorized) -> JSONResponse:
+    """Import a bundle as a new project (409 if the id exists); checked whole before anything is written."""
+    try:
+        b = bundle.unpack(await request.body())
+    except bundle.BundleError as exc:
+        raise ProblemError(422, "Not a bundle", str(exc), slug="bundle") from exc
+    repo = _repo(request)
+    try:
+        revision = await repo.create(b.project)
+    except ConflictError as exc:
+        raise ProblemError(409, "Project exists", f"project {b.project.id} already exists") from exc
+    if b.audio is not None and b.manifest.audio_id:
+        repo.put_audio(b.manifest.audio_id, b.audio)
+    for raw in b.shows.values():
+        header = decode_show(raw, verify=True).header
+        meta = StoredShow(
+            content_hash=header.content_hash,
+            show_id=header.show_id,
+            project_id=b.project.id,
+            project_revision=revision,
+            size_bytes=len(raw),
+            stored_at=repo.utc_now(),
+        )
+        await repo.put_show(meta, raw)
+    return _project_response(b.project, revision, 201)
 
 
 def lifespan_hook(settings: ShowstoreSettings):  # type: ignore[no-untyped-def]

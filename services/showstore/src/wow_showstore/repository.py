@@ -40,6 +40,7 @@ class Repository:
     ) -> None:
         self.redis, self.key, self.files, self._now = redis, prefix, files, now
         (files / "shows").mkdir(parents=True, exist_ok=True)
+        (files / "audio").mkdir(parents=True, exist_ok=True)
 
     def utc_now(self) -> datetime:
         return datetime.fromtimestamp(self._now(), UTC)
@@ -172,6 +173,21 @@ class Repository:
     async def shows_of(self, project_id: str) -> list[StoredShow]:
         hashes: Any = await self.redis.zrange(self.key("project", project_id, "shows"), 0, -1)
         return [await self.show(_s(h)) for h in hashes]
+
+    # ---- audio archive (the master audio a project references, by sha256) ---------------------------
+    def audio_path(self, audio_id: str) -> Path:
+        return self.files / "audio" / audio_id
+
+    def put_audio(self, audio_id: str, raw: bytes) -> None:
+        path = self.audio_path(audio_id)
+        if not path.exists():
+            tmp = path.with_suffix(f".{uuid.uuid4().hex[:8]}.part")
+            tmp.write_bytes(raw)
+            tmp.replace(path)
+
+    def audio(self, audio_id: str) -> bytes | None:
+        path = self.audio_path(audio_id)
+        return path.read_bytes() if path.exists() else None
 
     def show_path(self, content_hash: str) -> Path:
         return self.files / "shows" / f"{content_hash}.wowshow"
