@@ -21,21 +21,25 @@ pytestmark = pytest.mark.integration
 TOKEN = {"Authorization": "Bearer test-token-123"}
 
 
-def _worker(tmp_path: Path, redis_url: str, unique: str, name: str) -> tuple[subprocess.Popen[bytes], str]:
-    """A planner process of its own (log file closed once the process has its copy)."""
+def _worker(
+    tmp_path: Path, redis_url: str, unique: str, name: str, service: str = "planner", **extra: str
+) -> tuple[subprocess.Popen[bytes], str]:
+    """A service process of its own (log file closed once the process has its copy)."""
     port = free_port()
+    p = f"WOW_{service.upper()}_"
     env = os.environ | {
-        "WOW_PLANNER_DEV_MODE": "true",
-        "WOW_PLANNER_API_TOKEN": "test-token-123",
-        "WOW_PLANNER_REDIS_URL": redis_url,
-        "WOW_PLANNER_REDIS_PREFIX": f"wowtest-{unique}",
-        "WOW_PLANNER_MQTT_URL": "",
-        "WOW_PLANNER_PORT": str(port),
-        "WOW_PLANNER_DATA_DIR": str(tmp_path / name),
-        "WOW_PLANNER_CLAIM_IDLE_S": "2",
+        p + "DEV_MODE": "true",
+        p + "API_TOKEN": "test-token-123",
+        p + "REDIS_URL": redis_url,
+        p + "REDIS_PREFIX": f"wowtest-{unique}",
+        p + "MQTT_URL": "",
+        p + "PORT": str(port),
+        p + "DATA_DIR": str(tmp_path / name),
+        p + "CLAIM_IDLE_S": "2",
+        **{p + k: v for k, v in extra.items()},
     }
     with open(tmp_path / f"{name}.log", "wb") as log:
-        proc = subprocess.Popen([sys.executable, "-m", "wow_planner"], env=env, stdout=log, stderr=log)
+        proc = subprocess.Popen([sys.executable, "-m", f"wow_{service}"], env=env, stdout=log, stderr=log)
     url = f"http://127.0.0.1:{port}"
     deadline = time.monotonic() + 30
     while time.monotonic() < deadline:
@@ -107,3 +111,24 @@ def test_two_workers_share_jobs_and_a_killed_worker_loses_none(
     assert set(states.values()) == {"done"}, states
     hashes = {httpx.get(f"{survivor}/v1/jobs/{j}/result", timeout=5).json()["content_hash"] for j in jobs}
     assert len(hashes) == 1  # the same document compiles to the same show, whoever compiled it
+
+
+def test_compile_by_project_id_reads_the_show_store(tmp_path: Path, redis_url: str, unique: str) -> None:
+    store, store_url = _worker(tmp_path, redis_url, unique, "store", service="showstore")
+    planner, url = _worker(tmp_path, redis_url, unique, "p", SHOWSTORE_URL=store_url)
+    try:
+        doc = project(3, 10.0).model_dump(mode="json")
+        assert httpx.post(f"{store_url}/v1/projects", json=doc, headers=TOKEN).status_code == 201
+        job = httpx.post(f"{url}/v1/compile", json={"project_id": doc["id"]}, headers=TOKEN).json()["job_id"]
+        deadline = time.monotonic() + 60
+        while _status(url, job)["state"] not in ("done", "failed") and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert _status(url, job)["state"] == "done"
+        missing = httpx.post(
+            f"{url}/v1/compile", json={"project_id": "00000000-0000-4000-8000-0000000000aa"}, headers=TOKEN
+        )
+        assert missing.status_code == 404
+    finally:
+        for proc in (store, planner):
+            proc.terminate()
+            proc.wait(10)

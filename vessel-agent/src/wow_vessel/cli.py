@@ -14,7 +14,9 @@ import os
 import signal
 import sys
 import threading
+import zlib
 from pathlib import Path
+from urllib.parse import urlsplit
 
 from wow_proto.vessel import REFERENCE_VESSEL
 
@@ -25,6 +27,7 @@ from wow_vessel.link import LinkConfig, VesselLink
 from wow_vessel.runtime import AgentRuntime
 from wow_vessel.sim.backend import SitlFleet, SitlSource
 from wow_vessel.sim.fleet import SimReport, SimSpec, run
+from wow_vessel.sim.lte import LteEmulator, LteProfile, LteThread
 from wow_vessel.sim.scenario import SCENARIOS, load_scenario
 
 log = logging.getLogger("wow_vessel")
@@ -40,6 +43,19 @@ def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--x", type=float, default=0.0, help="SITL only: start east [m; local ENU]")
     p.add_argument("--y", type=float, default=0.0, help="SITL only: start north [m; local ENU]")
     p.add_argument("--duration", type=float, help="stop after this many seconds of agent time")
+    p.add_argument(
+        "--lte",
+        choices=("on", "off"),
+        default="on",
+        help="SITL only: reach the broker through the LTE emulator (80–250 ms, jitter, loss)",
+    )
+    p.add_argument(
+        "--blackout",
+        action="append",
+        default=[],
+        metavar="START:END",
+        help="SITL only: an LTE blackout window in seconds of agent time (repeatable)",
+    )
 
 
 def _sim_args(p: argparse.ArgumentParser) -> None:
@@ -92,12 +108,13 @@ def cmd_run(args: argparse.Namespace) -> int:
         load_scenario(conf.scenario),
         REFERENCE_VESSEL,
         [(args.x, args.y, 0.3)],
-        seed=hash(conf.vessel_id) % 2**31,
+        seed=zlib.crc32(conf.vessel_id.encode()),  # stable across runs, unlike hash()
     )
     password = conf.secret(conf.mqtt_password_file, os.environ.get("WOW_MQTT_PASSWORD"))
+    broker, lte = _through_lte(conf.broker, args, fleet) if args.lte == "on" else (conf.broker, None)
     link = VesselLink(
         LinkConfig(
-            conf.broker,
+            broker,
             conf.vessel_id,
             username=conf.mqtt_username or (conf.vessel_id if password else None),
             password=password,
@@ -122,7 +139,26 @@ def cmd_run(args: argparse.Namespace) -> int:
                 _notify_systemd("WATCHDOG=1")
     finally:
         link.stop()
+        if lte is not None:
+            lte.__exit__(None, None, None)
     return 0
+
+
+def _through_lte(broker: str, args: argparse.Namespace, fleet: SitlFleet) -> tuple[str, LteThread | None]:
+    """Start an LTE emulator in front of the broker; the agent connects to it instead."""
+    parts = urlsplit(broker if "://" in broker else f"mqtt://{broker}")
+    windows = []
+    for w in args.blackout:
+        start, _, end = w.partition(":")
+        windows.append((float(start), float(end)))
+    profile = LteProfile(blackouts=tuple(windows))
+    emulator = LteEmulator(
+        (parts.hostname or "127.0.0.1", parts.port or 1883), profile, clock=lambda: fleet.t_s
+    )
+    thread = LteThread(emulator)
+    thread.__enter__()
+    auth = f"{parts.username}:{parts.password}@" if parts.username else ""
+    return f"mqtt://{auth}127.0.0.1:{emulator.port}", thread
 
 
 def _notify_systemd(state: str) -> None:
