@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import io
+import uuid
 
 import numpy as np
 import pytest
@@ -136,7 +137,13 @@ def _edit(proj: Project, kind: str, k: int) -> Project:
             tr["motion"][0]["params"]["scale_m"] += 1.0
         case "add":
             tr["light"].append(
-                clip(f"added-{k}", 5.0 + k, 4.0, {"effect": {"kind": "strobe", "rate_hz": 6.0}}, layer=3)
+                clip(
+                    f"added-{k}-{uuid.uuid4()}",
+                    5.0 + k,
+                    4.0,
+                    {"effect": {"kind": "strobe", "rate_hz": 6.0}},
+                    layer=3,
+                )
             )
     return Project.model_validate(doc)
 

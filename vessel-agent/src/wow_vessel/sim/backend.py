@@ -148,19 +148,27 @@ class SitlSource:
         clock: Callable[[], float] = time.monotonic,
         sleep: Callable[[float], None] = time.sleep,
     ) -> None:
-        self.fleet, self.index, self.speed = fleet, index, speed
+        self.fleet, self.index = fleet, index
         self._clock, self._sleep = clock, sleep
-        self._t0: float | None = None
+        self._pace: tuple[float, float | None] = (speed, None)
+        """(× real time, wall time at simulation zero); replaced whole, so another thread can change it."""
 
     def set_speed(self, speed: float) -> None:
-        self.speed, self._t0 = speed, None
+        """Change the pace (from any thread): one assignment, read once per poll."""
+        self._pace = (speed, None)
+
+    @property
+    def speed(self) -> float:
+        return self._pace[0]
 
     def poll(self) -> SensorBatch:
-        if self._t0 is None:
-            self._t0 = self._clock() - self.fleet.t_s / self.speed if self.speed > 0 else 0.0
+        speed, t0 = self._pace
+        if speed > 0 and t0 is None:
+            t0 = self._clock() - self.fleet.t_s / speed
+            self._pace = (speed, t0)
         batch = self.fleet.step()[self.index]
-        if self.speed > 0:
-            ahead = self._t0 + self.fleet.t_s / self.speed - self._clock()
+        if speed > 0 and t0 is not None:
+            ahead = t0 + self.fleet.t_s / speed - self._clock()
             if ahead > 0:
                 self._sleep(ahead)
         return batch
