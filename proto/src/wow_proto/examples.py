@@ -36,6 +36,7 @@ from wow_proto.clips import (
 from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarget, StartAtArgs, sign_command
 from wow_proto.curves import Curve, Keyframe
 from wow_proto.events import AudioAnalyzed, Event
+from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
 from wow_proto.geo import GeoPoint, Polygon
 from wow_proto.planner import (
     CompileOutcome,
@@ -382,6 +383,33 @@ def all_examples() -> dict[str, BaseModel]:
         ),
         **_planner_examples(),
         **_store_examples(),
+        **_fleet_examples(),
+    }
+
+
+def _fleet_examples() -> dict[str, BaseModel]:
+    active = ActiveShow(content_hash=EXAMPLE_HASH, start_gps_time_s=1_450_000_030.0)
+    dev = Deviation(
+        show_time_s=12.3,
+        position_m=0.02,
+        heading_rad=0.01,
+        expected_x_m=4.0,
+        expected_y_m=2.0,
+        expected_heading_rad=1.57,
+    )
+    view = VesselView(
+        vessel_id="vessel-01",
+        telemetry=telemetry(),
+        status=vessel_status(),
+        deviation=dev,
+        last_seen_gps_s=1_450_000_042.5,
+        clock_offset_s=0.12,
+    )
+    return {
+        "ActiveShow": active,
+        "Deviation": dev,
+        "VesselView": view,
+        "FleetView": FleetView(gps_time_s=1_450_000_042.6, active_show=active, vessels=[view]),
     }
 
 

@@ -17,6 +17,7 @@ from wow_proto.audio import (
 )
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
+from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
 from wow_proto.planner import (
     CompileOutcome,
     CompileRequest,
@@ -87,5 +88,9 @@ MODELS: dict[str, type[BaseModel]] = {
         ShowList,
         ShowUpload,
         BundleManifest,
+        ActiveShow,
+        Deviation,
+        VesselView,
+        FleetView,
     )
 }

@@ -14,10 +14,12 @@ import os
 import signal
 import sys
 import threading
+import time
 import zlib
 from pathlib import Path
 from urllib.parse import urlsplit
 
+from wow_proto.timebase import gps_from_unix
 from wow_proto.vessel import REFERENCE_VESSEL
 
 from wow_vessel.agent.core import AgentConfig, VesselAgent
@@ -25,7 +27,7 @@ from wow_vessel.config import DEFAULT_CONFIG, AgentFile
 from wow_vessel.hardware import HardwareUnavailableError, PiBackend
 from wow_vessel.link import LinkConfig, VesselLink
 from wow_vessel.runtime import AgentRuntime
-from wow_vessel.sim.backend import SitlFleet, SitlSource
+from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlFleet, SitlSource
 from wow_vessel.sim.fleet import SimReport, SimSpec, run
 from wow_vessel.sim.lte import LteEmulator, LteProfile, LteThread
 from wow_vessel.sim.scenario import SCENARIOS, load_scenario
@@ -109,6 +111,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         REFERENCE_VESSEL,
         [(args.x, args.y, 0.3)],
         seed=zlib.crc32(conf.vessel_id.encode()),  # stable across runs, unlike hash()
+        gps_epoch_s=float(gps_from_unix(time.time())) if args.speed == 1.0 else SIM_GPS_EPOCH_S,
     )
     password = conf.secret(conf.mqtt_password_file, os.environ.get("WOW_MQTT_PASSWORD"))
     broker, lte = _through_lte(conf.broker, args, fleet) if args.lte == "on" else (conf.broker, None)

@@ -75,11 +75,11 @@ class SitlBackend:
     @property
     def clock_offset_s(self) -> float:
         """Injected receiver clock error [s]."""
-        return float(self._fleet.sim.stamp_offset_s[self.index]) - SIM_GPS_EPOCH_S
+        return float(self._fleet.sim.stamp_offset_s[self.index]) - self._fleet.gps_epoch_s
 
     @clock_offset_s.setter
     def clock_offset_s(self, value: float) -> None:
-        self._fleet.sim.stamp_offset_s[self.index] = SIM_GPS_EPOCH_S + value
+        self._fleet.sim.stamp_offset_s[self.index] = self._fleet.gps_epoch_s + value
 
     def clock(self) -> ClockReading:
         gps = self._fleet.sim.t_s + float(self._fleet.sim.stamp_offset_s[self.index])
@@ -111,9 +111,12 @@ class SitlFleet:
         *,
         seed: int = 0,
         sensors: SensorConfig | None = None,
+        gps_epoch_s: float = SIM_GPS_EPOCH_S,
     ) -> None:
+        """gps_epoch_s: GPS time at simulation zero [s; GPS time]; a real-time run passes the real one."""
         self.sim = SimFleet(scenario, vessel, poses, seed=seed, sensors=sensors)
-        self.sim.stamp_offset_s[:] = SIM_GPS_EPOCH_S
+        self.gps_epoch_s = gps_epoch_s
+        self.sim.stamp_offset_s[:] = gps_epoch_s
         self.pack = BatteryModel()
         self.soc = np.ones(len(poses))
         """State of charge per boat [1]."""
