@@ -33,11 +33,21 @@ from wow_proto.clips import (
     TransitionParams,
     TriggerSource,
 )
-from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarget, StartAtArgs, sign_command
+from wow_proto.commands import (
+    Ack,
+    AckResult,
+    Command,
+    CommandKind,
+    CommandTarget,
+    LightsOffArgs,
+    StartAtArgs,
+    sign_command,
+)
 from wow_proto.curves import Curve, Keyframe
 from wow_proto.events import AudioAnalyzed, Event
 from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
 from wow_proto.geo import GeoPoint, Polygon
+from wow_proto.operator import AuditEntry, AuditLog, CommandRecord, CommandRequest
 from wow_proto.planner import (
     CompileOutcome,
     CompileRequest,
@@ -384,6 +394,26 @@ def all_examples() -> dict[str, BaseModel]:
         **_planner_examples(),
         **_store_examples(),
         **_fleet_examples(),
+        **_operator_examples(),
+    }
+
+
+def _operator_examples() -> dict[str, BaseModel]:
+    cmd = command()
+    entry = AuditEntry(
+        at=datetime(2026, 12, 13, 12, 0, tzinfo=UTC),
+        who="operator",
+        event="issued",
+        kind=cmd.kind.value,
+        target="vessel-01",
+        seq=cmd.seq,
+        nonce=cmd.nonce,
+    )
+    return {
+        "CommandRequest": CommandRequest(vessel_id="vessel-01", args=LightsOffArgs()),
+        "CommandRecord": CommandRecord(command=cmd, acks=[ack()]),
+        "AuditEntry": entry,
+        "AuditLog": AuditLog(entries=[entry]),
     }
 
 

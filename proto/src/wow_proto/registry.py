@@ -18,6 +18,7 @@ from wow_proto.audio import (
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
 from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
+from wow_proto.operator import AuditEntry, AuditLog, CommandRecord, CommandRequest
 from wow_proto.planner import (
     CompileOutcome,
     CompileRequest,
@@ -92,5 +93,9 @@ MODELS: dict[str, type[BaseModel]] = {
         Deviation,
         VesselView,
         FleetView,
+        CommandRequest,
+        CommandRecord,
+        AuditEntry,
+        AuditLog,
     )
 }

@@ -1,0 +1,131 @@
+"""Signed commands out, acks in, every step audited.
+
+Each command gets the next seq from Redis (INCR, so a restart never reuses one), a fresh nonce and an
+expiry on GPS time, and is signed with the fleet key before it goes out. Acks are matched by nonce and
+kept with their command; issue and acks both land in a capped Redis stream, the audit.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import secrets
+from collections.abc import AsyncIterator
+from datetime import UTC, datetime
+from typing import Any
+
+from wow_kit.context import ServiceContext
+from wow_kit.problems import ProblemError
+from wow_proto import topics
+from wow_proto.commands import Ack, Command, CommandKind, CommandTarget, sign_command
+from wow_proto.operator import AuditEntry, CommandRecord, CommandRequest
+from wow_proto.timebase import gps_from_unix
+from wow_proto.topics import TopicKind
+
+from wow_operator.settings import OperatorSettings
+
+RECORD_TTL_S = 7 * 24 * 3600
+
+
+class CommandDesk:
+    def __init__(self, ctx: ServiceContext, settings: OperatorSettings) -> None:
+        self.ctx, self.settings = ctx, settings
+        self.key = settings.signing_key.get_secret_value().encode()
+        self._acked: dict[str, asyncio.Event] = {}
+
+    def _k(self, *parts: str) -> str:
+        return self.settings.redis_key(*parts)
+
+    async def issue(self, req: CommandRequest, who: str) -> Command:
+        mqtt = self.ctx.mqtt
+        if mqtt is None or not mqtt.connected:
+            raise ProblemError(503, "Broker unreachable", "commands cannot be sent without the MQTT broker")
+        redis = self.ctx.require_redis()
+        now = float(gps_from_unix(self.ctx.clock.wall_s()))
+        target = CommandTarget.vessel(req.vessel_id) if req.vessel_id else CommandTarget.fleet()
+        cmd = sign_command(
+            Command(
+                target=target,
+                kind=CommandKind(req.args.kind),
+                seq=int(await redis.incr(self._k("seq"))),
+                issued_at_gps_s=now,
+                expires_at_gps_s=now + req.lifetime_s,
+                nonce=secrets.token_hex(16),
+                issuer=self.settings.issuer,
+                args=req.args,
+            ),
+            self.key,
+        )
+        await redis.set(
+            self._k("cmd", cmd.nonce), CommandRecord(command=cmd).model_dump_json(), ex=RECORD_TTL_S
+        )
+        await self._audit(who, "issued", cmd, None, None)
+        self._acked[cmd.nonce] = asyncio.Event()
+        topic = topics.cmd(req.vessel_id) if req.vessel_id else topics.fleet_cmd()
+        mqtt.publish(topic, cmd)
+        return cmd
+
+    async def on_ack(self, topic: str, ack: Ack) -> None:
+        where = topics.parse_topic(topic)
+        if not isinstance(where, topics.VesselTopic) or where.vessel_id != ack.vessel_id:
+            raise topics.TopicError(f"ack from {ack.vessel_id} on {topic}")
+        redis = self.ctx.require_redis()
+        raw = await redis.get(self._k("cmd", ack.nonce))
+        if raw is None:
+            return  # not ours (another operator, or long expired)
+        record = CommandRecord.model_validate_json(raw)
+        record = record.model_copy(update={"acks": [*record.acks, ack]})
+        await redis.set(self._k("cmd", ack.nonce), record.model_dump_json(), ex=RECORD_TTL_S)
+        await self._audit(ack.vessel_id, "ack", record.command, ack.result.value, ack.reason)
+        event = self._acked.get(ack.nonce)
+        if event is not None:
+            event.set()
+
+    async def record(self, nonce: str) -> CommandRecord | None:
+        raw = await self.ctx.require_redis().get(self._k("cmd", nonce))
+        return CommandRecord.model_validate_json(raw) if raw else None
+
+    async def wait_ack(self, nonce: str, timeout_s: float) -> CommandRecord | None:
+        event = self._acked.get(nonce)
+        if event is not None:
+            with contextlib.suppress(TimeoutError):
+                await asyncio.wait_for(event.wait(), timeout_s)
+            self._acked.pop(nonce, None)
+        return await self.record(nonce)
+
+    async def _audit(
+        self, who: str, event: str, cmd: Command, result: str | None, reason: str | None
+    ) -> None:
+        entry = AuditEntry(
+            at=datetime.fromtimestamp(self.ctx.clock.wall_s(), UTC),
+            who=who,
+            event=event,
+            kind=cmd.kind.value,
+            target=cmd.target.vessel_id or "fleet",
+            seq=cmd.seq,
+            nonce=cmd.nonce,
+            result=result,
+            reason=reason,
+        )
+        await self.ctx.require_redis().xadd(
+            self._k("audit"),
+            {"entry": entry.model_dump_json()},
+            maxlen=self.settings.audit_max,
+            approximate=True,
+        )
+
+    async def audit(self, limit: int) -> list[AuditEntry]:
+        rows: Any = await self.ctx.require_redis().xrevrange(self._k("audit"), count=limit)
+        return [AuditEntry.model_validate_json(fields[b"entry"]) for _, fields in rows]
+
+
+def lifespan_hook(settings: OperatorSettings):  # type: ignore[no-untyped-def]
+    @contextlib.asynccontextmanager
+    async def hook(ctx: ServiceContext) -> AsyncIterator[None]:
+        desk = CommandDesk(ctx, settings)
+        ctx.extras["desk"] = desk
+        if ctx.mqtt is not None:
+            ctx.mqtt.route(topics.all_vessels(TopicKind.ACK), Ack, desk.on_ack, name="ack")
+        yield
+
+    return hook

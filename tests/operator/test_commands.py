@@ -1,0 +1,78 @@
+"""The operator over REST and the real Mosquitto to a real SITL agent: signed commands, acks, the audit."""
+
+from __future__ import annotations
+
+import threading
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+from fastapi.testclient import TestClient
+from wow_operator.app import create_app
+from wow_operator.settings import OperatorSettings
+from wow_proto.telemetry import VesselFault
+from wow_vessel.link import LinkConfig, VesselLink
+
+from tests.support.shows import line_show
+from tests.support.solo import KEY, Solo
+
+pytestmark = pytest.mark.integration
+TOKEN = {"Authorization": "Bearer test-token-123"}
+
+
+@pytest.fixture
+def operator(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Iterator[TestClient]:
+    settings = OperatorSettings(
+        dev_mode=True,
+        api_token="test-token-123",
+        redis_url=redis_url,
+        mqtt_url=mqtt_url,
+        data_dir=tmp_path,
+        redis_prefix=f"wowtest-{unique}",
+        signing_key=KEY.decode(),
+    )
+    with TestClient(create_app(settings)) as c:
+        yield c
+
+
+def test_darken_a_vessel_with_one_click_and_audit_it(operator: TestClient, mqtt_url: str) -> None:
+    link = VesselLink(LinkConfig(mqtt_url, "vessel-01"))
+    solo = Solo(line_show(duration_s=10.0), link=link)
+    solo.runtime.sensors.set_speed(1.0)  # type: ignore[attr-defined]
+    link.start()
+    assert link.wait_connected(10)
+    stop = threading.Event()
+    thread = threading.Thread(target=solo.runtime.run, args=(stop,), daemon=True)
+    thread.start()
+    try:
+        resp = operator.post(
+            "/v1/commands?wait_s=5",
+            json={"vessel_id": "vessel-01", "args": {"kind": "lights_off"}},
+            headers=TOKEN,
+        )
+        assert resp.status_code == 202
+        record = resp.json()
+        assert record["command"]["signature"] and record["command"]["seq"] >= 1
+        assert [a["result"] for a in record["acks"]] == ["completed"]
+        assert VesselFault.DARKENED in solo.agent.faults
+        again = operator.post(
+            "/v1/commands", json={"vessel_id": "vessel-01", "args": {"kind": "lights_on"}}, headers=TOKEN
+        ).json()
+        assert again["command"]["seq"] > record["command"]["seq"]
+        entries = operator.get("/v1/audit?limit=10").json()["entries"]
+        events = [(e["event"], e["kind"], e["result"]) for e in entries]
+        assert ("issued", "lights_off", None) in events and ("ack", "lights_off", "completed") in events
+        nonce = record["command"]["nonce"]
+        assert operator.get(f"/v1/commands/{nonce}").json()["acks"][0]["vessel_id"] == "vessel-01"
+    finally:
+        stop.set()
+        thread.join(10)
+        link.stop()
+
+
+def test_commands_need_the_token_and_a_valid_body(operator: TestClient) -> None:
+    body = {"vessel_id": "vessel-01", "args": {"kind": "lights_off"}}
+    assert operator.post("/v1/commands", json=body).status_code == 401
+    bad = operator.post("/v1/commands", json={"args": {"kind": "self_destruct"}}, headers=TOKEN)
+    assert bad.status_code == 422
+    assert operator.get("/v1/commands/" + "a" * 32).status_code == 404
