@@ -35,8 +35,11 @@ def operator(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Iter
         yield c
 
 
-def test_darken_a_vessel_with_one_click_and_audit_it(operator: TestClient, mqtt_url: str) -> None:
-    link = VesselLink(LinkConfig(mqtt_url, "vessel-01"))
+def test_darken_a_vessel_with_one_click_and_audit_it(
+    operator: TestClient, mqtt_url: str, unique: str
+) -> None:
+    # A client id of its own: the shared broker may still hold an earlier run's session for vessel-01.
+    link = VesselLink(LinkConfig(mqtt_url, "vessel-01", client_id=f"vessel-01-{unique}"))
     solo = Solo(line_show(duration_s=10.0), link=link)
     solo.runtime.sensors.set_speed(1.0)  # type: ignore[attr-defined]
     link.start()
@@ -53,7 +56,7 @@ def test_darken_a_vessel_with_one_click_and_audit_it(operator: TestClient, mqtt_
         assert resp.status_code == 202
         record = resp.json()
         assert record["command"]["signature"] and record["command"]["seq"] >= 1
-        assert [a["result"] for a in record["acks"]] == ["completed"]
+        assert [a["result"] for a in record["acks"]] == ["completed"], record["acks"]
         assert VesselFault.DARKENED in solo.agent.faults
         again = operator.post(
             "/v1/commands", json={"vessel_id": "vessel-01", "args": {"kind": "lights_on"}}, headers=TOKEN

@@ -45,6 +45,8 @@ class LinkConfig:
     keepalive_s: int = 5
     reconnect_min_s: float = 0.5
     reconnect_max_s: float = 8.0
+    client_id: str | None = None
+    """MQTT client id; by default vessel-<id>, stable so the broker keeps the session across reconnects."""
 
 
 @dataclass(frozen=True)
@@ -81,7 +83,9 @@ class VesselLink:
             "fleet": topics.fleet_cmd(),
             "rtk": topics.rtk(),
         }
-        c = mqtt.Client(CallbackAPIVersion.VERSION2, client_id=f"vessel-{vid}", protocol=mqtt.MQTTv5)
+        c = mqtt.Client(
+            CallbackAPIVersion.VERSION2, client_id=cfg.client_id or f"vessel-{vid}", protocol=mqtt.MQTTv5
+        )
         if cfg.username or user:
             c.username_pw_set(cfg.username or user, cfg.password or password)
         offline = VesselStatus.offline(vid).to_json_bytes()

@@ -10,6 +10,7 @@ import typer
 
 from wow_cli.analyze_cmd import analyze
 from wow_cli.plan_cmd import plan_app
+from wow_cli.rtk_cmd import rtk_app
 from wow_cli.show_cmd import compile_cmd, example, show_app
 from wow_cli.stack.plan import UpOptions
 
@@ -21,6 +22,7 @@ app.command("analyze")(analyze)
 app.command("compile")(compile_cmd)
 app.command("example")(example)
 app.add_typer(show_app, name="show")
+app.add_typer(rtk_app, name="rtk")
 
 
 @app.command()
