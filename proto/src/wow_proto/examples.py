@@ -47,7 +47,16 @@ from wow_proto.curves import Curve, Keyframe
 from wow_proto.events import AudioAnalyzed, Event
 from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
 from wow_proto.geo import GeoPoint, Polygon
-from wow_proto.operator import AuditEntry, AuditLog, CommandRecord, CommandRequest
+from wow_proto.operator import (
+    Assignment,
+    AssignRequest,
+    AuditEntry,
+    AuditLog,
+    CommandRecord,
+    CommandRequest,
+    Pairing,
+    Position,
+)
 from wow_proto.planner import (
     CompileOutcome,
     CompileRequest,
@@ -414,6 +423,18 @@ def _operator_examples() -> dict[str, BaseModel]:
         "CommandRecord": CommandRecord(command=cmd, acks=[ack()]),
         "AuditEntry": entry,
         "AuditLog": AuditLog(entries=[entry]),
+        "Position": Position(id="vessel-01", x_m=1.0, y_m=2.0),
+        "AssignRequest": AssignRequest(
+            vessels=[Position(id="boat-7", x_m=0.2, y_m=0.1)],
+            slots=[Position(id="vessel-01", x_m=0.0, y_m=0.0)],
+        ),
+        "Pairing": Pairing(vessel_id="boat-7", slot_id="vessel-01", distance_m=0.22),
+        "Assignment": Assignment(
+            pairs=[Pairing(vessel_id="boat-7", slot_id="vessel-01", distance_m=0.22)],
+            unassigned_vessels=[],
+            unfilled_slots=[],
+            total_m=0.22,
+        ),
     }
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from datetime import datetime
+from typing import Literal
 
 from pydantic import Field
 
@@ -40,3 +41,33 @@ class AuditEntry(WowModel):
 
 class AuditLog(WowModel):
     entries: list[AuditEntry]
+
+
+class Position(WowModel):
+    id: str = Field(
+        min_length=1, max_length=64, description="A vessel id, or a show slot (its show vessel id)"
+    )
+    x_m: float = Field(description="East [m; local ENU]")
+    y_m: float = Field(description="North [m; local ENU]")
+
+
+class AssignRequest(WowModel):
+    """Which physical vessel flies which show slot: vessels where they are, slots at the show's first pose."""
+
+    vessels: list[Position] = Field(min_length=1, max_length=5000)
+    slots: list[Position] = Field(min_length=1, max_length=5000)
+    method: Literal["greedy", "lsap"] = "greedy"
+    tolerance_m: float = Field(default=5.0, gt=0, description="Farthest a vessel may be from its slot [m]")
+
+
+class Pairing(WowModel):
+    vessel_id: str = Field(max_length=64)
+    slot_id: str = Field(max_length=64)
+    distance_m: float = Field(ge=0, description="Vessel to slot [m]")
+
+
+class Assignment(WowModel):
+    pairs: list[Pairing]
+    unassigned_vessels: list[str]
+    unfilled_slots: list[str]
+    total_m: float = Field(ge=0, description="Sum of the pairs' distances [m]")

@@ -18,7 +18,16 @@ from wow_proto.audio import (
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
 from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
-from wow_proto.operator import AuditEntry, AuditLog, CommandRecord, CommandRequest
+from wow_proto.operator import (
+    Assignment,
+    AssignRequest,
+    AuditEntry,
+    AuditLog,
+    CommandRecord,
+    CommandRequest,
+    Pairing,
+    Position,
+)
 from wow_proto.planner import (
     CompileOutcome,
     CompileRequest,
@@ -97,5 +106,9 @@ MODELS: dict[str, type[BaseModel]] = {
         CommandRecord,
         AuditEntry,
         AuditLog,
+        Position,
+        AssignRequest,
+        Pairing,
+        Assignment,
     )
 }

@@ -7,8 +7,9 @@ from typing import Annotated
 from fastapi import APIRouter, Path, Query, Request
 from wow_kit.auth import Authorized
 from wow_kit.problems import ProblemError
-from wow_proto.operator import AuditLog, CommandRecord, CommandRequest
+from wow_proto.operator import Assignment, AssignRequest, AuditLog, CommandRecord, CommandRequest
 
+from wow_operator.assign import assign
 from wow_operator.commands import CommandDesk
 
 router = APIRouter(prefix="/v1", tags=["operator"])
@@ -43,6 +44,12 @@ async def get_command(nonce: NonceId, request: Request) -> CommandRecord:
     if record is None:
         raise ProblemError(404, "No such command", f"no command with nonce {nonce}")
     return record
+
+
+@router.post("/assign", response_model=Assignment)
+async def assign_slots(req: AssignRequest) -> Assignment:
+    """Pair physical vessels with show slots (greedy nearest first within the tolerance, or LSAP)."""
+    return assign(req)
 
 
 @router.get("/audit", response_model=AuditLog)
