@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from wow_cli.analyze_cmd import analyze
+from wow_cli.console_cmd import console
 from wow_cli.plan_cmd import plan_app
 from wow_cli.rtk_cmd import rtk_app
 from wow_cli.show_cmd import compile_cmd, example, show_app
@@ -23,6 +24,7 @@ app.command("compile")(compile_cmd)
 app.command("example")(example)
 app.add_typer(show_app, name="show")
 app.add_typer(rtk_app, name="rtk")
+app.command("console")(console)
 
 
 @app.command()

@@ -1,0 +1,95 @@
+"""`wow console`: its command language, its table, and scripted sends through a real operator service."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import httpx
+import pytest
+from wow_cli.console_cmd import ConsoleError, parse, rows
+from wow_cli.stack.ports import free_port
+from wow_proto.examples import telemetry
+
+
+def test_lines_become_command_requests() -> None:
+    assert parse("lights-off vessel-03") == {"args": {"kind": "lights_off"}, "vessel_id": "vessel-03"}
+    assert parse("abort all") == {"args": {"kind": "abort"}}
+    assert parse("rts vessel-01")["args"]["kind"] == "return_to_shore"
+    for bad in ("", "lights-off", "explode vessel-01", "abort all now"):
+        with pytest.raises(ConsoleError):
+            parse(bad)
+
+
+def test_the_table_shows_mode_deviation_battery_and_flags() -> None:
+    fleet = {
+        "vessels": [
+            {
+                "vessel_id": "vessel-01",
+                "telemetry": telemetry().model_dump(mode="json"),
+                "deviation": {"position_m": 0.034},
+                "flags": ["low-battery"],
+            },
+            {"vessel_id": "vessel-02", "flags": []},
+        ]
+    }
+    assert rows(fleet) == [
+        ["vessel-01", "running", "3.4 cm", "82 %", "low-battery"],
+        ["vessel-02", "—", "—", "—", "ok"],
+    ]
+
+
+@pytest.mark.integration
+def test_scripted_send_goes_through_the_operator(
+    tmp_path: Path, redis_url: str, mqtt_url: str, unique: str
+) -> None:
+    port = free_port()
+    env = os.environ | {
+        "WOW_OPERATOR_DEV_MODE": "true",
+        "WOW_OPERATOR_API_TOKEN": "test-token-123",
+        "WOW_OPERATOR_REDIS_URL": redis_url,
+        "WOW_OPERATOR_REDIS_PREFIX": f"wowtest-{unique}",
+        "WOW_OPERATOR_MQTT_URL": mqtt_url,
+        "WOW_OPERATOR_PORT": str(port),
+        "WOW_OPERATOR_DATA_DIR": str(tmp_path),
+    }
+    with open(tmp_path / "operator.log", "wb") as log:
+        proc = subprocess.Popen([sys.executable, "-m", "wow_operator"], env=env, stdout=log, stderr=log)
+    try:
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            try:
+                if httpx.get(f"http://127.0.0.1:{port}/readyz", timeout=1).status_code == 200:
+                    break
+            except httpx.HTTPError:
+                time.sleep(0.1)
+        time.sleep(0.5)  # the broker connection comes up in the background
+        args = [
+            sys.executable,
+            "-m",
+            "wow_cli",
+            "console",
+            "--operator-url",
+            f"http://127.0.0.1:{port}",
+            "--token",
+            "test-token-123",
+            "--wait-s",
+            "0",
+            "--send",
+            "lights-off vessel-09",
+        ]
+        done = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
+        assert done.returncode == 0, done.stderr
+        assert '"seq": 1' in done.stdout
+        bad = subprocess.run(
+            [*args[:-1], "self-destruct vessel-09"], capture_output=True, text=True, timeout=60, check=False
+        )
+        assert bad.returncode == 2 and "commands:" in bad.stderr
+        audit = httpx.get(f"http://127.0.0.1:{port}/v1/audit").json()["entries"]
+        assert audit[0]["kind"] == "lights_off" and audit[0]["target"] == "vessel-09"
+    finally:
+        proc.terminate()
+        proc.wait(10)
