@@ -11,7 +11,7 @@ from typing import Any
 
 import librosa
 import numpy as np
-from wow_audio.analysis.bands import BANDS_HZ
+from wow_proto.clips import BANDS_HZ
 
 
 def reference_analyze(path: Path) -> dict[str, Any]:

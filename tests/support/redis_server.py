@@ -1,64 +1,45 @@
-"""A private redis-server with AOF on a free port, for tests that restart it."""
+"""A private Redis on a free port, configured exactly as `wow up` runs it (AOF), for tests that restart it."""
 
 from __future__ import annotations
 
-import socket
 import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
 from wow_cli.stack.ports import free_port
+from wow_cli.stack.servers import ServerPlan, plan_redis
 
 
 @dataclass
 class PrivateRedis:
-    port: int
-    workdir: Path
+    plan: ServerPlan
     proc: subprocess.Popen[bytes]
 
     @property
     def url(self) -> str:
-        return f"redis://127.0.0.1:{self.port}/0"
+        return self.plan.url
 
     def stop(self) -> None:
-        self.proc.terminate()
+        self.proc.terminate()  # a clean shutdown, as a service manager does it
         self.proc.wait(10)
 
     def restart(self) -> None:
         self.stop()
-        self.proc = _spawn(self.workdir, self.port)
+        self.proc = _spawn(self.plan)
 
 
-def _spawn(workdir: Path, port: int) -> subprocess.Popen[bytes]:
-    argv = [
-        "redis-server",
-        "--port",
-        str(port),
-        "--bind",
-        "127.0.0.1",
-        "--dir",
-        str(workdir),
-        "--appendonly",
-        "yes",
-        "--appendfsync",
-        "always",
-        "--save",
-        "",
-    ]
-    proc = subprocess.Popen(argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+def _spawn(plan: ServerPlan) -> subprocess.Popen[bytes]:
+    proc = subprocess.Popen(plan.spec.argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 10
-    while time.monotonic() < deadline:
-        try:
-            with socket.create_connection(("127.0.0.1", port), timeout=0.2):
-                return proc
-        except OSError:
-            time.sleep(0.05)
-    proc.kill()
-    raise RuntimeError("redis-server did not start")
+    while not plan.spec.ready():
+        if time.monotonic() > deadline:
+            proc.kill()
+            raise RuntimeError("redis did not start")
+        time.sleep(0.05)
+    return proc
 
 
 def start_private_redis(workdir: Path) -> PrivateRedis:
-    workdir.mkdir(parents=True, exist_ok=True)
-    port = free_port()
-    return PrivateRedis(port, workdir, _spawn(workdir, port))
+    plan = plan_redis(workdir, free_port())
+    return PrivateRedis(plan, _spawn(plan))

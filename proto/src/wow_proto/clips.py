@@ -17,6 +17,16 @@ Color = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", description="sRGB col
 ZoneName = Literal["internal", "waterline", "submersible"]
 ALL_ZONES: tuple[ZoneName, ...] = ("internal", "waterline", "submersible")
 BandName = Literal["sub_bass", "bass", "low_mids", "midrange", "high_mids", "presence", "air"]
+BANDS_HZ: dict[str, tuple[float, float]] = {
+    "sub_bass": (20.0, 60.0),
+    "bass": (60.0, 250.0),
+    "low_mids": (250.0, 500.0),
+    "midrange": (500.0, 2000.0),
+    "high_mids": (2000.0, 4000.0),
+    "presence": (4000.0, 6000.0),
+    "air": (6000.0, 20000.0),
+}
+"""The seven perceptual bands [Hz]: analysed by the audio service, read by the compiler."""
 
 
 # ---- Motion ---------------------------------------------------------------------------------------------

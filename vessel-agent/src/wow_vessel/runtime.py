@@ -21,7 +21,7 @@ from wow_proto.timebase import GpsSeconds
 
 from wow_vessel.agent.core import VesselAgent
 from wow_vessel.agent.report import status, telemetry
-from wow_vessel.backend import Backend, ClockReading, SensorBatch
+from wow_vessel.backend import Actuation, Backend, ClockReading, SensorBatch
 from wow_vessel.link import VesselLink
 
 log = logging.getLogger("wow_vessel.runtime")
@@ -83,9 +83,13 @@ class AgentRuntime:
         for fix in batch.gnss:
             self.agent.gnss(fix)
         t = batch.imu[-1].t_s if batch.imu else float(self.backend.clock().gps_s)
-        if self._steps % IMU_PER_CONTROL == 0:
+        control = self._steps % IMU_PER_CONTROL == 0
+        if control:
             self._control()
-        self.backend.actuate(self.agent.actuation(t))
+        out = self.agent.actuation(t)
+        self.backend.actuate(out)
+        if control and self.link is not None:
+            self._report(self.backend.clock(), out)
         self._steps += 1
 
     def run(self, stop: threading.Event, max_steps: int | None = None) -> None:
@@ -97,12 +101,9 @@ class AgentRuntime:
         self._drain_inbox(clock.gps_s)
         self._finish_fetches(clock.gps_s)
         self.agent.control(clock, self.backend.battery_soc())
-        if self.link is not None:
-            self._report(clock)
 
-    def _report(self, clock: ClockReading) -> None:
+    def _report(self, clock: ClockReading, out: Actuation) -> None:
         assert self.link is not None
-        out = self.agent.actuation(float(clock.gps_s))
         sample = telemetry(
             self.agent,
             self._tele_seq,

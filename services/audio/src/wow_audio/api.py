@@ -19,9 +19,10 @@ from wow_proto.audio import (
     SectionList,
     WaveformLevel,
 )
+from wow_proto.clips import BANDS_HZ
 
 from wow_audio import documents, results
-from wow_audio.analysis.bands import BANDS_HZ, BandError, PeakQuery, band_peaks, band_range
+from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
 from wow_audio.intake import check_file
 from wow_audio.service import AudioService

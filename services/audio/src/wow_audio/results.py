@@ -11,8 +11,9 @@ from threading import Lock
 
 import numpy as np
 import numpy.typing as npt
+from wow_proto.clips import BANDS_HZ
 
-from wow_audio.analysis.bands import BANDS_HZ, band_envelope
+from wow_audio.analysis.bands import band_envelope
 from wow_audio.analysis.pipeline import HOP, N_FFT, Features
 
 F32 = npt.NDArray[np.float32]

@@ -47,9 +47,9 @@ class PlannerService:
         self.shows_dir.mkdir(parents=True, exist_ok=True)
         consumer = f"{socket.gethostname()}-{os.getpid()}-{uuid.uuid4().hex[:6]}"
         keys = Keys(
-            stream=settings.redis_key("planner", "jobs"),
-            job_prefix=settings.redis_key("planner", "job", ""),
-            doc_prefix=settings.redis_key("planner", "doc", ""),
+            stream=settings.redis_key("jobs"),
+            job_prefix=settings.redis_key("job", ""),
+            doc_prefix=settings.redis_key("doc", ""),
         )
         self.queue = JobQueue(ctx.require_redis(), keys, consumer, claim_idle_s=settings.claim_idle_s)
 

@@ -253,7 +253,7 @@ def lifespan_hook(settings: ShowstoreSettings):  # type: ignore[no-untyped-def]
     async def hook(ctx: ServiceContext) -> AsyncIterator[None]:
         ctx.extras["repository"] = Repository(
             ctx.require_redis(),
-            lambda *parts: settings.redis_key("showstore", *parts),
+            settings.redis_key,
             settings.data_dir / "showstore",
             ctx.clock.wall_s,
         )

@@ -69,9 +69,9 @@ class TelemetryService:
             return
         key = self.settings.redis_key
         pipe = redis.pipeline(transaction=False)
-        pipe.hset(key("telemetry", "latest"), sample.vessel_id, view.model_dump_json())
-        pipe.lpush(key("telemetry", "history", sample.vessel_id), sample.model_dump_json())
-        pipe.ltrim(key("telemetry", "history", sample.vessel_id), 0, self.settings.history - 1)
+        pipe.hset(key("latest"), sample.vessel_id, view.model_dump_json())
+        pipe.lpush(key("history", sample.vessel_id), sample.model_dump_json())
+        pipe.ltrim(key("history", sample.vessel_id), 0, self.settings.history - 1)
         await pipe.execute()
         self.changed.set()
 
@@ -97,7 +97,7 @@ class TelemetryService:
 
     async def history(self, vessel_id: str, limit: int) -> list[Telemetry]:
         redis = self.ctx.require_redis()
-        rows = await redis.lrange(self.settings.redis_key("telemetry", "history", vessel_id), 0, limit - 1)
+        rows = await redis.lrange(self.settings.redis_key("history", vessel_id), 0, limit - 1)
         return [Telemetry.model_validate_json(r) for r in rows]
 
     async def activate(self, active: ActiveShow) -> None:

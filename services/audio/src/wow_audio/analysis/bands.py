@@ -7,20 +7,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 from scipy.signal import find_peaks
+from wow_proto.clips import BANDS_HZ
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
-
-BANDS_HZ: dict[str, tuple[float, float]] = {
-    "sub_bass": (20.0, 60.0),
-    "bass": (60.0, 250.0),
-    "low_mids": (250.0, 500.0),
-    "midrange": (500.0, 2000.0),
-    "high_mids": (2000.0, 4000.0),
-    "presence": (4000.0, 6000.0),
-    "air": (6000.0, 20000.0),
-}
-"""The seven perceptual bands [Hz]."""
 
 
 class BandError(ValueError):

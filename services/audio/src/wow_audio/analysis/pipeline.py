@@ -17,8 +17,9 @@ import librosa
 import numpy as np
 import numpy.typing as npt
 import scipy.fft
+from wow_proto.clips import BANDS_HZ
 
-from wow_audio.analysis.bands import BANDS_HZ, band_envelope
+from wow_audio.analysis.bands import band_envelope
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]

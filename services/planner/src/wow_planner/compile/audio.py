@@ -13,20 +13,11 @@ import numpy as np
 import numpy.typing as npt
 from scipy.signal import find_peaks
 from wow_proto.audio import AudioAnalysis
-from wow_proto.clips import FeatureSource, TriggerSource
+from wow_proto.clips import BANDS_HZ, FeatureSource, TriggerSource
 from wow_proto.show_codec import unpack
 
 F64 = npt.NDArray[np.float64]
 CENTROID_FULL_HZ = 8000.0
-BAND_EDGES_HZ: dict[str, tuple[float, float]] = {
-    "sub_bass": (20.0, 60.0),
-    "bass": (60.0, 250.0),
-    "low_mids": (250.0, 500.0),
-    "midrange": (500.0, 2000.0),
-    "high_mids": (2000.0, 4000.0),
-    "presence": (4000.0, 6000.0),
-    "air": (6000.0, 20000.0),
-}
 
 
 class AudioFeatureError(ValueError):
@@ -67,7 +58,7 @@ class AudioContext:
                 arrays.pop("spectral_centroid_hz") / CENTROID_FULL_HZ, 0.0, 1.0
             )
         bands = {k.removeprefix("band_"): v for k, v in arrays.items()}
-        env |= {k: np.clip(v, 0.0, 1.0) for k, v in bands.items() if k in BAND_EDGES_HZ}
+        env |= {k: np.clip(v, 0.0, 1.0) for k, v in bands.items() if k in BANDS_HZ}
         shift = float(offset_s)
         return cls(
             frame_t_s=times + shift,
@@ -95,7 +86,7 @@ class AudioContext:
             raise AudioFeatureError("a custom band needs lo_hz < hi_hz")
         weights = {
             name: max(0.0, min(hi_hz, hi) - max(lo_hz, lo)) / (hi - lo)
-            for name, (lo, hi) in BAND_EDGES_HZ.items()
+            for name, (lo, hi) in BANDS_HZ.items()
             if name in self.envelopes
         }
         total = sum(weights.values())

@@ -48,6 +48,7 @@ JET_HZ = 10.0
 COMPILER_VERSION = "wow-compiler 1"
 SHOW_NAMESPACE = uuid.UUID("6f1c1d9e-3c1a-4f6e-9a55-77a1e0c0f201")
 CACHE_CLIPS = 2048
+CACHE_PROJECTS = 16
 
 
 def _digest(*parts: object) -> str:
@@ -121,7 +122,7 @@ class Compiler:
         self.clock = clock
         self._renders: OrderedDict[str, tuple[F64, ...]] = OrderedDict()
         self._plans: OrderedDict[str, tuple[MotionPlan, ValidationReport]] = OrderedDict()
-        self._state: dict[str, _State] = {}
+        self._state: OrderedDict[str, _State] = OrderedDict()
 
     # ---- entry ------------------------------------------------------------------------------------
     def compile(self, project: Project, audio: AudioContext, *, incremental: bool = True) -> CompileResult:
@@ -144,7 +145,7 @@ class Compiler:
         prev = self._state.get(project.id) if incremental else None
         if prev is not None and prev.key != base:
             prev = None
-        light_keys = {c.id: self._light_key(c, tracks.intensity, base, plan) for c in tracks.light}
+        light_keys = {c.id: self._light_key(c, base, plan) for c in tracks.light}
         jet_keys = {c.id: _digest(base, _json(c)) for c in tracks.jet}
         gain_keys = {c.id: _digest(base, _json(c)) for c in tracks.intensity}
         lights = self._lights(project, audio, plan, t_light, light_keys, gain_keys, prev, stats)
@@ -154,6 +155,9 @@ class Compiler:
         self._state[project.id] = _State(
             base, light_keys | gain_keys, jet_keys | gain_keys, lights, jet_target, valve, jet_gain, spans
         )
+        self._state.move_to_end(project.id)
+        while len(self._state) > CACHE_PROJECTS:  # a planner serves many projects; keep the recent ones
+            self._state.popitem(last=False)
         stats.elapsed_s = self.clock() - t0
         return Rendered(plan, report, lights, heights, valve, stats, list(plan.warnings))
 
@@ -188,9 +192,7 @@ class Compiler:
         return plan, report
 
     # ---- lights ------------------------------------------------------------------------------------
-    def _light_key(
-        self, clip: LightClip, intensity: Sequence[IntensityClip], base: str, plan: MotionPlan
-    ) -> str:
+    def _light_key(self, clip: LightClip, base: str, plan: MotionPlan) -> str:
         moves = isinstance(clip.params.effect, GradientEffect) and clip.params.effect.by != "index"
         return _digest(base, _json(clip), plan.key if moves else "")
 
