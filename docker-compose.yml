@@ -133,6 +133,7 @@ services:
       WOW_TELEMETRY_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_TELEMETRY_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_TELEMETRY_DATA_DIR: /data/telemetry
+      WOW_TELEMETRY_SHOWSTORE_URL: http://showstore:8703
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request,sys; sys.exit(urllib.request.urlopen('http://127.0.0.1:8704/readyz', timeout=3).status != 200)"]
       interval: 5s
@@ -156,6 +157,10 @@ services:
       WOW_OPERATOR_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_OPERATOR_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_OPERATOR_DATA_DIR: /data/operator
+      WOW_OPERATOR_SHOWSTORE_URL: http://showstore:8703
+      WOW_OPERATOR_TELEMETRY_URL: http://telemetry:8704
+      # What the boats reach on shore WiFi; the compose-internal name means nothing to them.
+      WOW_OPERATOR_SHOWSTORE_PUBLIC_URL: ${WOW_SHOWSTORE_PUBLIC_URL:-http://showstore:8703}
     healthcheck:
       test: ["CMD", "python", "-c", "import urllib.request,sys; sys.exit(urllib.request.urlopen('http://127.0.0.1:8705/readyz', timeout=3).status != 200)"]
       interval: 5s

@@ -7,7 +7,7 @@ import sys
 
 from bench.common import machine
 
-BENCHES = ["show_file", "planner", "audio", "vessel_tick", "vessel_sim"]
+BENCHES = ["show_file", "planner", "audio", "vessel_tick", "vessel_sim", "compile", "ingest", "commands"]
 
 
 def main(names: list[str]) -> None:

@@ -2,11 +2,16 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import platform
+import socket
 import statistics
+import subprocess
+import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from pathlib import Path
 from typing import Any
 
 
@@ -42,3 +47,29 @@ def report(name: str, ours_s: float, reference_s: float | None = None, **extra: 
     row.update(extra)
     print(row, flush=True)
     return row
+
+
+@contextlib.contextmanager
+def private_broker() -> Iterator[str]:
+    """A Mosquitto of the benchmark's own, tuned as the deployed one is (deploy/mosquitto), open to anyone
+    on loopback: the machine's shared broker is not configured like ours and other clients may be on it."""
+    with tempfile.TemporaryDirectory() as tmp, socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+        probe.close()
+        conf = Path(tmp) / "mosquitto.conf"
+        lines = [f"listener {port} 127.0.0.1", "allow_anonymous true", "max_queued_messages 10000"]
+        conf.write_text("\n".join([*lines, "set_tcp_nodelay true", ""]))
+        proc = subprocess.Popen(
+            ["mosquitto", "-c", str(conf)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+        )
+        try:
+            deadline = time.monotonic() + 10
+            while time.monotonic() < deadline:
+                with contextlib.suppress(OSError), socket.create_connection(("127.0.0.1", port), timeout=0.2):
+                    break
+                time.sleep(0.05)
+            yield f"mqtt://127.0.0.1:{port}"
+        finally:
+            proc.terminate()
+            proc.wait(10)

@@ -10,35 +10,57 @@ from pathlib import Path
 
 import httpx
 import pytest
-from wow_cli.console_cmd import ConsoleError, parse, rows
+from wow_cli.console_cmd import ConsoleError, command_request, parse, rows
 from wow_cli.stack.ports import free_port
+from wow_proto.commands import AbortArgs, LightsOffArgs
+from wow_proto.events import AlertFlag
 from wow_proto.examples import telemetry
+from wow_proto.fleet import Deviation, FleetView, ShowScore, VesselView
+from wow_proto.operator import CommandRecord, CommandRequest
 
 
 def test_lines_become_command_requests() -> None:
-    assert parse("lights-off vessel-03") == {"args": {"kind": "lights_off"}, "vessel_id": "vessel-03"}
-    assert parse("abort all") == {"args": {"kind": "abort"}}
-    assert parse("rts vessel-01")["args"]["kind"] == "return_to_shore"
-    for bad in ("", "lights-off", "explode vessel-01", "abort all now"):
+    assert command_request(parse("lights-off vessel-03")) == CommandRequest(
+        vessel_id="vessel-03", args=LightsOffArgs()
+    )
+    assert command_request(parse("abort all")) == CommandRequest(args=AbortArgs())
+    assert command_request(parse("rts vessel-01")).args.kind == "return_to_shore"
+    for bad in ("", "lights-off", "explode vessel-01", "abort all now", "start", "upload a b"):
         with pytest.raises(ConsoleError):
             parse(bad)
 
 
-def test_the_table_shows_mode_deviation_battery_and_flags() -> None:
-    fleet = {
-        "vessels": [
-            {
-                "vessel_id": "vessel-01",
-                "telemetry": telemetry().model_dump(mode="json"),
-                "deviation": {"position_m": 0.034},
-                "flags": ["low-battery"],
-            },
-            {"vessel_id": "vessel-02", "flags": []},
-        ]
-    }
+def test_lines_that_move_boats_ask_first() -> None:
+    assert parse("start " + "ab" * 32 + " 15").needs_confirmation
+    assert parse("abort all").needs_confirmation and parse("lights-off vessel-02").needs_confirmation
+    assert not parse("preflight " + "ab" * 32).needs_confirmation and not parse("report").needs_confirmation
+
+
+def test_the_table_shows_mode_deviation_rmse_battery_and_flags() -> None:
+    dev = Deviation(
+        show_time_s=1.0,
+        position_m=0.034,
+        heading_rad=0.0,
+        expected_x_m=0.0,
+        expected_y_m=0.0,
+        expected_heading_rad=0.0,
+    )
+    fleet = FleetView(
+        gps_time_s=1_450_000_000.0,
+        vessels=[
+            VesselView(
+                vessel_id="vessel-01",
+                telemetry=telemetry(),
+                deviation=dev,
+                flags=[AlertFlag.LOW_BATTERY],
+                score=ShowScore(samples=10, pos_rmse_m=0.021, heading_rmse_rad=0.0, max_pos_m=0.05),
+            ),
+            VesselView(vessel_id="vessel-02"),
+        ],
+    )
     assert rows(fleet) == [
-        ["vessel-01", "running", "3.4 cm", "82 %", "low-battery"],
-        ["vessel-02", "—", "—", "—", "ok"],
+        ["vessel-01", "running", "3.4 cm", "2.1 cm", "82 %", "low-battery"],
+        ["vessel-02", "—", "—", "—", "—", "ok"],
     ]
 
 
@@ -78,12 +100,17 @@ def test_scripted_send_goes_through_the_operator(
             "test-token-123",
             "--wait-s",
             "0",
+            "--yes",
             "--send",
             "lights-off vessel-09",
         ]
         done = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
         assert done.returncode == 0, done.stderr
-        assert '"seq": 1' in done.stdout
+        assert CommandRecord.model_validate_json(done.stdout).command.seq == 1
+        unconfirmed = subprocess.run(
+            [a for a in args if a != "--yes"], capture_output=True, text=True, timeout=60, check=False
+        )
+        assert unconfirmed.returncode == 2 and "--yes" in unconfirmed.stderr
         bad = subprocess.run(
             [*args[:-1], "self-destruct vessel-09"], capture_output=True, text=True, timeout=60, check=False
         )

@@ -45,3 +45,27 @@ def test_lsap_is_optimal_and_pairs_are_one_to_one(points: list[tuple[float, floa
         for perm in itertools.permutations(range(len(points)))
     )
     assert got.total_m <= best + 1e-6
+
+
+@given(st.lists(st.tuples(st.floats(-20, 20), st.floats(-20, 20)), min_size=2, max_size=6, unique=True))
+def test_capt_minimises_squared_distance_and_its_synchronised_paths_never_close_in(
+    points: list[tuple[float, float]],
+) -> None:
+    """CAPT's law: with the least total squared distance, straight paths flown in step keep every pair at
+    least as far apart as the nearer of their start and goal distances."""
+    slots = [Position(id=f"s{k}", x_m=x, y_m=y) for k, (x, y) in enumerate(points)]
+    vessels = [Position(id=f"v{k}", x_m=-y + 3.0, y_m=x * 0.5) for k, (x, y) in enumerate(points)]
+    got = assign(AssignRequest(vessels=vessels, slots=slots, tolerance_m=1e6, method="capt"))
+    assert len(got.pairs) == len(points)
+    start = {p.id: np.array([p.x_m, p.y_m]) for p in vessels}
+    goal = {p.id: np.array([p.x_m, p.y_m]) for p in slots}
+    paths = [(start[p.vessel_id], goal[p.slot_id]) for p in got.pairs]
+    best = sum(float(np.sum((a - b) ** 2)) for a, b in paths)
+    for perm in itertools.permutations(range(len(points))):
+        total = sum(float(np.sum((start[f"v{i}"] - goal[f"s{j}"]) ** 2)) for i, j in enumerate(perm))
+        assert best <= total + 1e-6
+    tau = np.linspace(0.0, 1.0, 101)[:, None]
+    for (a0, a1), (b0, b1) in itertools.combinations(paths, 2):
+        gap = np.linalg.norm((a0 + (a1 - a0) * tau) - (b0 + (b1 - b0) * tau), axis=1)
+        ends = min(np.linalg.norm(a0 - b0), np.linalg.norm(a1 - b1))
+        assert gap.min() >= ends / np.sqrt(2) - 1e-6

@@ -184,3 +184,45 @@ def test_bundles_round_trip_and_bad_ones_leave_no_trace(tmp_path: Path, redis_ur
         assert b.get(f"/v1/audio/{audio_id}").content == audio
         assert b.get(f"/v1/shows/{digest}/file").content == raw
         assert b.post("/v1/bundles", content=zipped.content, headers=TOKEN).status_code == 409
+
+
+def test_a_stored_show_announces_itself_and_carries_its_sitl_verdict(
+    tmp_path: Path, redis_url: str, mqtt_url: str, unique: str
+) -> None:
+    import base64
+
+    from wow_proto.events import Event, ShowStored
+    from wow_proto.examples import sim_validation
+    from wow_proto.store import StoredShow
+
+    from tests.support.mqtt import TestClient as MqttClient
+
+    listener = MqttClient(mqtt_url)
+    listener.subscribe("wow/v1/events/showstore/show-stored")
+    settings = _settings(tmp_path, redis_url, unique).model_copy(update={"mqtt_url": mqtt_url})
+    try:
+        with TestClient(create_app(settings)) as c:
+            doc = _doc()
+            c.post("/v1/projects", json=doc, headers=TOKEN)
+            import time
+
+            time.sleep(0.5)  # the service's broker connection comes up in the background
+            body = {"project_revision": 1, "show": base64.b64encode(_compiled(doc)).decode()}
+            meta = StoredShow.model_validate(
+                c.post(f"/v1/projects/{doc['id']}/shows", json=body, headers=TOKEN).json()
+            )
+            event = Event.model_validate_json(listener.expect(5).payload)
+            assert isinstance(event.data, ShowStored) and event.data.content_hash == meta.content_hash
+            assert meta.sim is None
+            verdict = sim_validation().model_dump(mode="json")
+            assert c.put(f"/v1/shows/{meta.content_hash}/sim", json=verdict).status_code == 401
+            put = c.put(f"/v1/shows/{meta.content_hash}/sim", json=verdict, headers=TOKEN)
+            assert put.status_code == 200
+            got = StoredShow.model_validate(c.get(f"/v1/shows/{meta.content_hash}").json())
+            assert got.sim is not None and got.sim.passed and got.stored_at == meta.stored_at
+            bad = c.put(f"/v1/shows/{meta.content_hash}/sim", json={"passed": "maybe"}, headers=TOKEN)
+            assert bad.status_code == 422
+            missing = c.put(f"/v1/shows/{'0' * 64}/sim", json=verdict, headers=TOKEN)
+            assert missing.status_code == 404
+    finally:
+        listener.close()

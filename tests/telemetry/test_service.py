@@ -60,6 +60,7 @@ def test_ingest_history_alerts_and_bad_payloads(client: TestClient, mqtt_url: st
         _wait(lambda: len(client.get(f"/v1/fleet/{vid}/history?limit=50").json()) == 20)
         history = client.get(f"/v1/fleet/{vid}/history?limit=5").json()
         assert [h["seq"] for h in history] == [19, 18, 17, 16, 15]
+        _wait(lambda: client.get(f"/v1/fleet/{vid}").json()["telemetry"]["seq"] == 19)
         view = client.get(f"/v1/fleet/{vid}").json()
         assert view["telemetry"]["seq"] == 19 and view["flags"] == []
         assert any(v["vessel_id"] == vid for v in client.get("/v1/fleet").json()["vessels"])
@@ -72,7 +73,7 @@ def test_ingest_history_alerts_and_bad_payloads(client: TestClient, mqtt_url: st
         vessel.publish(topic, b"{not json", qos=0)
         vessel.publish(f"wow/v1/vessels/{vid}-x/telemetry", low.to_json_bytes(), qos=0)  # id mismatch
         _wait(lambda: "malformed" in client.get("/metrics").text)
-        assert "low-battery" in client.get(f"/v1/fleet/{vid}").json()["flags"]
+        _wait(lambda: "low-battery" in client.get(f"/v1/fleet/{vid}").json()["flags"])  # after a flush
         assert client.get("/v1/fleet/nobody-here").status_code == 404
     finally:
         vessel.close()

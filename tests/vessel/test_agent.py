@@ -10,9 +10,11 @@ from wow_proto.commands import (
     AbortArgs,
     AckResult,
     ArmArgs,
+    GoToStartArgs,
     HoldArgs,
     LightsOffArgs,
     LightsOnArgs,
+    LoadShowArgs,
     ResumeArgs,
     ReturnToShoreArgs,
     SetParamArgs,
@@ -198,3 +200,30 @@ def test_the_players_spline_is_the_shows_own_curve() -> None:
     x, y, psi = player.pose(t)
     assert np.allclose(x, m["x_m"], atol=1e-9) and np.allclose(y, m["y_m"], atol=1e-9)
     assert np.allclose(psi, m["heading_rad"], atol=1e-9)
+
+
+def test_go_to_start_drives_to_the_first_pose_on_time_and_a_slot_picks_the_track() -> None:
+    solo = Solo(line_show(n=2, duration_s=20.0), start=(-8.0, -6.0, 1.0))
+    show = solo.show
+    h = show.header.content_hash
+    load = LoadShowArgs(
+        show_id=show.header.show_id, content_hash=h, url="http://shore/show", slot_id="vessel-02"
+    )
+    assert solo.send(load).result is AckResult.ACCEPTED
+    solo.run(12.0)  # fetched, verified, heading found
+    assert solo.agent.nav.ready and solo.agent.player is not None
+    assert solo.agent.player.vessel_id == "vessel-02"  # flies the slot it was given, not its own id
+    first = show.state_at("vessel-02", 0.0)
+    depart = float(solo.now) + 1.0
+    here = solo.truth_xy()
+    ack = solo.send(GoToStartArgs(depart_gps_s=depart, arrive_gps_s=depart + 40.0))
+    assert ack.result is AckResult.ACCEPTED
+    solo.run(0.9)
+    assert np.hypot(*(solo.truth_xy() - here)) < 0.2  # still waiting for the departure
+    solo.run(20.0)
+    midway = float(np.hypot(*(solo.truth_xy() - [first.x_m, first.y_m])))
+    assert 2.0 < midway < 12.0  # on its way, not there in one leap
+    solo.run(22.0)
+    assert np.hypot(*(solo.truth_xy() - [first.x_m, first.y_m])) < 0.15
+    late = solo.send(GoToStartArgs(depart_gps_s=depart - 100, arrive_gps_s=depart - 50))
+    assert late.result is AckResult.REJECTED

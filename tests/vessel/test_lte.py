@@ -84,3 +84,22 @@ def test_a_blackout_cuts_open_links_and_refuses_new_ones_until_it_ends() -> None
             assert again.recv(1) == b"z"
         assert lte.cuts >= 1 and lte.refused >= 1
     srv.close()
+
+
+def test_a_cut_ordered_at_run_time_lasts_as_long_as_asked() -> None:
+    srv, port = _echo_server()
+    profile = LteProfile(latency_min_s=0.0, latency_max_s=0.01, jitter_s=0.0, loss=0.0)
+    with LteThread(LteEmulator(("127.0.0.1", port), profile)) as lte:
+        c = socket.create_connection(("127.0.0.1", lte.port))
+        c.sendall(b"x")
+        assert c.recv(1) == b"x"
+        lte.cut_for(0.6)
+        time.sleep(0.2)
+        c.settimeout(1)
+        assert _dead(c)
+        c.close()
+        time.sleep(0.6)
+        with socket.create_connection(("127.0.0.1", lte.port)) as again:
+            again.sendall(b"z")
+            assert again.recv(1) == b"z"
+    srv.close()

@@ -20,6 +20,7 @@ from wow_proto.timebase import GpsTime
 
 class CommandKind(StrEnum):
     LOAD_SHOW = "load_show"
+    GO_TO_START = "go_to_start"
     ARM = "arm"
     START_AT = "start_at"
     ABORT = "abort"
@@ -36,6 +37,26 @@ class LoadShowArgs(WowModel):
     show_id: ObjectId
     content_hash: Sha256Hex
     url: str = Field(min_length=1, max_length=2048, description="Where the vessel fetches its show part")
+    slot_id: VesselId | None = Field(
+        default=None, description="The show slot (track) this vessel flies; None = its own vessel id"
+    )
+
+
+class GoToStartArgs(WowModel):
+    """Leave at depart, be at the show's first pose at arrive, on a straight min-jerk path.
+
+    Every vessel gets the same two times, so the whole fleet moves in step: with slots assigned by least
+    squared distance, straight synchronised paths keep hulls apart (Turpin et al., CAPT)."""
+
+    kind: Literal["go_to_start"] = "go_to_start"
+    depart_gps_s: GpsTime
+    arrive_gps_s: GpsTime
+
+    @model_validator(mode="after")
+    def _ordered(self) -> GoToStartArgs:
+        if self.arrive_gps_s <= self.depart_gps_s:
+            raise ValueError("arrive_gps_s must be after depart_gps_s")
+        return self
 
 
 class ArmArgs(WowModel):
@@ -81,6 +102,7 @@ class SetParamArgs(WowModel):
 
 CommandArgs = Annotated[
     LoadShowArgs
+    | GoToStartArgs
     | ArmArgs
     | StartAtArgs
     | AbortArgs

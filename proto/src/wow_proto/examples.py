@@ -44,8 +44,17 @@ from wow_proto.commands import (
     sign_command,
 )
 from wow_proto.curves import Curve, Keyframe
-from wow_proto.events import AudioAnalyzed, Event
-from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
+from wow_proto.events import Alert, AlertFlag, AudioAnalyzed, Event
+from wow_proto.fleet import (
+    ActiveShow,
+    AlertLog,
+    AlertRecord,
+    Deviation,
+    FleetView,
+    RunReport,
+    ShowScore,
+    VesselView,
+)
 from wow_proto.geo import GeoPoint, Polygon
 from wow_proto.operator import (
     Assignment,
@@ -56,6 +65,18 @@ from wow_proto.operator import (
     CommandRequest,
     Pairing,
     Position,
+    PreflightCheck,
+    PreflightReport,
+    PreflightRequest,
+    SimJob,
+    SimJobRequest,
+    StartReport,
+    StartRequest,
+    ToStartReport,
+    ToStartRequest,
+    UploadReport,
+    UploadRequest,
+    VesselUpload,
 )
 from wow_proto.planner import (
     CompileOutcome,
@@ -95,6 +116,7 @@ from wow_proto.rest import (
 from wow_proto.rtk import RtkCorrection, rtcm3_frame
 from wow_proto.show import ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
+from wow_proto.sim import SimFaults, TruthSample
 from wow_proto.store import (
     BundleManifest,
     ProjectList,
@@ -103,6 +125,8 @@ from wow_proto.store import (
     RevisionList,
     ShowList,
     ShowUpload,
+    SimValidation,
+    SimVesselScore,
     StoredShow,
 )
 from wow_proto.telemetry import (
@@ -404,6 +428,66 @@ def all_examples() -> dict[str, BaseModel]:
         **_store_examples(),
         **_fleet_examples(),
         **_operator_examples(),
+        **_flow_examples(),
+        "SimFaults": SimFaults(clock_skew_s=0.5, link_cut_until_unix_s=1_797_000_060.0),
+        "TruthSample": TruthSample(gps_time_s=1_450_000_042.0, x_m=3.21, y_m=-1.49, heading_rad=1.571),
+    }
+
+
+def sim_validation() -> SimValidation:
+    return SimValidation(
+        scenario="lake-moderate",
+        seed=0,
+        vessels=8,
+        show_s=180.0,
+        pos_rmse_m=0.019,
+        heading_rmse_deg=0.7,
+        max_deviation_m=0.09,
+        min_separation_m=2.1,
+        max_deviation_limit_m=0.5,
+        min_separation_limit_m=0.75,
+        passed=True,
+        ran_at=datetime(2026, 12, 13, 12, 0, tzinfo=UTC),
+        wall_s=21.0,
+        per_vessel=[SimVesselScore(vessel_id="vessel-01", pos_rmse_m=0.018, max_pos_err_m=0.07)],
+    )
+
+
+def _flow_examples() -> dict[str, BaseModel]:
+    line = VesselUpload(
+        vessel_id="vessel-01", slot_id="vessel-01", result="completed", show_hash=EXAMPLE_HASH, ok=True
+    )
+    check = PreflightCheck(name="battery", vessel_id="vessel-01", ok=True, detail="state of charge 96%")
+    report = PreflightReport(
+        content_hash=EXAMPLE_HASH, ok=True, checked_at_gps_s=1_450_000_020.0, checks=[check]
+    )
+    job_req = SimJobRequest(content_hash=EXAMPLE_HASH)
+    return {
+        "UploadRequest": UploadRequest(content_hash=EXAMPLE_HASH),
+        "UploadReport": UploadReport(content_hash=EXAMPLE_HASH, ok=True, vessels=[line]),
+        "SimJobRequest": job_req,
+        "SimJob": SimJob(job_id="0123456789abcdef", request=job_req, state="done", result=sim_validation()),
+        "SimValidation": sim_validation(),
+        "PreflightRequest": PreflightRequest(content_hash=EXAMPLE_HASH),
+        "PreflightCheck": check,
+        "PreflightReport": report,
+        "ToStartRequest": ToStartRequest(content_hash=EXAMPLE_HASH),
+        "ToStartReport": ToStartReport(
+            content_hash=EXAMPLE_HASH,
+            depart_gps_time_s=1_450_000_002.0,
+            arrive_gps_time_s=1_450_000_080.0,
+            longest_m=12.4,
+            accepted=["vessel-01"],
+        ),
+        "StartRequest": StartRequest(content_hash=EXAMPLE_HASH, countdown_s=10.0),
+        "StartReport": StartReport(
+            content_hash=EXAMPLE_HASH,
+            start_gps_time_s=1_450_000_030.0,
+            countdown_s=10.0,
+            preflight=report,
+            armed=["vessel-01"],
+            accepted=["vessel-01"],
+        ),
     }
 
 
@@ -456,7 +540,22 @@ def _fleet_examples() -> dict[str, BaseModel]:
         last_seen_gps_s=1_450_000_042.5,
         clock_offset_s=0.12,
     )
+    score = ShowScore(samples=1800, pos_rmse_m=0.021, heading_rmse_rad=0.012, max_pos_m=0.08)
+    alert = AlertRecord(
+        at_gps_s=1_450_000_050.0,
+        alert=Alert(vessel_id="vessel-03", flag=AlertFlag.STALE_CLOCK, active=True, message="stale-clock"),
+    )
     return {
+        "ShowScore": score,
+        "AlertRecord": alert,
+        "AlertLog": AlertLog(alerts=[alert]),
+        "RunReport": RunReport(
+            content_hash=EXAMPLE_HASH,
+            vessels={"vessel-01": score},
+            max_deviation_m=0.08,
+            min_separation_m=2.1,
+            flags_raised=[alert],
+        ),
         "ActiveShow": active,
         "Deviation": dev,
         "VesselView": view,

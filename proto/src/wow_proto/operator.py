@@ -9,7 +9,9 @@ from pydantic import Field
 
 from wow_proto.base import WowModel
 from wow_proto.commands import Ack, Command, CommandArgs
-from wow_proto.ids import Nonce, VesselId
+from wow_proto.ids import Nonce, Sha256Hex, VesselId
+from wow_proto.store import SimValidation
+from wow_proto.timebase import GpsTime
 
 
 class CommandRequest(WowModel):
@@ -56,7 +58,11 @@ class AssignRequest(WowModel):
 
     vessels: list[Position] = Field(min_length=1, max_length=5000)
     slots: list[Position] = Field(min_length=1, max_length=5000)
-    method: Literal["greedy", "lsap"] = "greedy"
+    method: Literal["greedy", "lsap", "capt"] = Field(
+        default="greedy",
+        description="greedy nearest first; lsap: least total distance; capt: least total squared distance, "
+        "whose straight synchronised paths keep hulls apart (go_to_start)",
+    )
     tolerance_m: float = Field(default=5.0, gt=0, description="Farthest a vessel may be from its slot [m]")
 
 
@@ -71,3 +77,121 @@ class Assignment(WowModel):
     unassigned_vessels: list[str]
     unfilled_slots: list[str]
     total_m: float = Field(ge=0, description="Sum of the pairs' distances [m]")
+
+
+# ---- the show flow: upload, SITL validation, preflight, start ----------------------------------------
+
+
+class UploadRequest(WowModel):
+    """Load a stored show onto the fleet: each vessel fetches it from the show store and acks its hash."""
+
+    content_hash: Sha256Hex
+    pairs: list[Pairing] | None = Field(
+        default=None,
+        max_length=5000,
+        description="Vessel → slot (from /v1/assign); None assigns here, by ``method``",
+    )
+    method: Literal["capt", "identity"] = Field(
+        default="capt",
+        description="Without pairs: capt pairs the vessels online now with slots by least squared distance "
+        "to the first poses; identity flies each slot with the vessel of the same id",
+    )
+    wait_s: float = Field(default=30.0, ge=0, le=300, description="How long to wait for the acks [s]")
+
+
+class VesselUpload(WowModel):
+    vessel_id: VesselId
+    slot_id: VesselId
+    result: str | None = Field(default=None, max_length=16, description="The vessel's last ack result")
+    reason: str | None = Field(default=None, max_length=500)
+    show_hash: Sha256Hex | None = Field(default=None, description="What the vessel says it holds")
+    ok: bool
+
+
+class UploadReport(WowModel):
+    content_hash: Sha256Hex
+    ok: bool = Field(description="Every vessel acked the show with the right hash")
+    vessels: list[VesselUpload]
+
+
+class SimJobRequest(WowModel):
+    """Fly a stored show in SITL, the whole fleet, under one scenario; the report is stored with the show."""
+
+    content_hash: Sha256Hex
+    scenario: str = Field(default="lake-moderate", pattern=r"^[a-z][a-z0-9-]{0,63}$")
+    seed: int = Field(default=0, ge=0, description="Simulation random seed [1]")
+    max_deviation_m: float = Field(default=0.5, gt=0, le=10, description="Pass limit on any vessel [m]")
+    min_separation_m: float | None = Field(
+        default=None, gt=0, le=50, description="Pass limit, centre to centre; None = the project's [m]"
+    )
+
+
+class SimJob(WowModel):
+    job_id: str = Field(pattern=r"^[0-9a-f]{16}$")
+    request: SimJobRequest
+    state: Literal["queued", "running", "done", "failed"]
+    error: str | None = Field(default=None, max_length=2000)
+    result: SimValidation | None = None
+
+
+class ToStartRequest(WowModel):
+    """Send every uploaded vessel to its slot's first pose, all leaving and arriving together."""
+
+    content_hash: Sha256Hex
+    max_speed_mps: float = Field(default=0.3, gt=0, le=0.8, description="Peak transit speed [m/s]")
+    lead_s: float = Field(default=2.0, ge=0.5, le=60, description="From now to the departure [s]")
+
+
+class ToStartReport(WowModel):
+    content_hash: Sha256Hex
+    depart_gps_time_s: GpsTime
+    arrive_gps_time_s: GpsTime
+    longest_m: float = Field(ge=0, description="The longest transit [m]")
+    accepted: list[VesselId] = Field(description="Vessels that took the transit")
+    refused: list[VesselId] = Field(default_factory=list, description="Vessels that did not")
+
+
+class PreflightLimits(WowModel):
+    start_tolerance_m: float = Field(default=3.0, gt=0, description="Farthest from the first pose [m]")
+    min_battery_soc: float = Field(default=0.5, ge=0, le=1, description="Least state of charge [1; 0–1]")
+    max_telemetry_age_s: float = Field(default=2.0, gt=0, description="Oldest acceptable sample [s]")
+
+
+class PreflightRequest(WowModel):
+    content_hash: Sha256Hex
+    limits: PreflightLimits = Field(default_factory=PreflightLimits)
+
+
+class PreflightCheck(WowModel):
+    name: str = Field(max_length=32, description="show-sim, online, show-hash, clock, position, battery, …")
+    vessel_id: str | None = Field(default=None, max_length=64, description="None for a show-wide check")
+    ok: bool
+    detail: str = Field(max_length=500)
+
+
+class PreflightReport(WowModel):
+    content_hash: Sha256Hex
+    ok: bool
+    checked_at_gps_s: GpsTime
+    checks: list[PreflightCheck]
+
+    @property
+    def failures(self) -> list[PreflightCheck]:
+        return [c for c in self.checks if not c.ok]
+
+
+class StartRequest(WowModel):
+    """Arm the fleet and start it at a shared GPS time, after a preflight that must pass."""
+
+    content_hash: Sha256Hex
+    countdown_s: float = Field(default=10.0, ge=3, le=600, description="From now to the start [s]")
+    limits: PreflightLimits = Field(default_factory=PreflightLimits)
+
+
+class StartReport(WowModel):
+    content_hash: Sha256Hex
+    start_gps_time_s: GpsTime
+    countdown_s: float = Field(description="From the answer to the start [s]")
+    preflight: PreflightReport
+    armed: list[VesselId]
+    accepted: list[VesselId] = Field(description="Vessels that accepted the start time")

@@ -42,6 +42,9 @@ class CompileOutcome(WowModel):
     warnings: list[str] = Field(default_factory=list, max_length=1000)
     clips_rendered: int = Field(ge=0, description="Clips rendered (not taken from the cache) [1]")
     elapsed_s: float = Field(ge=0, description="Compile wall time [s]")
+    stored_revision: int | None = Field(
+        default=None, ge=1, description="Stored in the show store for this project revision [1]"
+    )
 
 
 class PreviewRequest(WowModel):

@@ -17,7 +17,16 @@ from wow_proto.audio import (
 )
 from wow_proto.commands import Ack, Command
 from wow_proto.events import Event
-from wow_proto.fleet import ActiveShow, Deviation, FleetView, VesselView
+from wow_proto.fleet import (
+    ActiveShow,
+    AlertLog,
+    AlertRecord,
+    Deviation,
+    FleetView,
+    RunReport,
+    ShowScore,
+    VesselView,
+)
 from wow_proto.operator import (
     Assignment,
     AssignRequest,
@@ -27,6 +36,17 @@ from wow_proto.operator import (
     CommandRequest,
     Pairing,
     Position,
+    PreflightCheck,
+    PreflightReport,
+    PreflightRequest,
+    SimJob,
+    SimJobRequest,
+    StartReport,
+    StartRequest,
+    ToStartReport,
+    ToStartRequest,
+    UploadReport,
+    UploadRequest,
 )
 from wow_proto.planner import (
     CompileOutcome,
@@ -43,6 +63,7 @@ from wow_proto.project import Project
 from wow_proto.rest import Health, JobStatus, Problem, Readiness, ServiceInfo, ValidationReport
 from wow_proto.rtk import RtkCorrection
 from wow_proto.show import ShowFile
+from wow_proto.sim import SimFaults, TruthSample
 from wow_proto.store import (
     BundleManifest,
     ProjectList,
@@ -51,6 +72,7 @@ from wow_proto.store import (
     RevisionList,
     ShowList,
     ShowUpload,
+    SimValidation,
     StoredShow,
 )
 from wow_proto.telemetry import Telemetry, VesselStatus
@@ -110,5 +132,23 @@ MODELS: dict[str, type[BaseModel]] = {
         AssignRequest,
         Pairing,
         Assignment,
+        UploadRequest,
+        UploadReport,
+        SimJobRequest,
+        SimJob,
+        SimValidation,
+        PreflightRequest,
+        PreflightCheck,
+        PreflightReport,
+        StartRequest,
+        StartReport,
+        ToStartRequest,
+        ToStartReport,
+        ShowScore,
+        AlertRecord,
+        AlertLog,
+        RunReport,
+        SimFaults,
+        TruthSample,
     )
 }

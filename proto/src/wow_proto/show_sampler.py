@@ -57,16 +57,23 @@ class _Track:
     jet_on: npt.NDArray[np.uint8]
 
 
+def _blend(p0: F64, p1: F64, m0: F64, m1: F64, frac: F64) -> F64:
+    """The cubic Hermite basis at fractions frac ∈ [0, 1] between two samples."""
+    f2, f3 = frac * frac, frac * frac * frac
+    out = (2 * f3 - 3 * f2 + 1) * p0 + (f3 - 2 * f2 + frac) * m0 + (-2 * f3 + 3 * f2) * p1 + (f3 - f2) * m1
+    return np.asarray(out, dtype=np.float64)
+
+
 def _hermite(p: F64, v: F64, idx: npt.NDArray[np.intp], frac: F64, dt: float) -> F64:
     """Cubic Hermite between samples idx and idx+1 at fractions frac ∈ [0, 1]."""
-    p0, p1 = p[idx], p[idx + 1]
-    m0, m1 = v[idx] * dt, v[idx + 1] * dt
-    f2, f3 = frac * frac, frac * frac * frac
-    h00 = 2 * f3 - 3 * f2 + 1
-    h10 = f3 - 2 * f2 + frac
-    h01 = -2 * f3 + 3 * f2
-    h11 = f3 - f2
-    return np.asarray(h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1, dtype=np.float64)
+    return _blend(p[idx], p[idx + 1], v[idx] * dt, v[idx + 1] * dt, frac)
+
+
+def _hermite_rows(
+    p: F64, v: F64, rows: npt.NDArray[np.intp], idx: npt.NDArray[np.intp], frac: F64, dt: float
+) -> F64:
+    """_hermite on stacked tracks: row rows[k], between samples idx[k] and idx[k]+1."""
+    return _blend(p[rows, idx], p[rows, idx + 1], v[rows, idx] * dt, v[rows, idx + 1] * dt, frac)
 
 
 class Show:
@@ -76,6 +83,8 @@ class Show:
         self.file = show
         self.header: ShowHeader = show.header
         self._tracks = {t.vessel_id: _to_track(t) for t in show.vessels}
+        self._row = {v: i for i, v in enumerate(show.header.vessel_ids)}
+        self._stack: F64 | None = None
 
     @classmethod
     def from_bytes(cls, raw: bytes, *, verify: bool = True) -> Show:
@@ -100,6 +109,30 @@ class Show:
             "vy_mps": vy,
             "yaw_rate_radps": tr.r[idx] * (1 - frac) + tr.r[idx + 1] * frac,
         }
+
+    def poses_many(self, vessel_ids: list[str], times_s: npt.ArrayLike) -> tuple[F64, F64, F64]:
+        """Expected (x_m, y_m, heading_rad) of vessel_ids[k] at times_s[k], all at once [m; local ENU].
+
+        For a fleet monitor that checks thousands of samples a second: one numpy pass instead of one
+        ``motion_at`` call per sample. Every track has the same sample count, so the tracks stack."""
+        stack = self._stacked()
+        rows = np.fromiter((self._row[v] for v in vessel_ids), dtype=np.intp, count=len(vessel_ids))
+        dt = 1.0 / self.header.motion_rate_hz
+        idx, frac = self._locate(np.asarray(times_s, dtype=np.float64), dt, stack.shape[2])
+        return (
+            _hermite_rows(stack[0], stack[1], rows, idx, frac, dt),
+            _hermite_rows(stack[2], stack[3], rows, idx, frac, dt),
+            _hermite_rows(stack[4], stack[5], rows, idx, frac, dt),
+        )
+
+    def _stacked(self) -> F64:
+        """(6, vessels, samples): x, vx, y, vy, ψ, r — built on first use."""
+        if self._stack is None:
+            tracks = [self._tracks[v] for v in self.header.vessel_ids]
+            self._stack = np.stack(
+                [np.stack([getattr(t, a) for t in tracks]) for a in ("x", "vx", "y", "vy", "psi", "r")]
+            )
+        return self._stack
 
     def state_at(self, vessel_id: str, t_s: float) -> VesselSample:
         """Expected state of a vessel at show time t_s (clamped to the show)."""

@@ -35,6 +35,34 @@ class RevisionList(WowModel):
     revisions: list[RevisionInfo]
 
 
+class SimVesselScore(WowModel):
+    vessel_id: str = Field(max_length=64)
+    pos_rmse_m: float = Field(ge=0, description="Ground-truth position RMSE against the show [m]")
+    max_pos_err_m: float = Field(ge=0, description="Largest ground-truth position error [m]")
+
+
+class SimValidation(WowModel):
+    """A SITL flight of the whole show by the whole fleet, under one scenario: what preflight requires."""
+
+    scenario: str = Field(max_length=64)
+    seed: int = Field(ge=0, description="Simulation random seed [1]")
+    vessels: int = Field(ge=1, description="Vessels flown [1]")
+    show_s: float = Field(ge=0, description="Show seconds flown [s; show time]")
+    pos_rmse_m: float = Field(ge=0, description="Fleet ground-truth position RMSE [m]")
+    heading_rmse_deg: float = Field(ge=0, description="Fleet ground-truth heading RMSE [deg]")
+    max_deviation_m: float = Field(ge=0, description="Largest ground-truth position error of any vessel [m]")
+    min_separation_m: float = Field(ge=0, description="Closest ground-truth approach, centre to centre [m]")
+    max_deviation_limit_m: float = Field(gt=0, description="Passing needs max_deviation_m at most this [m]")
+    min_separation_limit_m: float = Field(
+        gt=0, description="Passing needs min_separation_m at least this [m]"
+    )
+    passed: bool
+    reasons: list[str] = Field(default_factory=list, max_length=100, description="Why it failed")
+    ran_at: datetime
+    wall_s: float = Field(ge=0, description="Wall time of the simulation [s]")
+    per_vessel: list[SimVesselScore] = Field(default_factory=list, max_length=5000)
+
+
 class StoredShow(WowModel):
     """An immutable show: the file by content hash, the project revision it was compiled from, its report."""
 
@@ -45,6 +73,7 @@ class StoredShow(WowModel):
     size_bytes: int = Field(gt=0, description="Show file size [bytes]")
     stored_at: datetime
     report: ValidationReport | None = None
+    sim: SimValidation | None = Field(default=None, description="The latest SITL validation, if any")
 
 
 class ShowList(WowModel):

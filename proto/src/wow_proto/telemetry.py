@@ -121,6 +121,7 @@ class Telemetry(WowModel):
     clock: ClockStatus
     link: LinkStats
     show_hash: Sha256Hex | None = None
+    show_slot: VesselId | None = Field(default=None, description="The show slot (track) the vessel flies")
     faults: list[VesselFault] = Field(default_factory=list, max_length=16)
 
 

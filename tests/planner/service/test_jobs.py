@@ -113,7 +113,9 @@ def test_two_workers_share_jobs_and_a_killed_worker_loses_none(
     assert len(hashes) == 1  # the same document compiles to the same show, whoever compiled it
 
 
-def test_compile_by_project_id_reads_the_show_store(tmp_path: Path, redis_url: str, unique: str) -> None:
+def test_compile_by_project_id_reads_the_show_store_and_stores_the_show_back(
+    tmp_path: Path, redis_url: str, unique: str
+) -> None:
     store, store_url = _worker(tmp_path, redis_url, unique, "store", service="showstore")
     planner, url = _worker(tmp_path, redis_url, unique, "p", SHOWSTORE_URL=store_url)
     try:
@@ -124,6 +126,11 @@ def test_compile_by_project_id_reads_the_show_store(tmp_path: Path, redis_url: s
         while _status(url, job)["state"] not in ("done", "failed") and time.monotonic() < deadline:
             time.sleep(0.05)
         assert _status(url, job)["state"] == "done"
+        outcome = httpx.get(f"{url}/v1/jobs/{job}/result", timeout=5).json()
+        assert outcome["stored_revision"] == 1
+        stored = httpx.get(f"{store_url}/v1/shows/{outcome['content_hash']}", timeout=5).json()
+        assert stored["project_id"] == doc["id"] and stored["project_revision"] == 1
+        assert stored["report"]["ok"] == outcome["report"]["ok"]
         missing = httpx.post(
             f"{url}/v1/compile", json={"project_id": "00000000-0000-4000-8000-0000000000aa"}, headers=TOKEN
         )

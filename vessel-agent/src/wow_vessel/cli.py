@@ -29,6 +29,7 @@ from wow_vessel.link import LinkConfig, VesselLink
 from wow_vessel.runtime import AgentRuntime
 from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlFleet, SitlSource
 from wow_vessel.sim.fleet import SimReport, SimSpec, run
+from wow_vessel.sim.harness import FaultWatcher, TruthLog
 from wow_vessel.sim.lte import LteEmulator, LteProfile, LteThread
 from wow_vessel.sim.scenario import SCENARIOS, load_scenario
 
@@ -126,6 +127,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     runtime = AgentRuntime(
         agent, fleet.backends[0], SitlSource(fleet, speed=args.speed), link, show_dir=conf.show_dir
     )
+    harness = _harness(fleet, lte, conf.show_dir)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
@@ -138,13 +140,42 @@ def cmd_run(args: argparse.Namespace) -> int:
         while not stop.is_set() and (max_steps is None or steps < max_steps):
             runtime.step()
             steps += 1
+            if harness is not None:
+                harness.step(fleet.t_s)
             if steps % 100 == 0:  # once a second: the unit's WatchdogSec restarts a stuck loop
                 _notify_systemd("WATCHDOG=1")
     finally:
         link.stop()
+        if harness is not None:
+            harness.close()
         if lte is not None:
             lte.__exit__(None, None, None)
     return 0
+
+
+class _Harness:
+    """SITL test-bench hooks on the loop: the fault file and the ground-truth log."""
+
+    def __init__(self, faults: FaultWatcher, truth: TruthLog) -> None:
+        self.faults, self.truth = faults, truth
+
+    def step(self, sim_t_s: float) -> None:
+        self.faults.poll(sim_t_s)
+        self.truth.step(sim_t_s)
+
+    def close(self) -> None:
+        self.truth.close()
+
+
+def _harness(fleet: SitlFleet, lte: LteThread | None, show_dir: Path | None) -> _Harness | None:
+    """Beside the show directory: sim-faults.json (read) and truth.jsonl (written); none without one."""
+    if show_dir is None:
+        return None
+    base = show_dir.parent
+    backend = fleet.backends[0]
+    faults = FaultWatcher(base / "sim-faults.json", backend, lte.emulator if lte else None)
+    truth = TruthLog(base / "truth.jsonl", backend, lambda: fleet.gps_epoch_s + fleet.t_s)
+    return _Harness(faults, truth)
 
 
 def _through_lte(broker: str, args: argparse.Namespace, fleet: SitlFleet) -> tuple[str, LteThread | None]:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import logging
 import queue
+import socket
 import threading
 from collections import deque
 from dataclasses import dataclass
@@ -184,6 +185,7 @@ class VesselLink:
         if getattr(rc, "is_failure", False):
             log.warning("broker refused the connection: %s", rc)
             return
+        _no_delay(client)
         if self._ever_connected:
             self.reconnects += 1
         self._ever_connected = True
@@ -226,3 +228,11 @@ class VesselLink:
         if topic == self._topics["rtk"]:
             return Inbound(rtk=RtkCorrection.model_validate_json(payload))
         return Inbound(command=Command.model_validate_json(payload))
+
+
+def _no_delay(client: mqtt.Client) -> None:
+    """An ack is one small packet right after a telemetry sample: with Nagle it waits for the broker's
+    delayed ACK, about 40 ms. paho leaves Nagle on, so switch it off on every new socket."""
+    sock = client.socket()
+    if isinstance(sock, socket.socket):
+        sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)

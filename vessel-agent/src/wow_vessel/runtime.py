@@ -84,6 +84,9 @@ class AgentRuntime:
             self.agent.gnss(fix)
         t = batch.imu[-1].t_s if batch.imu else float(self.backend.clock().gps_s)
         control = self._steps % IMU_PER_CONTROL == 0
+        if self.link is not None and not self.link.inbox.empty():
+            # Commands at the IMU rate, not the control rate: an abort or lights-off waits at most 10 ms.
+            self._drain_inbox(self.backend.clock().gps_s)
         if control:
             self._control()
         out = self.agent.actuation(t)
@@ -98,7 +101,6 @@ class AgentRuntime:
 
     def _control(self) -> None:
         clock = self.backend.clock()
-        self._drain_inbox(clock.gps_s)
         self._finish_fetches(clock.gps_s)
         self.agent.control(clock, self.backend.battery_soc())
 

@@ -10,6 +10,7 @@ import typer
 
 from wow_cli.analyze_cmd import analyze
 from wow_cli.console_cmd import console
+from wow_cli.demo_cmd import fault, report, stage
 from wow_cli.plan_cmd import plan_app
 from wow_cli.rtk_cmd import rtk_app
 from wow_cli.show_cmd import compile_cmd, example, show_app
@@ -25,6 +26,9 @@ app.command("example")(example)
 app.add_typer(show_app, name="show")
 app.add_typer(rtk_app, name="rtk")
 app.command("console")(console)
+app.command("stage")(stage)
+app.command("fault")(fault)
+app.command("report")(report)
 
 
 @app.command()

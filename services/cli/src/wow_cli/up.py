@@ -12,6 +12,7 @@ from rich.console import Console
 from rich.table import Table
 
 from wow_cli.stack.acl import OPERATOR_USER
+from wow_cli.stack.info import STACK_FILE, write_stack_info
 from wow_cli.stack.plan import StackPlan, UpOptions, plan_stack
 from wow_cli.stack.supervisor import StartError, Supervisor
 
@@ -62,6 +63,7 @@ def run_up(opts: UpOptions, ready_timeout_s: float = 60.0) -> int:
         for spec in plan.services:
             sup.start(spec)
         sup.wait_ready(plan.services, ready_timeout_s)
+        write_stack_info(opts.data_dir.resolve(), plan.urls)
         print_banner(plan, time.monotonic() - started)
         sys.stdout.write(f"WOW_READY {plan.urls['studio']}\n")
         sys.stdout.flush()
@@ -76,6 +78,7 @@ def run_up(opts: UpOptions, ready_timeout_s: float = 60.0) -> int:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
         console.print("stopping …")
+        (opts.data_dir.resolve() / STACK_FILE).unlink(missing_ok=True)
         sup.stop_all()
         console.print("stopped.")
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import socket
 import time
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
@@ -26,6 +27,7 @@ from pydantic import BaseModel, ValidationError
 from wow_proto.topics import TopicError, TopicSpec, matches, spec_of
 
 from wow_kit.metrics import Metrics
+from wow_kit.mqtt_bulk import BatchRoute, BulkSubscriber, Parsed
 
 log = logging.getLogger(__name__)
 M = TypeVar("M", bound=BaseModel)
@@ -125,6 +127,8 @@ class MqttClient:
         self.stats = _Stats()
         self._monotonic = monotonic
         self._routes: list[Route[Any]] = []
+        self._bulk: BulkSubscriber | None = None
+        self._bulk_args = (client_id, username, password, keepalive_s)
         self._queue: asyncio.Queue[Received] = asyncio.Queue(maxsize=queue_size)
         self._loop: asyncio.AbstractEventLoop | None = None
         self._dispatcher: asyncio.Task[None] | None = None
@@ -147,6 +151,8 @@ class MqttClient:
         """Begin connecting in the background; reconnects forever until stop()."""
         self._loop = asyncio.get_running_loop()
         self._dispatcher = asyncio.create_task(self._dispatch_forever(), name="mqtt-dispatch")
+        if self._bulk is not None:
+            await self._bulk.start()
         self._client.connect_async(self.address.host, self.address.port, keepalive=self._keepalive)
         self._client.loop_start()
 
@@ -162,6 +168,8 @@ class MqttClient:
     async def stop(self) -> None:
         self._client.disconnect()
         await asyncio.to_thread(self._client.loop_stop)
+        if self._bulk is not None:
+            await self._bulk.stop()
         if self._dispatcher is not None:
             self._dispatcher.cancel()
             await asyncio.gather(self._dispatcher, return_exceptions=True)
@@ -186,6 +194,35 @@ class MqttClient:
         self._routes.append(route)
         if self.connected:
             self._client.subscribe([(topic_filter, SubscribeOptions(qos=qos))])
+        return route
+
+    def route_batch(
+        self,
+        topic_filter: str,
+        model: type[M],
+        handler: Callable[[list[Parsed[M]]], Awaitable[None]],
+        *,
+        name: str,
+        qos: int = 0,
+        max_batch: int = 5000,
+    ) -> BatchRoute[M]:
+        """Like route, for thousands of messages a second (see ``mqtt_bulk``): register before start().
+
+        The handler gets everything that arrived meanwhile, up to max_batch at a time, validated."""
+        if self._bulk is None:
+            client_id, username, password, keepalive_s = self._bulk_args
+            user = username or self.address.username
+            self._bulk = BulkSubscriber(
+                self.address.host,
+                self.address.port,
+                client_id=f"{client_id}-bulk",
+                metrics=self.metrics,
+                username=user,
+                password=(password or self.address.password) if user else None,
+                keepalive_s=keepalive_s,
+            )
+        route = BatchRoute(topic_filter, model, handler, name, qos, max_batch)
+        self._bulk.route(route)
         return route
 
     def unroute(self, route: Route[Any]) -> None:
@@ -221,6 +258,9 @@ class MqttClient:
             log.warning("mqtt connect refused", extra={"reason": str(reason)})
             return
         self.stats.connects += 1
+        sock = client.socket()
+        if isinstance(sock, socket.socket):  # paho leaves Nagle on: commands would wait ~40 ms for an ACK
+            sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)
         filters = {r.topic_filter: r.qos for r in self._routes}
         if filters:
             client.subscribe([(f, SubscribeOptions(qos=q)) for f, q in filters.items()])
@@ -279,20 +319,24 @@ class MqttClient:
             self.metrics.mqtt_handler_errors.labels(route.name).inc()
             log.exception("mqtt handler failed", extra={"topic": item.topic, "route": route.name})
 
-    def _malformed(self, route: Route[Any], item: Received, why: str) -> None:
+    def count_malformed(self, route_name: str, topic: str, why: str) -> None:
+        """For a batch handler that finds a message wrong beyond its schema (a topic that lies, say)."""
         self.stats.malformed += 1
-        self.metrics.mqtt_malformed.labels(route.name).inc()
-        log.warning(
-            "dropped malformed mqtt payload", extra={"topic": item.topic, "route": route.name, "why": why}
-        )
+        self.metrics.mqtt_malformed.labels(route_name).inc()
+        log.warning("dropped malformed mqtt payload", extra={"topic": topic, "route": route_name, "why": why})
+
+    def _malformed(self, route: Route[Any], item: Received, why: str) -> None:
+        self.count_malformed(route.name, item.topic, why)
 
 
 __all__ = [
+    "BatchRoute",
     "BrokerAddress",
     "MqttClient",
     "MqttConnectError",
     "MqttError",
     "MqttPublishError",
+    "Parsed",
     "Received",
     "Route",
     "Will",

@@ -3,7 +3,9 @@
 Greedy nearest-neighbour within a tolerance is the drone-show practice: all vessel–slot pairs are taken
 closest first, each vessel and slot once, so one misplaced boat only loses its own slot instead of shifting
 a whole row along. LSAP (scipy's linear_sum_assignment) minimises the total distance instead, for fleets laid
-out loosely; pairs beyond the tolerance are refused either way.
+out loosely. CAPT minimises the total squared distance: with it, straight-line transits that all leave and
+arrive together never bring two hulls closer than their ends are (Turpin, Michael & Kumar, 2014), which is
+what ``go_to_start`` flies. Pairs beyond the tolerance are refused whichever method.
 """
 
 from __future__ import annotations
@@ -18,7 +20,10 @@ def assign(req: AssignRequest) -> Assignment:
     v = np.array([(p.x_m, p.y_m) for p in req.vessels])
     s = np.array([(p.x_m, p.y_m) for p in req.slots])
     d = cdist(v, s)
-    pairs = _lsap(d, req.tolerance_m) if req.method == "lsap" else _greedy(d, req.tolerance_m)
+    if req.method == "greedy":
+        pairs = _greedy(d, req.tolerance_m)
+    else:
+        pairs = _lsap(d * d if req.method == "capt" else d, d, req.tolerance_m)
     out = [
         Pairing(vessel_id=req.vessels[i].id, slot_id=req.slots[j].id, distance_m=float(d[i, j]))
         for i, j in pairs
@@ -46,6 +51,6 @@ def _greedy(d: np.ndarray, tolerance_m: float) -> list[tuple[int, int]]:
     return pairs
 
 
-def _lsap(d: np.ndarray, tolerance_m: float) -> list[tuple[int, int]]:
-    rows, cols = linear_sum_assignment(d)
+def _lsap(cost: np.ndarray, d: np.ndarray, tolerance_m: float) -> list[tuple[int, int]]:
+    rows, cols = linear_sum_assignment(cost)
     return [(int(i), int(j)) for i, j in zip(rows, cols, strict=True) if d[i, j] <= tolerance_m]

@@ -17,7 +17,7 @@ from typing import Any
 from wow_kit.context import ServiceContext
 from wow_kit.problems import ProblemError
 from wow_proto import topics
-from wow_proto.commands import Ack, Command, CommandKind, CommandTarget, sign_command
+from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarget, sign_command
 from wow_proto.operator import AuditEntry, CommandRecord, CommandRequest
 from wow_proto.timebase import gps_from_unix
 from wow_proto.topics import TopicKind
@@ -60,7 +60,6 @@ class CommandDesk:
             self._k("cmd", cmd.nonce), CommandRecord(command=cmd).model_dump_json(), ex=RECORD_TTL_S
         )
         await self._audit(who, "issued", cmd, None, None)
-        self._acked[cmd.nonce] = asyncio.Event()
         topic = topics.cmd(req.vessel_id) if req.vessel_id else topics.fleet_cmd()
         mqtt.publish(topic, cmd)
         return cmd
@@ -85,13 +84,35 @@ class CommandDesk:
         raw = await self.ctx.require_redis().get(self._k("cmd", nonce))
         return CommandRecord.model_validate_json(raw) if raw else None
 
-    async def wait_ack(self, nonce: str, timeout_s: float) -> CommandRecord | None:
-        event = self._acked.get(nonce)
-        if event is not None:
-            with contextlib.suppress(TimeoutError):
-                await asyncio.wait_for(event.wait(), timeout_s)
+    async def wait_ack(self, nonce: str, timeout_s: float) -> CommandRecord:
+        """Wait for the first ack of any kind."""
+        return await self.wait_final(nonce, timeout_s, accepted_is_final=True)
+
+    async def wait_final(
+        self, nonce: str, timeout_s: float, accepted_is_final: bool = False
+    ) -> CommandRecord:
+        """Wait until the command's ack says how it ended (completed, rejected or failed) or time runs out.
+
+        accepted_is_final: a start_at is done when accepted; a load_show only when the fetch completed.
+        """
+        final = {AckResult.COMPLETED, AckResult.REJECTED, AckResult.FAILED}
+        if accepted_is_final:
+            final.add(AckResult.ACCEPTED)
+        event = self._acked.setdefault(nonce, asyncio.Event())
+        deadline = self.ctx.clock.monotonic_s() + timeout_s
+        try:
+            while True:
+                event.clear()  # before the read: an ack landing after it sets the event again
+                record = await self.record(nonce)
+                if record is None:
+                    raise ProblemError(404, "No such command", f"no command with nonce {nonce}")
+                left = deadline - self.ctx.clock.monotonic_s()
+                if any(a.result in final for a in record.acks) or left <= 0:
+                    return record
+                with contextlib.suppress(TimeoutError):
+                    await asyncio.wait_for(event.wait(), left)
+        finally:
             self._acked.pop(nonce, None)
-        return await self.record(nonce)
 
     async def _audit(
         self, who: str, event: str, cmd: Command, result: str | None, reason: str | None

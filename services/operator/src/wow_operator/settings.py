@@ -15,4 +15,12 @@ class OperatorSettings(ServiceSettings):
     port: int = 8705
     signing_key: SecretStr = Field(default=SecretStr(DEV_SIGNING_KEY), description="HMAC key for commands")
     issuer: str = Field(default="operator", max_length=64, description="Who the commands say issued them")
+    showstore_url: str = Field(
+        default="http://127.0.0.1:8703", description="Show store (shows, SITL reports)"
+    )
+    showstore_public_url: str | None = Field(
+        default=None, description="The show store as vessels reach it on shore WiFi; None = showstore_url"
+    )
+    telemetry_url: str = Field(default="http://127.0.0.1:8704", description="Telemetry (fleet view)")
+    sim_workers: int = Field(default=2, ge=2, le=64, description="Processes a SITL validation job uses [1]")
     audit_max: int = Field(default=100_000, ge=100, description="Audit entries kept (a capped stream) [1]")

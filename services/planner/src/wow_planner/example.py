@@ -90,7 +90,7 @@ def _motion() -> list[dict[str, Any]]:
         _clip(
             "heart, bass pulse",
             130,
-            17,
+            14,
             {
                 "shape": {"kind": "heart"},
                 "scale_m": 18.0,
@@ -120,7 +120,7 @@ def _transitions() -> list[dict[str, Any]]:
         _clip("to the star (manual)", 62, 15, {"mode": "manual", "profile": "smoothstep"}),
         _clip("to the heart (SCP)", 100, 30, {"mode": "scp"}),
         _clip(
-            "to the spiral (trapezoid)", 147, 15, {"mode": "lsap", "profile": "trapezoid", "stagger_s": 0.2}
+            "to the spiral (trapezoid)", 144, 18, {"mode": "lsap", "profile": "trapezoid", "stagger_s": 0.2}
         ),
     ]
 

@@ -27,6 +27,7 @@ from wow_proto.events import JobProgress, JobState
 from wow_proto.planner import CompileOutcome, CompileRequest
 from wow_proto.project import Project
 from wow_proto.show_codec import encode_show
+from wow_proto.store import ShowUpload
 
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import Compiler, Rendered
@@ -84,19 +85,40 @@ class PlannerService:
         return analysis
 
     async def project_for(self, req: CompileRequest) -> Project:
+        return (await self.project_and_revision(req))[0]
+
+    async def project_and_revision(self, req: CompileRequest) -> tuple[Project, int | None]:
+        """The project to compile, and its show-store revision (from the ETag) when it came from there."""
         if req.project is not None:
-            return req.project
+            return req.project, None
         url = f"{self.settings.showstore_url.rstrip('/')}/v1/projects/{req.project_id}"
-        headers = {"Authorization": f"Bearer {self.settings.api_token.get_secret_value()}"}
-        try:
-            async with httpx.AsyncClient(timeout=30) as client:
-                resp = await client.get(url, headers=headers)
-        except httpx.HTTPError as exc:
-            raise ProblemError(503, "Show store unreachable", f"{url}: {exc}") from exc
+        resp = await self._showstore("GET", url)
         if resp.status_code == 404:
             raise ProblemError(404, "No such project", f"the show store has no project {req.project_id}")
         resp.raise_for_status()
-        return Project.model_validate_json(resp.content)
+        tag = resp.headers.get("ETag", "").strip('"')
+        revision = int(tag[1:]) if tag.startswith("r") and tag[1:].isdigit() else None
+        return Project.model_validate_json(resp.content), revision
+
+    async def _showstore(self, method: str, url: str, body: bytes | None = None) -> httpx.Response:
+        headers = {"Authorization": f"Bearer {self.settings.api_token.get_secret_value()}"}
+        if body is not None:
+            headers["Content-Type"] = "application/json"
+        try:
+            async with httpx.AsyncClient(timeout=60) as client:
+                return await client.request(method, url, headers=headers, content=body)
+        except httpx.HTTPError as exc:
+            raise ProblemError(503, "Show store unreachable", f"{url}: {exc}") from exc
+
+    async def store_show(self, project_id: str, revision: int, outcome: CompileOutcome) -> None:
+        """A show compiled from a stored project goes back to the store, tied to the revision it came from."""
+        path = self.show_path(outcome.content_hash)
+        assert path is not None
+        upload = ShowUpload(project_revision=revision, show=path.read_bytes(), report=outcome.report)
+        url = f"{self.settings.showstore_url.rstrip('/')}/v1/projects/{project_id}/shows"
+        resp = await self._showstore("POST", url, upload.to_json_bytes())
+        if resp.status_code not in (200, 201):
+            raise RuntimeError(f"the show store refused the show: {resp.status_code} {resp.text[:300]}")
 
     # ---- CPU work, one at a time -------------------------------------------------------------------
     def render(self, project: Project, audio: AudioContext) -> Rendered:
@@ -164,12 +186,16 @@ class PlannerService:
         if doc is None:
             raise RuntimeError("the job's document has expired")
         req = CompileRequest.model_validate_json(doc)
-        project = await self.project_for(req)
+        project, revision = await self.project_and_revision(req)
         audio = await self.audio_for(project, req.analysis)
         message = f"compiling on {self.queue.consumer}"
         await self.queue.progress(claimed.job_id, JobState.RUNNING, 0.2, message)
         self.event(claimed.job_id, JobState.RUNNING, 0.2, message)
-        return await asyncio.to_thread(self.compile_to_file, project, audio)
+        outcome = await asyncio.to_thread(self.compile_to_file, project, audio)
+        if req.project_id is not None and revision is not None:
+            await self.store_show(req.project_id, revision, outcome)
+            outcome = outcome.model_copy(update={"stored_revision": revision})
+        return outcome
 
     async def _keep_alive(self, claimed: Claimed) -> None:
         period = max(0.5, self.settings.claim_idle_s / 3)

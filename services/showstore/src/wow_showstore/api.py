@@ -17,9 +17,10 @@ from fastapi.responses import FileResponse, JSONResponse
 from wow_kit.auth import Authorized
 from wow_kit.context import ServiceContext
 from wow_kit.problems import ProblemError
+from wow_proto.events import ShowStored
 from wow_proto.project import Project
 from wow_proto.show_codec import ShowIntegrityError, decode_show
-from wow_proto.store import ProjectList, RevisionList, ShowList, ShowUpload, StoredShow
+from wow_proto.store import ProjectList, RevisionList, ShowList, ShowUpload, SimValidation, StoredShow
 
 from wow_showstore import bundle
 from wow_showstore.repository import ConflictError, NotFoundError, Repository
@@ -34,6 +35,11 @@ SHOW_MEDIA = "application/vnd.wow.show+gzip"
 def _repo(request: Request) -> Repository:
     repo: Repository = request.app.state.repository
     return repo
+
+
+def _ctx(request: Request) -> ServiceContext:
+    ctx: ServiceContext = request.app.state.ctx
+    return ctx
 
 
 def etag(revision: int) -> str:
@@ -159,7 +165,11 @@ async def put_show(
         stored_at=repo.utc_now(),
         report=upload.report,
     )
-    return await repo.put_show(meta, upload.show)
+    stored = await repo.put_show(meta, upload.show)
+    _ctx(request).publish_event(
+        ShowStored(show_id=stored.show_id, content_hash=stored.content_hash, project_id=project_id)
+    )
+    return stored
 
 
 @router.get("/projects/{project_id}/shows", response_model=ShowList)
@@ -171,6 +181,15 @@ async def shows_of(project_id: ProjectId, request: Request) -> ShowList:
 async def show_meta(content_hash: ShowHash, request: Request) -> StoredShow:
     with _mapped():
         return await _repo(request).show(content_hash)
+
+
+@router.put("/shows/{content_hash}/sim", response_model=StoredShow)
+async def put_sim(
+    content_hash: ShowHash, sim: SimValidation, request: Request, _who: Authorized
+) -> StoredShow:
+    """Attach a SITL validation (the operator's sim job) to a stored show; preflight reads it."""
+    with _mapped():
+        return await _repo(request).set_sim(content_hash, sim)
 
 
 @router.get("/shows/{content_hash}/file", response_class=FileResponse)

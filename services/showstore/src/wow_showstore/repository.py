@@ -19,7 +19,7 @@ from redis.asyncio import Redis
 from redis.asyncio.client import Pipeline
 from redis.exceptions import WatchError
 from wow_proto.project import Project
-from wow_proto.store import ProjectSummary, RevisionInfo, StoredShow
+from wow_proto.store import ProjectSummary, RevisionInfo, SimValidation, StoredShow
 
 
 class ConflictError(Exception):
@@ -165,10 +165,21 @@ class Repository:
         return meta
 
     async def show(self, content_hash: str) -> StoredShow:
-        raw = await self.redis.get(self.key("show", content_hash))
+        raw, sim = await self.redis.mget(
+            self.key("show", content_hash), self.key("show", content_hash, "sim")
+        )
         if raw is None or not self.show_path(content_hash).exists():
             raise NotFoundError(content_hash)
-        return StoredShow.model_validate_json(raw)
+        meta = StoredShow.model_validate_json(raw)
+        if sim is not None:
+            meta = meta.model_copy(update={"sim": SimValidation.model_validate_json(sim)})
+        return meta
+
+    async def set_sim(self, content_hash: str, sim: SimValidation) -> StoredShow:
+        """Attach the latest SITL validation. The show record itself stays immutable; this sits beside it."""
+        await self.show(content_hash)
+        await self.redis.set(self.key("show", content_hash, "sim"), sim.to_json_bytes())
+        return await self.show(content_hash)
 
     async def shows_of(self, project_id: str) -> list[StoredShow]:
         hashes: Any = await self.redis.zrange(self.key("project", project_id, "shows"), 0, -1)

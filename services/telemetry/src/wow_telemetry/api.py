@@ -11,7 +11,7 @@ from fastapi import APIRouter, Path, Query, Request
 from fastapi.responses import StreamingResponse
 from wow_kit.auth import Authorized
 from wow_kit.problems import ProblemError
-from wow_proto.fleet import ActiveShow, FleetView, VesselView
+from wow_proto.fleet import ActiveShow, AlertLog, FleetView, RunReport, VesselView
 from wow_proto.telemetry import Telemetry
 
 from wow_telemetry.service import TelemetryService
@@ -28,7 +28,31 @@ def _svc(request: Request) -> TelemetryService:
 
 @router.get("/fleet", response_model=FleetView)
 async def fleet(request: Request) -> FleetView:
-    return _svc(request).fleet()
+    return await _svc(request).fleet()
+
+
+@router.get("/alerts", response_model=AlertLog)
+async def alerts(request: Request, limit: Annotated[int, Query(ge=1, le=10_000)] = 500) -> AlertLog:
+    """Every alert raised or cleared, newest first (a capped log)."""
+    return AlertLog(alerts=await _svc(request).alerts(limit))
+
+
+@router.get("/report", response_model=RunReport)
+async def report(request: Request) -> RunReport:
+    """How each vessel did against the active show, and every flag raised since (newest first).
+
+    Ground truth is not the shore's to know: ``min_separation_m`` stays empty here (``wow report`` fills it
+    in from a simulated fleet's truth logs)."""
+    svc = _svc(request)
+    view = await svc.fleet()
+    scores = {v.vessel_id: v.score for v in view.vessels if v.score is not None}
+    raised = [r for r in await svc.alerts(10_000) if r.alert.active]
+    return RunReport(
+        content_hash=view.active_show.content_hash if view.active_show else None,
+        vessels=scores,
+        max_deviation_m=max((s.max_pos_m for s in scores.values()), default=0.0),
+        flags_raised=raised,
+    )
 
 
 @router.get("/fleet/stream")
@@ -45,7 +69,7 @@ async def stream(request: Request) -> StreamingResponse:
                 yield b": keep-alive\n\n"
                 continue
             svc.changed.clear()
-            yield b"event: fleet\ndata: " + svc.fleet().model_dump_json().encode() + b"\n\n"
+            yield b"event: fleet\ndata: " + (await svc.fleet()).to_json_bytes() + b"\n\n"
             await asyncio.sleep(1.0 / STREAM_MAX_HZ)
 
     return StreamingResponse(events(), media_type="text/event-stream", headers={"Cache-Control": "no-cache"})
@@ -53,7 +77,7 @@ async def stream(request: Request) -> StreamingResponse:
 
 @router.get("/fleet/{vessel_id}", response_model=VesselView)
 async def vessel(vessel_id: VesselIdPath, request: Request) -> VesselView:
-    view = _svc(request).monitor.view(vessel_id)
+    view = await _svc(request).vessel(vessel_id)
     if view is None:
         raise ProblemError(404, "Unknown vessel", f"nothing heard from {vessel_id}")
     return view
@@ -71,9 +95,9 @@ async def history(
 async def set_active_show(active: ActiveShow, request: Request, _who: Authorized) -> FleetView:
     svc = _svc(request)
     await svc.activate(active)
-    return svc.fleet()
+    return await svc.fleet()
 
 
 @router.delete("/active-show", status_code=204)
 async def clear_active_show(request: Request, _who: Authorized) -> None:
-    _svc(request).monitor.set_show(None, None)
+    await _svc(request).activate(None)

@@ -21,6 +21,8 @@ from wow_proto.commands import (
     AckResult,
     Command,
     CommandKind,
+    GoToStartArgs,
+    LoadShowArgs,
     ReturnToShoreArgs,
     SetParamArgs,
     StartAtArgs,
@@ -104,6 +106,19 @@ def _straight_line(start: F64, goal: tuple[float, float], speed_mps: float, t0_s
     def pose(t: F64) -> tuple[F64, F64, F64]:
         s = np.clip((t - t0_s) * speed_mps, 0.0, dist)
         return start[0] + unit[0] * s, start[1] + unit[1] * s, np.full_like(t, start[2])
+
+    return pose
+
+
+def _transit(start: F64, goal: tuple[float, float, float], t0_s: float, t1_s: float) -> PoseFn:
+    """From start (x, y, ψ) to goal on a straight line, min-jerk in time between t0 and t1, then hold."""
+    dx, dy = goal[0] - start[0], goal[1] - start[1]
+    dpsi = math.remainder(goal[2] - start[2], 2 * math.pi)
+
+    def pose(t: F64) -> tuple[F64, F64, F64]:
+        tau = np.clip((t - t0_s) / (t1_s - t0_s), 0.0, 1.0)
+        s = tau**3 * (10 - 15 * tau + 6 * tau**2)
+        return start[0] + dx * s, start[1] + dy * s, start[2] + dpsi * s
 
     return pose
 
@@ -337,8 +352,9 @@ class VesselAgent:
         self, raw: bytes, expected_hash: str | None, now: GpsSeconds, cmd: Command | None = None
     ) -> Ack | None:
         """Verify and take a show (bytes fetched by the runtime). Returns the completing ack for cmd."""
+        slot = cmd.args.slot_id if cmd is not None and isinstance(cmd.args, LoadShowArgs) else None
         try:
-            player = ShowPlayer.from_bytes(raw, self.cfg.vessel_id, expected_hash)
+            player = ShowPlayer.from_bytes(raw, slot or self.cfg.vessel_id, expected_hash)
         except ShowRejectedError as exc:
             return self._ack(cmd, now, AckResult.FAILED, str(exc)) if cmd else None
         return self.take_show(player, now, cmd)
@@ -357,6 +373,18 @@ class VesselAgent:
     def take_pending_load(self) -> Command | None:
         cmd, self._pending_load = self._pending_load, None
         return cmd
+
+    def _do_go_to_start(self, cmd: Command, now: GpsSeconds) -> tuple[AckResult, str | None]:
+        assert isinstance(cmd.args, GoToStartArgs)
+        if self.player is None or not self.nav.ready:
+            return AckResult.REJECTED, "no show loaded, or no position yet"
+        x, y, psi = self.player.pose(np.array([0.0]))
+        goal = (float(x[0]), float(y[0]), float(psi[0]))
+        depart, arrive = max(cmd.args.depart_gps_s, float(now)), cmd.args.arrive_gps_s
+        if arrive <= depart:
+            return AckResult.REJECTED, f"arrival {arrive:.3f} has passed (GPS now {now:.3f})"
+        self._plan = _Plan(_transit(self.nav.pose()[:3], goal, depart, arrive), "to start")
+        return AckResult.ACCEPTED, f"at the first pose by GPS {arrive:.3f}"
 
     def _do_arm(self, cmd: Command, now: GpsSeconds) -> tuple[AckResult, str | None]:
         if self.player is None or getattr(cmd.args, "content_hash", None) != self.player.content_hash:
@@ -431,6 +459,7 @@ class VesselAgent:
 
 _HANDLERS: dict[CommandKind, VesselAgent._Handler] = {
     CommandKind.LOAD_SHOW: VesselAgent._do_load,
+    CommandKind.GO_TO_START: VesselAgent._do_go_to_start,
     CommandKind.ARM: VesselAgent._do_arm,
     CommandKind.START_AT: VesselAgent._do_start,
     CommandKind.HOLD: VesselAgent._do_hold,

@@ -14,6 +14,7 @@ _ANY = set(M)
 ALLOWED: dict[CommandKind, tuple[set[M], M | None]] = {
     # kind: (modes it is accepted in, the mode it leads to; None keeps the mode)
     CommandKind.LOAD_SHOW: ({M.IDLE, M.LOADED, M.FINISHED, M.ABORTED}, M.LOADED),
+    CommandKind.GO_TO_START: ({M.LOADED}, None),
     CommandKind.ARM: ({M.LOADED}, M.ARMED),
     CommandKind.START_AT: ({M.ARMED}, None),
     CommandKind.HOLD: ({M.RUNNING, M.ARMED, M.RETURNING}, M.HOLD),

@@ -70,6 +70,7 @@ def telemetry(
         clock=clock.status,
         link=link,
         show_hash=agent.player.content_hash if agent.player else None,
+        show_slot=agent.player.vessel_id if agent.player else None,
         faults=sorted(agent.faults),
     )
 

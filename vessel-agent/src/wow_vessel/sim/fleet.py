@@ -13,6 +13,7 @@ from __future__ import annotations
 import gc
 import math
 import multiprocessing
+import os
 import time
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -53,6 +54,9 @@ class SimSpec:
     """Fraction of the wave band the agents cancel (0 = plain MPC, for comparison) [1]."""
     vectorised: bool = True
     """Step all hulls of a process as arrays (False steps each hull on its own, for comparison)."""
+    nice: int = 0
+    """Raise the worker processes' niceness by this much: a validation job on the shore machine must not
+    starve what flies live (SITL agents, the services) [1]."""
 
 
 @dataclass
@@ -248,14 +252,17 @@ def _summarise(
 
 
 def min_separation_m(positions: F64) -> float:
-    """Smallest centre distance between any two vessels over time; positions (T, n, 2)."""
+    """Smallest centre distance between any two vessels over time; positions (T, n, 2), NaN where a
+    vessel has no sample at that time."""
     if positions.shape[1] < 2:
         return math.inf
     best = math.inf
     for frame in positions:
         d = np.hypot(frame[:, None, 0] - frame[None, :, 0], frame[:, None, 1] - frame[None, :, 1])
         np.fill_diagonal(d, np.inf)
-        best = min(best, float(d.min()))
+        d = d[~np.isnan(d)]
+        if d.size:
+            best = min(best, float(d.min()))
     return best
 
 
@@ -270,7 +277,12 @@ def run(spec: SimSpec, show_raw: bytes | None = None) -> SimReport:
         parts = [_fly_part(spec, raw, chunks[0])]
     else:
         # Fresh interpreters, not forks: a fork would drag the caller's heap (and its GC work) along.
-        with ProcessPoolExecutor(len(chunks), mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(
+            len(chunks),
+            mp_context=multiprocessing.get_context("spawn"),
+            initializer=os.nice,
+            initargs=(spec.nice,),
+        ) as pool:
             parts = list(pool.map(_fly_part, [spec] * len(chunks), [raw] * len(chunks), chunks))
     wall = time.perf_counter() - t0
     return _merge(spec, parts, wall)

@@ -35,9 +35,6 @@ class LteProfile:
     blackouts: tuple[tuple[float, float], ...] = ()
     """Windows [start, end) on the emulator's clock in which the link is dead [s]."""
 
-    def dead_at(self, t_s: float) -> bool:
-        return any(start <= t_s < end for start, end in self.blackouts)
-
 
 class LteEmulator:
     def __init__(
@@ -57,6 +54,17 @@ class LteEmulator:
         self._server: asyncio.Server | None = None
         self._writers: set[asyncio.StreamWriter] = set()
         self._watch: asyncio.Task[None] | None = None
+        self._ordered: tuple[tuple[float, float], ...] = ()
+        """Windows ordered at run time (cut_for), on top of the profile's scheduled ones."""
+
+    def dead_at(self, t_s: float) -> bool:
+        return any(start <= t_s < end for start, end in (*self.profile.blackouts, *self._ordered))
+
+    def cut_for(self, duration_s: float) -> None:
+        """Kill the link from now for duration_s (a new window; safe to call from any thread)."""
+        if duration_s > 0:
+            now = self.clock()
+            self._ordered = (*self._ordered, (now, now + duration_s))
 
     async def start(self, host: str = "127.0.0.1", port: int = 0) -> int:
         self._server = await asyncio.start_server(self._accept, host, port)
@@ -79,7 +87,7 @@ class LteEmulator:
         return max(0.0, delay)
 
     async def _accept(self, reader: asyncio.StreamReader, writer: asyncio.StreamWriter) -> None:
-        if self.profile.dead_at(self.clock()):
+        if self.dead_at(self.clock()):
             self.refused += 1
             writer.close()
             return
@@ -122,7 +130,7 @@ class LteEmulator:
 
     async def _watch_blackouts(self) -> None:
         while True:
-            if self.profile.dead_at(self.clock()) and self._writers:
+            if self.dead_at(self.clock()) and self._writers:
                 self.cuts += 1
                 self._cut_all()
             await asyncio.sleep(0.02)

@@ -72,9 +72,9 @@ def _lights(n: int, t: F64) -> npt.NDArray[np.uint8]:
     return out
 
 
-def build(n: int) -> bytes:
-    """The encoded show for n vessels."""
-    t = np.arange(round(DURATION_S * RATE_HZ) + 1) / RATE_HZ
+def build(n: int, duration_s: float = DURATION_S) -> bytes:
+    """The encoded show for n vessels (the first duration_s of it) [s; show time]."""
+    t = np.arange(round(duration_s * RATE_HZ) + 1) / RATE_HZ
     x, y, psi = formation(n, t)
     vx, vy = np.gradient(x, t, axis=0), np.gradient(y, t, axis=0)
     r = np.gradient(psi, t)
@@ -87,7 +87,7 @@ def build(n: int) -> bytes:
         vessel_ids=ids,
         origin=GeoPoint(lat_deg=46.0, lon_deg=8.95),
         area=Polygon.rectangle(2 * half + 6.0, 2 * half),
-        duration_s=DURATION_S,
+        duration_s=duration_s,
         motion_rate_hz=RATE_HZ,
         light_rate_hz=RATE_HZ,
         jet_rate_hz=RATE_HZ,

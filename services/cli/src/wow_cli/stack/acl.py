@@ -54,6 +54,8 @@ def render_mosquitto_conf(
         f"password_file {password_file}",
         f"acl_file {acl_file}",
         "max_queued_messages 10000",
+        # Small packets (commands, acks) must not wait for Nagle against delayed ACKs: ~40 ms each way.
+        "set_tcp_nodelay true",
     ]
     if persistence_dir:
         lines += ["persistence true", f"persistence_location {persistence_dir.rstrip('/')}/"]

@@ -64,9 +64,8 @@ def plan_stack(opts: UpOptions) -> StackPlan:
         env = _service_env(
             svc.env_prefix, port=port, plan=plan, creds=creds, data_dir=data / svc.name, mqtt_auth=mqtt_auth
         )
-        if svc.name == "planner":  # the planner reads analyses and projects from its neighbours
-            env[svc.env_prefix + "AUDIO_URL"] = f"http://127.0.0.1:{ports['audio']}"
-            env[svc.env_prefix + "SHOWSTORE_URL"] = f"http://127.0.0.1:{ports['showstore']}"
+        for neighbour in ("audio", "showstore", "telemetry"):  # each service reads the ones it needs
+            env[f"{svc.env_prefix}{neighbour.upper()}_URL"] = f"http://127.0.0.1:{ports[neighbour]}"
         argv = [sys.executable, "-m", svc.module]
         ready = http_ready(f"http://127.0.0.1:{port}/readyz")
         plan.services.append(ProcessSpec(svc.name, argv, ready, env, data / "logs" / f"{svc.name}.log"))

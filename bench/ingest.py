@@ -1,0 +1,415 @@
+"""Telemetry ingest and alert latency: the real telemetry service against the straightforward reference.
+
+Both run on a Mosquitto of their own, tuned as deployed, and the machine's Redis. Ours is the shipped service:
+two ``python -m wow_telemetry`` processes on one shared subscription, with a show set active through the real
+show store, so every sample is checked for deviation. The load is pre-serialised Telemetry for N vessels at
+10 Hz from a separate process (the fleet), offered at a fixed rate; "sustained" means the service handled at
+least 98 % of what was offered over the window.
+
+Figures:
+- ingest: messages per second handled, ours vs the naive reference, at 30,000 msg/s offered (3,000 vessels);
+- alert latency: 200 vessels at 10 Hz (2,000 msg/s) plus a probe vessel at 10 Hz whose battery flips every
+  0.5 s; the time from the first flipped sample's publish to the alert event coming back, p50 and p99.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import multiprocessing as mp
+import os
+import queue
+import re
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+import uuid
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+from urllib.parse import urlsplit
+
+import httpx
+import numpy as np
+import paho.mqtt.client as paho
+from paho.mqtt.enums import CallbackAPIVersion
+from wow_proto import topics
+from wow_proto.events import Event
+from wow_proto.examples import project, telemetry
+from wow_proto.fleet import ActiveShow
+from wow_proto.ids import vessel_ids
+from wow_proto.show_sampler import Show
+from wow_proto.store import ShowUpload
+from wow_proto.timebase import gps_from_unix
+from wow_vessel.sim import testshow
+
+from bench.common import private_broker, report
+from bench.ingest_reference import NaiveIngest
+
+
+def _mqtt() -> str:
+    """The broker under test; read at call time, so the spawned fleet sees what run() set."""
+    return os.environ.get("WOW_BENCH_MQTT", "mqtt://127.0.0.1:1883")
+
+
+REDIS = os.environ.get("WOW_BENCH_REDIS", "redis://127.0.0.1:6379/0")
+TOKEN = "bench-token-123456"
+SHOW_S = 20.0
+SHOW_START_GPS_S = 1_450_000_000.0
+"""[s; GPS time]"""
+FLIP_S = 0.5
+"""How long the probe's battery stays low, then high [s]."""
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _serve(module: str, prefix: str, port: int, data: Path, **extra: str) -> subprocess.Popen[bytes]:
+    name = module.removeprefix("wow_").upper()
+    env = os.environ | {
+        f"WOW_{name}_{k}": v
+        for k, v in {
+            "DEV_MODE": "true",
+            "API_TOKEN": TOKEN,
+            "REDIS_URL": REDIS,
+            "REDIS_PREFIX": prefix,
+            "MQTT_URL": _mqtt(),
+            "PORT": str(port),
+            "DATA_DIR": str(data / f"{module}-{port}"),
+            "LOG_LEVEL": "WARNING",
+            **extra,
+        }.items()
+    }
+    log = (data / f"{module}-{port}.log").open("wb")
+    return subprocess.Popen([sys.executable, "-m", module], env=env, stdout=log, stderr=log)
+
+
+def _ready(url: str, timeout_s: float = 60) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        with contextlib.suppress(httpx.HTTPError):
+            if httpx.get(f"{url}/readyz", timeout=1).json().get("ready"):
+                return
+        time.sleep(0.2)
+    raise RuntimeError(f"{url} never became ready")
+
+
+@contextlib.contextmanager
+def _stack(show_raw: bytes, workers: int) -> Iterator[list[str]]:
+    """The show store plus `workers` telemetry processes, with the show stored and set active."""
+    prefix = f"bench-{uuid.uuid4().hex[:8]}"
+    with tempfile.TemporaryDirectory() as tmp:
+        data = Path(tmp)
+        store_port = _free_port()
+        procs = [_serve("wow_showstore", prefix, store_port, data)]
+        store = f"http://127.0.0.1:{store_port}"
+        ports = [_free_port() for _ in range(workers)]
+        procs += [_serve("wow_telemetry", prefix, p, data, SHOWSTORE_URL=store) for p in ports]
+        urls = [f"http://127.0.0.1:{p}" for p in ports]
+        try:
+            for url in [store, *urls]:
+                _ready(url)
+            auth = {"Authorization": f"Bearer {TOKEN}"}
+            doc = project().model_copy(update={"id": str(uuid.uuid4())})
+            httpx.post(
+                f"{store}/v1/projects", content=doc.model_dump_json(), headers=auth | _JSON
+            ).raise_for_status()
+            upload = ShowUpload(project_revision=1, show=show_raw)
+            httpx.post(
+                f"{store}/v1/projects/{doc.id}/shows",
+                content=upload.model_dump_json(),
+                headers=auth | _JSON,
+                timeout=120,
+            ).raise_for_status()
+            active = ActiveShow(
+                content_hash=Show.from_bytes(show_raw).header.content_hash, start_gps_time_s=0.0
+            )
+            httpx.put(
+                f"{urls[0]}/v1/active-show",
+                content=active.model_dump_json(),
+                headers=auth | _JSON,
+                timeout=120,
+            ).raise_for_status()
+            time.sleep(3.0)  # the other workers pick the active show up from Redis
+            yield urls
+        finally:
+            _stop(procs)
+
+
+_JSON = {"Content-Type": "application/json"}
+
+
+def _stop(procs: list[subprocess.Popen[bytes]]) -> None:
+    for p in procs:
+        p.terminate()
+    for p in procs:
+        try:
+            p.wait(20)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait(5)
+
+
+def _handled(urls: list[str]) -> int:
+    total = 0
+    for url in urls:
+        text = httpx.get(f"{url}/metrics", timeout=10).text
+        m = re.search(r'wow_mqtt_received_total\{route="telemetry"\} ([0-9.e+]+)', text)
+        total += int(float(m.group(1))) if m else 0
+    return total
+
+
+# ---- the fleet: a load generator in its own process ---------------------------------------------------
+def _payloads(n: int, show: Show | None) -> list[tuple[str, list[bytes]]]:
+    """Ten pre-serialised samples per vessel, on its show track, at show times a second apart."""
+    base = telemetry()
+    out = []
+    for vid in vessel_ids(n):
+        rows = []
+        for k in range(10):
+            t_show = 5.0 + k
+            state = base.state
+            if show is not None:
+                s = show.state_at(vid, t_show)
+                state = state.model_copy(
+                    update={"x_m": s.x_m + 0.01, "y_m": s.y_m, "heading_rad": s.heading_rad}
+                )
+            sample = base.model_copy(
+                update={"vessel_id": vid, "seq": k, "show_time_s": t_show, "state": state}
+            )
+            rows.append(sample.to_json_bytes())
+        out.append((topics.telemetry(vid), rows))
+    return out
+
+
+def _fleet(
+    n: int, rate_hz: float, duration_s: float, show_raw: bytes | None, started: Any, sent: Any
+) -> None:
+    """The fleet: every vessel publishes at rate_hz, QoS 0.
+
+    A load generator must cost the machine as little as it can, or it measures itself: on two cores a paho
+    publisher offers about 18,000 msg/s and a gmqtt one 27,000 at half a core. So each tick's 3,000 PUBLISH
+    packets are framed once (MQTT 3.1.1, QoS 0: fixed header, topic, payload) and written to one socket.
+    Every payload is a real, pre-serialised ``Telemetry``."""
+    show = Show.from_bytes(show_raw) if show_raw else None
+    ticks = [
+        b"".join(_publish_frame(topic, rows[k]) for topic, rows in _payloads(n, show)) for k in range(10)
+    ]
+    addr = urlsplit(_mqtt())
+    with socket.create_connection((addr.hostname or "127.0.0.1", addr.port or 1883)) as sock:
+        sock.sendall(_connect_frame(f"fleet-{uuid.uuid4().hex[:6]}"))
+        if sock.recv(4)[:1] != b"\x20":
+            raise RuntimeError("the broker refused the fleet's connection")
+        started.set()
+        period, tick = 1.0 / rate_hz, 0
+        t0 = time.perf_counter()
+        while time.perf_counter() - t0 < duration_s:
+            sock.sendall(ticks[tick % 10])
+            tick += 1
+            time.sleep(max(0.0, t0 + tick * period - time.perf_counter()))
+        sock.sendall(b"\xe0\x00")  # DISCONNECT
+    sent.value = tick * n
+
+
+def _varint(n: int) -> bytes:
+    out = bytearray()
+    while True:
+        n, b = divmod(n, 128)
+        out.append(b | (0x80 if n else 0))
+        if not n:
+            return bytes(out)
+
+
+def _utf8(text: str) -> bytes:
+    raw = text.encode()
+    return len(raw).to_bytes(2, "big") + raw
+
+
+def _connect_frame(client_id: str) -> bytes:
+    body = _utf8("MQTT") + bytes([4, 0x02]) + (30).to_bytes(2, "big") + _utf8(client_id)
+    return b"\x10" + _varint(len(body)) + body
+
+
+def _publish_frame(topic: str, payload: bytes) -> bytes:
+    body = _utf8(topic) + payload
+    return b"\x30" + _varint(len(body)) + body
+
+
+def _offer(n: int, duration_s: float, show_raw: bytes | None) -> tuple[int, float]:
+    ctx = mp.get_context("spawn")
+    started, sent = ctx.Event(), ctx.Value("q", 0)
+    proc = ctx.Process(target=_fleet, args=(n, 10.0, duration_s, show_raw, started, sent))
+    proc.start()
+    started.wait(30)
+    t0 = time.perf_counter()
+    proc.join(duration_s + 60)
+    return int(sent.value), time.perf_counter() - t0
+
+
+def ingest_ours(n: int, duration_s: float, workers: int = 2) -> dict[str, float]:
+    show_raw = testshow.build(n, SHOW_S)
+    with _stack(show_raw, workers) as urls:
+        before = _handled(urls)
+        sent, wall = _offer(n, duration_s, show_raw)
+        time.sleep(2.0)  # the last batches
+        handled = _handled(urls) - before
+    return {"offered": sent, "handled": handled, "rate": handled / duration_s, "offered_rate": sent / wall}
+
+
+def ingest_reference(n: int, duration_s: float) -> dict[str, float]:
+    addr = urlsplit(_mqtt())
+    naive = NaiveIngest(
+        addr.hostname or "127.0.0.1", addr.port or 1883, REDIS, f"bench-naive-{uuid.uuid4().hex[:6]}"
+    )
+    naive.ready.wait(10)
+    time.sleep(0.5)
+    before = naive.count
+    sent, wall = _offer(n, duration_s, None)
+    time.sleep(2.0)
+    handled = naive.count - before
+    naive.close()
+    return {"offered": sent, "handled": handled, "rate": handled / duration_s, "offered_rate": sent / wall}
+
+
+# ---- alert latency -------------------------------------------------------------------------------------
+def _probe_latencies(flips: int, background: int, show_raw: bytes | None) -> list[float]:
+    """A probe vessel at 10 Hz like any other, its battery flipping low/high every FLIP_S, under background
+    load; for each flip, the time from the first flipped sample's publish to the alert coming back [s]."""
+    addr = urlsplit(_mqtt())
+    got: queue.Queue[tuple[float, Event]] = queue.Queue()
+    listener = _client("probe-l")
+    listener.on_message = lambda _c, _u, m: got.put(
+        (time.perf_counter(), Event.model_validate_json(m.payload))
+    )
+    listener.connect(addr.hostname or "127.0.0.1", addr.port or 1883)
+    listener.subscribe("wow/v1/events/telemetry/+", qos=1)
+    listener.loop_start()
+    probe = _client("probe")
+    probe.connect(addr.hostname or "127.0.0.1", addr.port or 1883)
+    probe.loop_start()
+    ctx = mp.get_context("spawn")
+    started, sent = ctx.Event(), ctx.Value("q", 0)
+    fleet = ctx.Process(target=_fleet, args=(background, 10.0, flips * FLIP_S + 10, show_raw, started, sent))
+    fleet.start()
+    started.wait(30)
+    base = telemetry().model_copy(update={"vessel_id": "probe-01", "show_time_s": None})
+    seq = 0
+
+    def send(low: bool) -> float:
+        nonlocal seq
+        battery = base.battery.model_copy(update={"state_of_charge": 0.05 if low else 0.9})
+        sample = base.model_copy(
+            update={"seq": seq, "battery": battery, "gps_time_s": float(gps_from_unix(time.time()))}
+        )
+        seq += 1
+        t0 = time.perf_counter()
+        probe.publish(topics.telemetry("probe-01"), sample.to_json_bytes(), qos=0)
+        return t0
+
+    for _ in range(20):  # 2 s of healthy samples: every worker knows the probe
+        send(False)
+        time.sleep(0.1)
+    latencies = []
+    for k in range(flips):
+        low = k % 2 == 0
+        first = send(low)
+        seen = False
+        for tick in range(1, round(FLIP_S * 10)):
+            deadline = first + tick * 0.1
+            while not seen and (left := deadline - time.perf_counter()) > 0:
+                try:
+                    at, ev = got.get(timeout=left)
+                except queue.Empty:
+                    break
+                if (
+                    getattr(ev.data, "vessel_id", None) == "probe-01"
+                    and getattr(ev.data, "active", None) == low
+                ):
+                    latencies.append(at - first)
+                    seen = True
+            time.sleep(max(0.0, deadline - time.perf_counter()))
+            send(low)
+    fleet.join(60)
+    for c in (probe, listener):
+        c.disconnect()
+        c.loop_stop()
+    return latencies
+
+
+def _client(name: str) -> paho.Client:
+    return paho.Client(
+        CallbackAPIVersion.VERSION2, client_id=f"{name}-{uuid.uuid4().hex[:6]}", protocol=paho.MQTTv5
+    )
+
+
+def alerts_ours(flips: int, background: int) -> list[float]:
+    show_raw = testshow.build(background, SHOW_S)
+    with _stack(show_raw, 2):
+        return _probe_latencies(flips, background, show_raw)
+
+
+def alerts_reference(flips: int, background: int) -> list[float]:
+    addr = urlsplit(_mqtt())
+    naive = NaiveIngest(
+        addr.hostname or "127.0.0.1",
+        addr.port or 1883,
+        REDIS,
+        f"bench-naive-{uuid.uuid4().hex[:6]}",
+        alerts=True,
+    )
+    naive.ready.wait(10)
+    try:
+        return _probe_latencies(flips, background, None)
+    finally:
+        naive.close()
+
+
+def _pct(xs: list[float], q: float) -> float:
+    return float(np.percentile(xs, q)) if xs else float("nan")
+
+
+def run() -> None:
+    with private_broker() as url:
+        os.environ["WOW_BENCH_MQTT"] = url
+        _run()
+
+
+def _run() -> None:
+    n, duration = int(os.environ.get("WOW_BENCH_VESSELS", "3000")), float(os.environ.get("WOW_BENCH_S", "15"))
+    ref = ingest_reference(n, duration)
+    print("reference", ref, flush=True)
+    ours = ingest_ours(n, duration)
+    print("ours", ours, flush=True)
+    report(
+        f"ingest, {n} vessels at 10 Hz ({n * 10} msg/s offered), {duration:.0f} s",
+        1.0 / max(ours["rate"], 1e-9),
+        1.0 / max(ref["rate"], 1e-9),
+        ours_msg_per_s=round(ours["rate"]),
+        reference_msg_per_s=round(ref["rate"]),
+        ours_handled_fraction=round(ours["handled"] / max(ours["offered"], 1), 4),
+        reference_handled_fraction=round(ref["handled"] / max(ref["offered"], 1), 4),
+        offered_msg_per_s=round(ours["offered_rate"]),
+    )
+    flips = int(os.environ.get("WOW_BENCH_FLIPS", "200"))
+    lat_ref = alerts_reference(flips, 200)
+    lat_ours = alerts_ours(flips, 200)
+    report(
+        "telemetry → alert latency at 2,000 msg/s (p99)",
+        _pct(lat_ours, 99),
+        _pct(lat_ref, 99),
+        ours_p50_ms=round(_pct(lat_ours, 50) * 1e3, 1),
+        ours_p99_ms=round(_pct(lat_ours, 99) * 1e3, 1),
+        reference_p50_ms=round(_pct(lat_ref, 50) * 1e3, 1),
+        reference_p99_ms=round(_pct(lat_ref, 99) * 1e3, 1),
+        ours_seen=len(lat_ours),
+        reference_seen=len(lat_ref),
+        flips=flips,
+    )
+
+
+if __name__ == "__main__":
+    run()

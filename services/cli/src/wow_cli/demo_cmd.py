@@ -1,0 +1,225 @@
+"""Commands for a stack started by ``wow up``: put the example show on it, break a simulated vessel, report.
+
+wow stage --vessels 8           # example audio → audio service, project → show store, compile → show hash
+wow fault vessel-03 --clock-skew 0.5     # SITL only: the receiver clock runs 0.5 s ahead
+wow fault vessel-05 --link-cut 60        # SITL only: the LTE link is dead for 60 s
+wow report                      # per-vessel RMSE, max deviation, ground-truth min separation, flags
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import time
+from pathlib import Path
+from typing import Annotated
+
+import httpx
+import numpy as np
+import typer
+from pydantic import ValidationError
+from wow_proto.audio import AudioInfo, AudioStatus
+from wow_proto.fleet import FleetView, RunReport
+from wow_proto.planner import CompileOutcome, CompileRequest
+from wow_proto.project import AudioRef, Project
+from wow_proto.rest import JobStatus
+from wow_proto.sim import SimFaults, TruthSample
+from wow_vessel.sim.fleet import min_separation_m
+
+from wow_cli.stack.info import read_stack
+
+DataDir = Annotated[Path, typer.Option(help="The `wow up` data directory")]
+
+
+def _stack(data_dir: Path) -> tuple[dict[str, str], dict[str, str]]:
+    found = read_stack(data_dir)
+    if found is None:
+        typer.echo(f"no running stack in {data_dir} (start one with `wow up`)", err=True)
+        raise typer.Exit(2)
+    info, creds = found
+    return info.urls, {"Authorization": f"Bearer {creds.api_token}"}
+
+
+def _ok(resp: httpx.Response, what: str) -> httpx.Response:
+    if resp.status_code >= 400:
+        typer.echo(f"{what} failed ({resp.status_code}): {resp.text[:500]}", err=True)
+        raise typer.Exit(1)
+    return resp
+
+
+def stage(
+    data_dir: DataDir = Path(".wow"),
+    vessels: Annotated[int, typer.Option(min=1, max=200, help="Vessels the show is for")] = 8,
+    name: Annotated[str, typer.Option(help="Project name")] = "Example show",
+) -> None:
+    """Create the example project on the running stack, compile it, and print the show's hash."""
+    import soundfile as sf
+    from wow_audio.synth import click_track
+    from wow_planner.example import DURATION_S, example_project
+
+    urls, auth = _stack(data_dir)
+    buf = io.BytesIO()
+    sf.write(buf, click_track(DURATION_S, sr=22050, stereo=False, second_half_pad=True), 22050, format="WAV")
+    wav = buf.getvalue()
+    with httpx.Client(timeout=120, headers=auth) as http:
+        info = AudioInfo.model_validate_json(
+            _ok(
+                http.post(f"{urls['audio']}/v1/audio", files={"file": ("example.wav", wav)}), "audio upload"
+            ).content
+        )
+        _ok(http.put(f"{urls['showstore']}/v1/audio/{info.audio_id}", content=wav), "audio archive")
+        _wait_analysed(http, urls["audio"], info.audio_id)
+        project = _fleet_of(example_project(info.audio_id), vessels, name)
+        project = project.model_copy(
+            update={"audio": AudioRef(audio_id=info.audio_id, filename="example.wav")}
+        )
+        body = project.model_dump_json()
+        _ok(
+            http.post(
+                f"{urls['showstore']}/v1/projects", content=body, headers={"Content-Type": "application/json"}
+            ),
+            "project create",
+        )
+        job = JobStatus.model_validate_json(
+            _ok(
+                http.post(
+                    f"{urls['planner']}/v1/compile",
+                    content=CompileRequest(project_id=project.id).model_dump_json(),
+                    headers={"Content-Type": "application/json"},
+                ),
+                "compile",
+            ).content
+        )
+        outcome = _wait_compiled(http, urls["planner"], job.job_id)
+    typer.echo(f"project {project.id}; show {outcome.content_hash}")
+    r = outcome.report
+    typer.echo(f"  {'valid' if r.ok else 'INVALID'}; min separation {r.min_separation_m or 0:.2f} m")
+    typer.echo(outcome.content_hash)
+
+
+def _fleet_of(project: Project, vessels: int, name: str) -> Project:
+    fleet = project.fleet.model_copy(update={"vessel_count": vessels})
+    return project.model_copy(update={"fleet": fleet, "name": name})
+
+
+def _wait_analysed(http: httpx.Client, audio_url: str, audio_id: str, timeout_s: float = 180) -> None:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        info = AudioInfo.model_validate_json(
+            _ok(http.get(f"{audio_url}/v1/audio/{audio_id}"), "audio").content
+        )
+        if info.status is AudioStatus.READY:
+            return
+        if info.status is AudioStatus.FAILED:
+            typer.echo(f"audio analysis failed: {info.error}", err=True)
+            raise typer.Exit(1)
+        time.sleep(0.5)
+    typer.echo("audio analysis did not finish in time", err=True)
+    raise typer.Exit(1)
+
+
+def _wait_compiled(
+    http: httpx.Client, planner_url: str, job_id: str, timeout_s: float = 300
+) -> CompileOutcome:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        status = JobStatus.model_validate_json(
+            _ok(http.get(f"{planner_url}/v1/jobs/{job_id}"), "job").content
+        )
+        if status.state.value == "done":
+            raw = _ok(http.get(f"{planner_url}/v1/jobs/{job_id}/result"), "result").content
+            return CompileOutcome.model_validate_json(raw)
+        if status.state.value == "failed":
+            typer.echo(f"compile failed: {status.message}", err=True)
+            raise typer.Exit(1)
+        time.sleep(0.3)
+    typer.echo("compile did not finish in time", err=True)
+    raise typer.Exit(1)
+
+
+# ---- SITL fault injection --------------------------------------------------------------------------
+def fault(
+    vessel_id: Annotated[str, typer.Argument(help="A simulated vessel of the stack")],
+    data_dir: DataDir = Path(".wow"),
+    clock_skew: Annotated[float | None, typer.Option(help="Receiver GPS clock error [s]")] = None,
+    link_cut: Annotated[
+        float | None, typer.Option(help="Kill the vessel's LTE link for this long [s]")
+    ] = None,
+    clear: Annotated[bool, typer.Option(help="Heal everything")] = False,
+) -> None:
+    """Break a simulated vessel of the running stack (it reads the file within half a second)."""
+    vessel_dir = data_dir.resolve() / "vessels" / vessel_id
+    if not vessel_dir.is_dir():
+        typer.echo(f"no simulated vessel {vessel_id} under {data_dir}", err=True)
+        raise typer.Exit(2)
+    path = vessel_dir / "sim-faults.json"
+    current = SimFaults()
+    if path.exists() and not clear:
+        try:
+            current = SimFaults.model_validate_json(path.read_bytes())
+        except ValidationError:
+            current = SimFaults()
+    update: dict[str, float | None] = {}
+    if clock_skew is not None:
+        update["clock_skew_s"] = clock_skew
+    if link_cut is not None:
+        update["link_cut_until_unix_s"] = time.time() + link_cut
+    faults = SimFaults.model_validate(current.model_dump() | update)
+    tmp = path.with_suffix(".part")
+    tmp.write_text(faults.model_dump_json())
+    tmp.replace(path)
+    typer.echo(faults.model_dump_json())
+
+
+# ---- the run report --------------------------------------------------------------------------------
+def truth_min_separation_m(data_dir: Path, since_gps_s: float) -> float | None:
+    """Closest approach of any two simulated hulls since a GPS time, from their 10 Hz truth logs [m]."""
+    tracks: dict[str, dict[int, tuple[float, float]]] = {}
+    for log in sorted((data_dir / "vessels").glob("*/truth.jsonl")):
+        rows: dict[int, tuple[float, float]] = {}
+        for line in log.read_text().splitlines():
+            try:
+                s = TruthSample.model_validate_json(line)
+            except ValidationError:
+                continue  # a line cut short by a kill
+            if s.gps_time_s >= since_gps_s:
+                rows[round(s.gps_time_s * 10)] = (s.x_m, s.y_m)
+        tracks[log.parent.name] = rows
+    ticks = sorted(set().union(*(r.keys() for r in tracks.values()))) if tracks else []
+    if len(tracks) < 2 or not ticks:
+        return None
+    pos = np.full((len(ticks), len(tracks), 2), np.nan)
+    index = {t: i for i, t in enumerate(ticks)}
+    for j, rows in enumerate(tracks.values()):
+        for t, xy in rows.items():
+            pos[index[t], j] = xy
+    best = min_separation_m(pos)
+    return None if math.isinf(best) else best
+
+
+def report(
+    data_dir: DataDir = Path(".wow"),
+    as_json: Annotated[bool, typer.Option("--json", help="Print the report as JSON")] = False,
+) -> None:
+    """How the show went: per-vessel RMSE, max deviation, ground-truth min separation, every flag raised."""
+    urls, auth = _stack(data_dir)
+    with httpx.Client(timeout=30, headers=auth) as http:
+        run = RunReport.model_validate_json(_ok(http.get(f"{urls['telemetry']}/v1/report"), "report").content)
+        fleet = FleetView.model_validate_json(_ok(http.get(f"{urls['telemetry']}/v1/fleet"), "fleet").content)
+    if fleet.active_show is not None:
+        since = fleet.active_show.start_gps_time_s
+        run = run.model_copy(update={"min_separation_m": truth_min_separation_m(data_dir.resolve(), since)})
+    if as_json:
+        typer.echo(run.model_dump_json(indent=2))
+        return
+    typer.echo(
+        f"show {run.content_hash or '—'}: max deviation {run.max_deviation_m * 100:.1f} cm, ground-truth "
+        f"min separation {'—' if run.min_separation_m is None else f'{run.min_separation_m:.2f} m'}"
+    )
+    for vid, score in sorted(run.vessels.items()):
+        typer.echo(
+            f"  {vid}: RMSE {score.pos_rmse_m * 100:.1f} cm, max {score.max_pos_m * 100:.1f} cm "
+            f"({score.samples} samples)"
+        )
+    for rec in reversed(run.flags_raised):
+        typer.echo(f"  flag {rec.alert.flag.value} on {rec.alert.vessel_id} at GPS {rec.at_gps_s:.1f}")

@@ -1,0 +1,73 @@
+"""The operator's neighbours over REST: the show store (shows, projects, SITL reports) and telemetry.
+
+Every answer is parsed into its proto model; a neighbour that is down or answers badly becomes a 503 or
+404 problem here, never a half-finished flow.
+"""
+
+from __future__ import annotations
+
+from typing import TypeVar
+
+import httpx
+from pydantic import BaseModel
+from wow_kit.problems import ProblemError
+from wow_proto.fleet import ActiveShow, FleetView
+from wow_proto.project import Project
+from wow_proto.store import SimValidation, StoredShow
+
+from wow_operator.settings import OperatorSettings
+
+M = TypeVar("M", bound=BaseModel)
+
+
+class Shore:
+    def __init__(self, settings: OperatorSettings, client: httpx.AsyncClient) -> None:
+        self.settings, self.client = settings, client
+        self.showstore = settings.showstore_url.rstrip("/")
+        self.telemetry = settings.telemetry_url.rstrip("/")
+        token = settings.api_token.get_secret_value()
+        self._auth = {"Authorization": f"Bearer {token}"}
+
+    def show_url_for_vessels(self, content_hash: str) -> str:
+        base = (self.settings.showstore_public_url or self.settings.showstore_url).rstrip("/")
+        return f"{base}/v1/shows/{content_hash}/file"
+
+    async def _send(self, method: str, url: str, body: BaseModel | None = None) -> httpx.Response:
+        try:
+            resp = await self.client.request(
+                method,
+                url,
+                content=body.model_dump_json() if body is not None else None,
+                headers={**self._auth, "Content-Type": "application/json"},
+            )
+        except httpx.HTTPError as exc:
+            raise ProblemError(503, "Neighbour unreachable", f"{method} {url}: {exc}") from exc
+        if resp.status_code == 404:
+            raise ProblemError(404, "Not found", f"{url} is not there")
+        if resp.status_code >= 400:
+            raise ProblemError(
+                502, "Neighbour failed", f"{method} {url}: {resp.status_code} {resp.text[:300]}"
+            )
+        return resp
+
+    async def _get(self, url: str, model: type[M]) -> M:
+        return model.model_validate_json((await self._send("GET", url)).content)
+
+    async def stored_show(self, content_hash: str) -> StoredShow:
+        return await self._get(f"{self.showstore}/v1/shows/{content_hash}", StoredShow)
+
+    async def show_file(self, content_hash: str) -> bytes:
+        return (await self._send("GET", f"{self.showstore}/v1/shows/{content_hash}/file")).content
+
+    async def project(self, project_id: str, revision: int) -> Project:
+        return await self._get(f"{self.showstore}/v1/projects/{project_id}/revisions/{revision}", Project)
+
+    async def put_sim(self, content_hash: str, sim: SimValidation) -> StoredShow:
+        resp = await self._send("PUT", f"{self.showstore}/v1/shows/{content_hash}/sim", sim)
+        return StoredShow.model_validate_json(resp.content)
+
+    async def fleet(self) -> FleetView:
+        return await self._get(f"{self.telemetry}/v1/fleet", FleetView)
+
+    async def set_active_show(self, active: ActiveShow) -> None:
+        await self._send("PUT", f"{self.telemetry}/v1/active-show", active)
