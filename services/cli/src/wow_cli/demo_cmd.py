@@ -11,6 +11,7 @@ from __future__ import annotations
 import io
 import math
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
@@ -102,39 +103,45 @@ def _fleet_of(project: Project, vessels: int, name: str) -> Project:
     return project.model_copy(update={"fleet": fleet, "name": name})
 
 
-def _wait_analysed(http: httpx.Client, audio_url: str, audio_id: str, timeout_s: float = 180) -> None:
+def _until(what: str, check: Callable[[], str | None], timeout_s: float) -> None:
+    """Poll check() until it says "done"; any other string is a failure to report. Exits on either."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
+        verdict = check()
+        if verdict == "done":
+            return
+        if verdict is not None:
+            typer.echo(f"{what} failed: {verdict}", err=True)
+            raise typer.Exit(1)
+        time.sleep(0.3)
+    typer.echo(f"{what} did not finish in time", err=True)
+    raise typer.Exit(1)
+
+
+def _wait_analysed(http: httpx.Client, audio_url: str, audio_id: str) -> None:
+    def check() -> str | None:
         info = AudioInfo.model_validate_json(
             _ok(http.get(f"{audio_url}/v1/audio/{audio_id}"), "audio").content
         )
-        if info.status is AudioStatus.READY:
-            return
         if info.status is AudioStatus.FAILED:
-            typer.echo(f"audio analysis failed: {info.error}", err=True)
-            raise typer.Exit(1)
-        time.sleep(0.5)
-    typer.echo("audio analysis did not finish in time", err=True)
-    raise typer.Exit(1)
+            return info.error or "failed"
+        return "done" if info.status is AudioStatus.READY else None
+
+    _until("audio analysis", check, 180)
 
 
-def _wait_compiled(
-    http: httpx.Client, planner_url: str, job_id: str, timeout_s: float = 300
-) -> CompileOutcome:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
+def _wait_compiled(http: httpx.Client, planner_url: str, job_id: str) -> CompileOutcome:
+    def check() -> str | None:
         status = JobStatus.model_validate_json(
             _ok(http.get(f"{planner_url}/v1/jobs/{job_id}"), "job").content
         )
-        if status.state.value == "done":
-            raw = _ok(http.get(f"{planner_url}/v1/jobs/{job_id}/result"), "result").content
-            return CompileOutcome.model_validate_json(raw)
         if status.state.value == "failed":
-            typer.echo(f"compile failed: {status.message}", err=True)
-            raise typer.Exit(1)
-        time.sleep(0.3)
-    typer.echo("compile did not finish in time", err=True)
-    raise typer.Exit(1)
+            return status.message or "failed"
+        return "done" if status.state.value == "done" else None
+
+    _until("compile", check, 300)
+    raw = _ok(http.get(f"{planner_url}/v1/jobs/{job_id}/result"), "result").content
+    return CompileOutcome.model_validate_json(raw)
 
 
 # ---- SITL fault injection --------------------------------------------------------------------------
