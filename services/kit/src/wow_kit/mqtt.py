@@ -27,7 +27,7 @@ from pydantic import BaseModel, ValidationError
 from wow_proto.topics import TopicError, TopicSpec, matches, spec_of
 
 from wow_kit.metrics import Metrics
-from wow_kit.mqtt_bulk import BatchRoute, BulkSubscriber, Parsed
+from wow_kit.mqtt_bulk import BatchRoute, BulkSubscriber, Parsed, log_malformed
 
 log = logging.getLogger(__name__)
 M = TypeVar("M", bound=BaseModel)
@@ -320,10 +320,9 @@ class MqttClient:
             log.exception("mqtt handler failed", extra={"topic": item.topic, "route": route.name})
 
     def count_malformed(self, route_name: str, topic: str, why: str) -> None:
-        """For a batch handler that finds a message wrong beyond its schema (a topic that lies, say)."""
+        """For a handler that finds a message wrong beyond its schema (a topic that lies, say)."""
         self.stats.malformed += 1
-        self.metrics.mqtt_malformed.labels(route_name).inc()
-        log.warning("dropped malformed mqtt payload", extra={"topic": topic, "route": route_name, "why": why})
+        log_malformed(self.metrics, route_name, topic, why)
 
     def _malformed(self, route: Route[Any], item: Received, why: str) -> None:
         self.count_malformed(route.name, item.topic, why)

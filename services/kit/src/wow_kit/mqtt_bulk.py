@@ -159,8 +159,13 @@ class BulkSubscriber:
 
     def count_malformed(self, route_name: str, topic: str, why: str) -> None:
         self.malformed += 1
-        self.metrics.mqtt_malformed.labels(route_name).inc()
-        log.warning("dropped malformed mqtt payload", extra={"topic": topic, "route": route_name, "why": why})
+        log_malformed(self.metrics, route_name, topic, why)
+
+
+def log_malformed(metrics: Metrics, route_name: str, topic: str, why: str) -> None:
+    """One place for what every MQTT path does with a payload it drops: count it and say why."""
+    metrics.mqtt_malformed.labels(route_name).inc()
+    log.warning("dropped malformed mqtt payload", extra={"topic": topic, "route": route_name, "why": why})
 
 
 _UNSEEN: Any = object()

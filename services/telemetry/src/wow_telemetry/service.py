@@ -98,10 +98,6 @@ class TelemetryService:
         if samples:
             await self._publish(self.monitor.telemetry_batch(samples, self.now_gps()))
 
-    async def on_telemetry(self, topic: str, sample: Telemetry) -> None:
-        """One sample, as if it came alone in a batch (tests and tools)."""
-        await self.on_batch([Parsed(topic, sample.to_json_bytes(), sample)])
-
     async def on_status(self, topic: str, status: VesselStatus) -> None:
         await self._publish(self.monitor.status(status))
         self._dirty.add(status.vessel_id)
