@@ -18,7 +18,7 @@ test: setup
 	$(UV) run ruff check .
 	$(UV) run ruff format --check .
 	$(UV) run mypy
-	cd web && npm run --silent typecheck
+	cd web && npm run --silent typecheck && npm test --silent
 	$(UV) run pytest $(PYTEST_ARGS)
 
 bench: setup

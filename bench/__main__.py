@@ -7,7 +7,17 @@ import sys
 
 from bench.common import machine
 
-BENCHES = ["show_file", "planner", "audio", "vessel_tick", "vessel_sim", "compile", "ingest", "commands"]
+BENCHES = [
+    "show_file",
+    "planner",
+    "audio",
+    "vessel_tick",
+    "vessel_sim",
+    "compile",
+    "ingest",
+    "commands",
+    "studio",
+]
 
 
 def main(names: list[str]) -> None:

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Make sure the system programs the tests drive are installed: mosquitto (and its tools), redis-server and
-# Debian's docker-compose client (to validate docker-compose.yml without an engine). Installs with apt-get
+# Debian's docker-compose client (to validate docker-compose.yml without an engine) and chromium (the
+# Studio's browser tests). Installs with apt-get
 # when it can; fails loudly when it cannot.
 set -euo pipefail
 need=()
@@ -9,6 +10,8 @@ command -v mosquitto_passwd >/dev/null 2>&1 || need+=(mosquitto)
 command -v mosquitto_pub >/dev/null 2>&1 || need+=(mosquitto-clients)
 command -v redis-server >/dev/null 2>&1 || need+=(redis-server)
 command -v docker-compose >/dev/null 2>&1 || need+=(docker-compose)
+# The Studio's browser tests drive Debian's chromium (Playwright never downloads one).
+[ -x /usr/bin/chromium ] || need+=(chromium)
 [ "${#need[@]}" -eq 0 ] && exit 0
 if [ "$(id -u)" -ne 0 ] || ! command -v apt-get >/dev/null 2>&1; then
   echo "system-deps: missing ${need[*]} and cannot apt-get install them here; install them and retry" >&2

@@ -80,6 +80,18 @@ def test_upload_analyse_and_query(client: TestClient, tmp_path: Path) -> None:
     assert len(feats["arrays"]["rms"]) == feats["n_frames"]
 
 
+def test_the_player_gets_the_uploaded_bytes_with_ranges(client: TestClient, tmp_path: Path) -> None:
+    path = write_click_track(tmp_path / "click.wav", fmt="WAV", duration_s=3.0, stereo=False)
+    _, info = _upload(client, path)
+    url = f"/v1/audio/{info['audio_id']}/file"
+    whole = client.get(url)
+    assert whole.status_code == 200 and whole.headers["content-type"] == "audio/wav"
+    assert whole.content == path.read_bytes()
+    part = client.get(url, headers={"Range": "bytes=100-199"})
+    assert part.status_code == 206 and part.content == path.read_bytes()[100:200]
+    assert client.get(f"/v1/audio/{'0' * 64}/file").status_code == 404
+
+
 def test_band_peaks_and_custom_bands(client: TestClient, tmp_path: Path) -> None:
     path = write_click_track(tmp_path / "c.wav", duration_s=10.0, stereo=False, sr=22_050)
     _, info = _upload(client, path)

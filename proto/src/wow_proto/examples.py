@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import struct
 from datetime import UTC, datetime
 
 import numpy as np
@@ -83,6 +84,7 @@ from wow_proto.planner import (
     CompileRequest,
     FormationPreview,
     FormationPreviewRequest,
+    PreviewPacked,
     PreviewRequest,
     PreviewResponse,
     TransitionPreview,
@@ -114,7 +116,7 @@ from wow_proto.rest import (
     Violation,
 )
 from wow_proto.rtk import RtkCorrection, rtcm3_frame
-from wow_proto.show import ShowFile, ShowHeader
+from wow_proto.show import PackedArray, ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
 from wow_proto.sim import SimFaults, TruthSample
 from wow_proto.store import (
@@ -640,6 +642,16 @@ def _planner_examples() -> dict[str, BaseModel]:
                     jet_m=[3.0],
                 )
             ],
+            report=validation_report(),
+            elapsed_s=0.02,
+        ),
+        "PreviewPacked": PreviewPacked(
+            t0_s=10.0,
+            rate_hz=10.0,
+            n_samples=1,
+            vessel_ids=["vessel-01"],
+            motion=PackedArray(dtype="<f4", shape=[1, 1, 4], data=struct.pack("<4f", 1.0, 2.0, 1.5, 3.0)),
+            rgb=PackedArray(dtype="<u1", shape=[1, 1, 9], data=bytes([255, 0, 0] * 3)),
             report=validation_report(),
             elapsed_s=0.02,
         ),

@@ -13,6 +13,7 @@ from wow_proto.clips import MotionParams, TransitionParams
 from wow_proto.ids import ObjectId, Sha256Hex, VesselId
 from wow_proto.project import FleetConfig, Project
 from wow_proto.rest import ValidationReport
+from wow_proto.show import PackedArray
 
 Floats = Annotated[list[float], Field(max_length=200_000)]
 
@@ -75,6 +76,39 @@ class PreviewResponse(WowModel):
     report: ValidationReport
     warnings: list[str] = Field(default_factory=list)
     elapsed_s: float = Field(ge=0, description="Render time on the server [s]")
+
+
+class PreviewPacked(WowModel):
+    """The same window as ``PreviewResponse``, packed for the Studio: two dense arrays instead of nested
+    lists, so a 24-vessel, 5-minute preview encodes and decodes in milliseconds.
+
+    Sample k is at ``t0_s + k / rate_hz`` [s; show time]; vessel j is ``vessel_ids[j]``.
+    """
+
+    t0_s: float = Field(ge=0, description="Time of the first sample [s; show time]")
+    rate_hz: float = Field(gt=0, le=25, description="Sample rate [Hz]")
+    n_samples: int = Field(ge=0, description="Samples per vessel [1]")
+    vessel_ids: list[VesselId] = Field(max_length=5000)
+    motion: PackedArray = Field(
+        description="<f4 [sample, vessel, 4]: east [m; local ENU], north [m; local ENU], heading [rad; ENU], "
+        "jet height (0 when the valve is shut) [m]"
+    )
+    rgb: PackedArray = Field(
+        description="<u1 [sample, vessel, 9]: internal, waterline, submersible zones as r, g, b with "
+        "intensity applied [0–255]"
+    )
+    report: ValidationReport
+    warnings: list[str] = Field(default_factory=list)
+    elapsed_s: float = Field(ge=0, description="Render time on the server [s]")
+
+    @model_validator(mode="after")
+    def _shapes(self) -> PreviewPacked:
+        n, m = self.n_samples, len(self.vessel_ids)
+        if self.motion.shape != [n, m, 4] or self.motion.dtype != "<f4":
+            raise ValueError(f"motion must be <f4 [{n}, {m}, 4]")
+        if self.rgb.shape != [n, m, 9] or self.rgb.dtype != "<u1":
+            raise ValueError(f"rgb must be <u1 [{n}, {m}, 9]")
+        return self
 
 
 class ValidateRequest(WowModel):

@@ -121,3 +121,13 @@ def test_thrust_check_knows_the_x_drive() -> None:
         lim = replace(LIM, vessel=REFERENCE_VESSEL, max_speed_mps=0.8)
         report = validate(traj, lim, ["vessel-01"], [ClipSpan(0, 10, "m-1")])
         assert ({v.kind for v in report.violations} == set()) == ok, (speed, heading, report.violations)
+
+
+def test_a_span_with_no_clip_at_its_start_is_blamed_on_the_clip_inside_it() -> None:
+    from wow_planner.motion.validate import ClipIndex, ClipSpan
+
+    idx = ClipIndex([ClipSpan(10.0, 20.0, "a"), ClipSpan(25.0, 30.0, "b")])
+    assert idx.blame(12.0, 40.0) == "a"
+    assert idx.blame(0.0, 40.0) == "a"  # held before clip a starts
+    assert idx.blame(21.0, 26.0) == "b"
+    assert idx.blame(21.0, 24.0) is None

@@ -7,12 +7,14 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pytest
 from fastapi.testclient import TestClient
 from wow_kit.problems import PROBLEM_JSON
 from wow_planner.app import create_app
 from wow_planner.settings import PlannerSettings
 from wow_proto.examples import audio_analysis
+from wow_proto.planner import PreviewPacked, PreviewResponse
 from wow_proto.show_codec import decode_show
 
 from tests.support.projects import clip, project
@@ -101,6 +103,29 @@ def test_preview_is_decimated_and_follows_an_edit(client: TestClient) -> None:
     second = client.post("/v1/preview", json=body).json()
     assert [v["vessel_id"] for v in second["vessels"]] == ["vessel-02"]
     assert second["vessels"][0]["rgb"][0] == [[0, 0, 255]] * 3
+
+
+def test_packed_preview_holds_the_same_samples_as_the_list_form(client: TestClient) -> None:
+    body: dict[str, Any] = {"project": _doc(), "t0_s": 1.0, "t1_s": 3.0, "rate_hz": 4.0, "vessels": [0, 2]}
+    lists = PreviewResponse.model_validate(client.post("/v1/preview", json=body).json())
+    packed = PreviewPacked.model_validate_json(client.post("/v1/preview/packed", json=body).content)
+    assert packed.n_samples == len(lists.t_s) == 9 and packed.vessel_ids == ["vessel-01", "vessel-03"]
+    motion = np.frombuffer(packed.motion.data, dtype="<f4").reshape(packed.motion.shape)
+    rgb = np.frombuffer(packed.rgb.data, dtype="<u1").reshape(packed.rgb.shape)
+    for j, v in enumerate(lists.vessels):
+        np.testing.assert_allclose(motion[:, j, 0], v.x_m, atol=1e-3)
+        np.testing.assert_allclose(motion[:, j, 1], v.y_m, atol=1e-3)
+        np.testing.assert_allclose(motion[:, j, 2], v.heading_rad, atol=1e-3)
+        np.testing.assert_allclose(motion[:, j, 3], v.jet_m, atol=1e-3)
+        assert rgb[:, j].reshape(-1, 3, 3).tolist() == v.rgb
+    assert packed.report == lists.report
+
+
+def test_an_empty_window_is_a_422(client: TestClient) -> None:
+    body: dict[str, Any] = {"project": _doc(), "t0_s": 5.0, "t1_s": 2.0}
+    for path in ("/v1/preview", "/v1/preview/packed"):
+        resp = client.post(path, json=body)
+        assert resp.status_code == 422 and resp.headers["content-type"].startswith("application/problem+json")
 
 
 def test_validate_names_the_clip_that_breaks_the_limits(client: TestClient) -> None:

@@ -6,7 +6,7 @@ import asyncio
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, Path, Query, Request
-from fastapi.responses import JSONResponse
+from fastapi.responses import FileResponse, JSONResponse
 from wow_kit.auth import Authorized
 from wow_kit.problems import ProblemError
 from wow_proto.audio import (
@@ -63,6 +63,23 @@ async def upload(request: Request, _who: Authorized) -> JSONResponse:
 @router.get("/{audio_id}", response_model=AudioInfo)
 async def get_info(audio_id: AudioId, request: Request) -> AudioInfo:
     return await _svc(request).info(audio_id)
+
+
+_MEDIA = {"WAV": "audio/wav", "FLAC": "audio/flac", "OGG": "audio/ogg", "MP3": "audio/mpeg"}
+
+
+@router.get("/{audio_id}/file", response_class=FileResponse)
+async def audio_file(audio_id: AudioId, request: Request) -> FileResponse:
+    """The uploaded bytes, for the Studio's player (Range requests answered, so it can seek)."""
+    svc = _svc(request)
+    info = await svc.info(audio_id)
+    path = svc.file_of(info)
+    if not path.exists():
+        raise ProblemError(404, "No such audio", f"the file for {audio_id} is gone", slug="no-file")
+    media = _MEDIA.get(info.format.upper(), "application/octet-stream")
+    return FileResponse(
+        path, media_type=media, headers={"Cache-Control": "public, max-age=31536000, immutable"}
+    )
 
 
 @router.get("/{audio_id}/features", response_model=FeatureSet)

@@ -37,6 +37,12 @@ def default_web_dir() -> Path | None:
     return None
 
 
+def studio_link(studio_url: str, api_token: str) -> str:
+    """The Studio URL that signs the browser in: the token rides in the fragment, which is never sent to a
+    server or written to an access log; the Studio keeps it and strips it from the address bar."""
+    return f"{studio_url}#token={api_token}"
+
+
 def print_banner(plan: StackPlan, elapsed_s: float) -> None:
     assert plan.creds is not None
     table = Table(title=f"Way of Water is up ({elapsed_s:.1f} s)", show_header=False)
@@ -47,6 +53,12 @@ def print_banner(plan: StackPlan, elapsed_s: float) -> None:
     table.add_row("API token", plan.creds.api_token)
     table.add_row("operator MQTT user", f"{OPERATOR_USER} / {plan.creds.operator_password}")
     console.print(table)
+    # Outside the table, so the terminal never truncates the link.
+    console.print(
+        f"Open the Studio: {studio_link(plan.urls['studio'], plan.creds.api_token)}",
+        soft_wrap=True,
+        highlight=False,
+    )
     console.print("Ctrl-C stops everything.")
 
 

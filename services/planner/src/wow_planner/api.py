@@ -8,7 +8,7 @@ from typing import Annotated
 
 import numpy as np
 from fastapi import APIRouter, Path, Request
-from fastapi.responses import FileResponse
+from fastapi.responses import FileResponse, Response
 from wow_kit.auth import Authorized
 from wow_kit.problems import ProblemError
 from wow_proto.events import JobState
@@ -18,23 +18,24 @@ from wow_proto.planner import (
     CompileRequest,
     FormationPreview,
     FormationPreviewRequest,
+    PreviewPacked,
     PreviewRequest,
     PreviewResponse,
     TransitionPreview,
     TransitionPreviewRequest,
     ValidateRequest,
-    VesselPreview,
 )
 from wow_proto.project import MotionClip, Project, TransitionClip
 from wow_proto.rest import JobStatus, ValidationReport
 
 from wow_planner.compile.audio import AudioContext, AudioFeatureError
-from wow_planner.compile.compiler import JET_HZ, LIGHT_HZ, Rendered
+from wow_planner.compile.compiler import Rendered
 from wow_planner.compile.motion import plan_motion
 from wow_planner.motion.formation import sample_formation
 from wow_planner.motion.limits import limits_for
 from wow_planner.motion.trajectory import Trajectory
 from wow_planner.motion.validate import validate
+from wow_planner.preview import EmptyWindowError, Window, as_lists, as_packed, sample_window
 from wow_planner.service import PlannerService
 
 router = APIRouter(prefix="/v1", tags=["planner"])
@@ -101,43 +102,26 @@ async def _rendered(svc: PlannerService, project: Project, req: PreviewRequest |
 async def preview(req: PreviewRequest, request: Request) -> PreviewResponse:
     """A decimated render of a time window, for the Studio's 3D view; incremental after an edit."""
     t0 = time.perf_counter()
-    svc = _svc(request)
-    r = await _rendered(svc, req.project, req)
-    end = req.project.duration_s if req.t1_s is None else min(req.t1_s, req.project.duration_s)
-    if end < req.t0_s:
-        raise ProblemError(422, "Empty window", f"t1_s {end} is before t0_s {req.t0_s}", slug="window")
-    t = np.arange(req.t0_s, end + 1e-9, 1.0 / req.rate_hz)
-    return PreviewResponse(
-        t_s=np.round(t, 4).tolist(),
-        vessels=_vessel_previews(req, r, t),
-        report=r.report,
-        warnings=r.warnings,
-        elapsed_s=time.perf_counter() - t0,
-    )
+    r, w = await _window(req, request)
+    return as_lists(w, r, time.perf_counter() - t0)
 
 
-def _vessel_previews(req: PreviewRequest, r: Rendered, t: np.ndarray) -> list[VesselPreview]:
-    n = req.project.fleet.vessel_count
-    chosen = [i for i in (req.vessels if req.vessels is not None else range(n)) if 0 <= i < n]
-    ids = vessel_ids(n)
-    pos = r.plan.positions_at(t)
-    head = np.stack([np.interp(t, r.plan.t_s, r.plan.heading_rad[i]) for i in range(n)], axis=1)
-    li = np.clip(np.round(t * LIGHT_HZ).astype(int), 0, len(r.lights) - 1)
-    ji = np.clip(np.round(t * JET_HZ).astype(int), 0, len(r.heights_m) - 1)
-    lit = r.lights[li].astype(np.float64)
-    rgb = np.round(lit[..., :3] * lit[..., 3:4] / 255.0).astype(int)
-    jet = np.where(r.valve[ji], r.heights_m[ji], 0.0)
-    return [
-        VesselPreview(
-            vessel_id=ids[i],
-            x_m=np.round(pos[:, i, 0], 4).tolist(),
-            y_m=np.round(pos[:, i, 1], 4).tolist(),
-            heading_rad=np.round(head[:, i], 4).tolist(),
-            rgb=rgb[:, i].tolist(),
-            jet_m=np.round(jet[:, i], 3).tolist(),
-        )
-        for i in chosen
-    ]
+@router.post("/preview/packed", response_model=PreviewPacked)
+async def preview_packed(req: PreviewRequest, request: Request) -> Response:
+    """The same window as ``/v1/preview``, as two packed arrays: what the Studio loads after every edit."""
+    t0 = time.perf_counter()
+    r, w = await _window(req, request)
+    packed = as_packed(w, req, r, time.perf_counter() - t0)
+    # Already a validated model: skip FastAPI's second validation pass over megabytes of base64.
+    return Response(packed.to_json_bytes(), media_type="application/json")
+
+
+async def _window(req: PreviewRequest, request: Request) -> tuple[Rendered, Window]:
+    r = await _rendered(_svc(request), req.project, req)
+    try:
+        return r, sample_window(req, r)
+    except EmptyWindowError as exc:
+        raise ProblemError(422, "Empty window", str(exc), slug="window") from exc
 
 
 @router.post("/validate", response_model=ValidationReport)

@@ -74,7 +74,7 @@ def _mapped() -> Iterator[None]:
         ) from exc
 
 
-@router.post("/projects", status_code=201)
+@router.post("/projects", status_code=201, response_model=Project)
 async def create_project(project: Project, request: Request, _who: Authorized) -> JSONResponse:
     with _mapped():
         try:
@@ -89,14 +89,14 @@ async def list_projects(request: Request) -> ProjectList:
     return ProjectList(projects=await _repo(request).summaries())
 
 
-@router.get("/projects/{project_id}")
+@router.get("/projects/{project_id}", response_model=Project)
 async def get_project(project_id: ProjectId, request: Request) -> JSONResponse:
     with _mapped():
         project, revision = await _repo(request).get(project_id)
     return _project_response(project, revision)
 
 
-@router.put("/projects/{project_id}")
+@router.put("/projects/{project_id}", response_model=Project)
 async def update_project(
     project_id: ProjectId,
     project: Project,
@@ -131,7 +131,7 @@ async def revisions(project_id: ProjectId, request: Request) -> RevisionList:
         return RevisionList(project_id=project_id, revisions=await _repo(request).revisions(project_id))
 
 
-@router.get("/projects/{project_id}/revisions/{revision}")
+@router.get("/projects/{project_id}/revisions/{revision}", response_model=Project)
 async def get_revision(project_id: ProjectId, revision: int, request: Request) -> JSONResponse:
     with _mapped():
         project, rev = await _repo(request).get(project_id, revision)

@@ -50,6 +50,17 @@ class ClipIndex:
         span = self.spans[i]
         return span.clip_id if t_s <= span.t_end_s + 1e-9 else None
 
+    def blame(self, t0_s: float, t1_s: float) -> str | None:
+        """The clip at the start of a span, else the first clip inside it: a formation held before its clip
+        starts (or after it ends) is still that clip's motion, so the Studio can point at it."""
+        at = self.at(t0_s)
+        if at is not None:
+            return at
+        for span in self.spans:
+            if span.t_start_s < t1_s + 1e-9 and t0_s < span.t_end_s + 1e-9:
+                return span.clip_id
+        return None
+
 
 def runs(mask: npt.NDArray[np.bool_]) -> tuple[I64, I64, I64]:
     """Contiguous True runs per row of a 2-D mask: (row, first column, last column) each."""
@@ -90,7 +101,7 @@ class _Collector:
             return
         t = self.traj.t_s
         t0, t1 = float(t[min(a, len(t) - 1)]), float(t[min(b + 1, len(t) - 1)])
-        clip = self.clips.at(t0)
+        clip = self.clips.blame(t0, t1)
         who = " and ".join(vessels)
         self.out.append(
             Violation(

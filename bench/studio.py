@@ -1,0 +1,132 @@
+"""The Studio (issue 8), in headless Debian chromium with software WebGL (SwiftShader), against `wow up`:
+
+- Edit → preview for a 24-vessel, 5-minute show (goal ≤ 300 ms): a motion clip's parameter changed the way
+  the panel changes it, timed in the page from the edit to the first frame drawn with the new preview.
+  Reference: the same edit fetched as the plain JSON preview (`POST /v1/preview`, nested lists) and parsed.
+- Viewport frame rate with 200 vessels playing: our instanced layer against one mesh per part
+  (`?layer=naive`, five draw calls a vessel).
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import httpx
+from wow_cli.stack.credentials import load_or_create
+from wow_cli.stack.ports import free_port
+
+from bench.common import report
+from bench.compile import bench_project
+from tests.support.browser import chromium
+
+EDITS = 15
+
+
+@contextmanager
+def stack() -> Iterator[tuple[str, str]]:
+    with tempfile.TemporaryDirectory() as tmp:
+        data = Path(tmp) / "wow"
+        cmd = [sys.executable, "-m", "wow_cli", "up", "--data-dir", str(data), "--port", str(free_port())]
+        proc = subprocess.Popen(
+            cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True
+        )
+        try:
+            assert proc.stdout is not None
+            line = proc.stdout.readline().decode()
+            assert line.startswith("WOW_READY"), line
+            yield line.split()[1], load_or_create(data / "credentials.json").api_token
+        finally:
+            os.killpg(proc.pid, signal.SIGINT)
+            proc.wait(60)
+
+
+def _store(base: str, token: str, n: int) -> str:
+    doc = bench_project(n).model_dump(mode="json")
+    r = httpx.post(f"{base}api/showstore/v1/projects", json=doc, headers={"Authorization": f"Bearer {token}"})
+    r.raise_for_status()
+    return str(doc["id"])
+
+
+EDIT_JS = """async (k) => {
+  const s = window.__wow.studio;
+  const before = s.metrics.previewsApplied;
+  const doc = structuredClone(s.doc);
+  doc.tracks.motion[1].params.scale_m = 20 + (k % 7);
+  s.edit(doc, 'bench edit');
+  const t0 = performance.now();
+  while (s.metrics.previewsApplied === before) await new Promise(r => setTimeout(r, 2));
+  await new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
+  return s.metrics.editToPreviewMs.at(-1);
+}"""
+
+REFERENCE_JS = """async (k) => {
+  const doc = structuredClone(window.__wow.studio.doc);
+  doc.tracks.motion[1].params.scale_m = 30 + (k % 7);
+  const t0 = performance.now();
+  const res = await fetch('/api/planner/v1/preview', {method: 'POST',
+    headers: {'Content-Type': 'application/json'}, body: JSON.stringify({project: doc, rate_hz: 10})});
+  const body = await res.json();
+  return [performance.now() - t0, body.vessels.length];
+}"""
+
+
+def _open(browser: Any, base: str, token: str, pid: str, query: str = "") -> Any:
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    page.goto(f"{base}{query}#token={token}")
+    page.goto(f"{base}{query}#/p/{pid}")
+    page.wait_for_function(
+        "window.__wow.studio && window.__wow.studio.metrics.previewsApplied > 0", timeout=60_000
+    )
+    return page
+
+
+def edit_to_preview(browser: Any, base: str, token: str) -> dict[str, object]:
+    page = _open(browser, base, token, _store(base, token, 24))
+    page.evaluate(EDIT_JS, 0)  # warm the planner's render cache
+    ours = [float(page.evaluate(EDIT_JS, k)) / 1000 for k in range(1, EDITS + 1)]
+    ref = [float(page.evaluate(REFERENCE_JS, k)[0]) / 1000 for k in range(1, 6)]
+    page.close()
+    return report(
+        "studio_edit_to_preview_24v_5min",
+        statistics.median(ours),
+        statistics.median(ref),
+        p90_s=round(sorted(ours)[int(0.9 * len(ours))], 4),
+        goal="<= 0.3 s",
+    )
+
+
+def _fps(browser: Any, base: str, token: str, pid: str, query: str) -> float:
+    page = _open(browser, base, token, pid, query)
+    page.evaluate("window.__wow.studio.seekTo(45); window.__wow.studio.transport.play()")
+    page.wait_for_timeout(6000)
+    fps = float(page.evaluate("window.__wow.studio.metrics.fps()"))
+    page.close()
+    return fps
+
+
+def viewport_fps(browser: Any, base: str, token: str) -> dict[str, object]:
+    pid = _store(base, token, 200)
+    ours = _fps(browser, base, token, pid, "")
+    ref = _fps(browser, base, token, pid, "?layer=naive")
+    # report() takes seconds: a frame time, so the speedup is the frame-rate ratio.
+    return report(
+        "studio_viewport_200v_frame", 1 / ours, 1 / ref, fps=round(ours, 1), reference_fps=round(ref, 1)
+    )
+
+
+def run() -> list[dict[str, object]]:
+    with stack() as (base, token), chromium() as browser:
+        return [edit_to_preview(browser, base, token), viewport_fps(browser, base, token)]
+
+
+if __name__ == "__main__":
+    run()

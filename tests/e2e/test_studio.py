@@ -1,0 +1,311 @@
+"""The Studio in a real browser (Debian's chromium, headless, software WebGL) against `wow up --vessels 4`:
+create a project and upload audio, draw the show area, add a Motion clip and drag and resize it, change its
+shape and see the 3D preview change, undo, validate and see the violation highlighted, then fly the show on
+the simulated fleet and see live positions."""
+
+from __future__ import annotations
+
+import os
+import re
+import signal
+import subprocess
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+import pytest
+from playwright.sync_api import Browser, Page
+from wow_cli.stack.credentials import load_or_create
+from wow_cli.stack.ports import free_port
+
+from tests.support.audio import write_click_track
+from tests.support.browser import chromium
+
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
+ROOT = Path(__file__).resolve().parents[2]
+SHOW_S = 30.0
+
+
+@pytest.fixture(scope="module")
+def studio_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
+    if not (ROOT / "web" / "dist" / "index.html").exists():
+        pytest.fail("web/dist is not built: run deploy/scripts/bootstrap.sh")
+    data = tmp_path_factory.mktemp("studio") / "wow"
+    log = (data.parent / "up.log").open("wb")
+    cmd = [sys.executable, "-m", "wow_cli", "up", "--vessels", "4", "--scenario", "calm"]
+    cmd += ["--data-dir", str(data), "--port", str(free_port())]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log, start_new_session=True)
+    try:
+        assert proc.stdout is not None
+        line = proc.stdout.readline().decode()
+        assert line.startswith("WOW_READY"), (data.parent / "up.log").read_text()[-3000:]
+        token = load_or_create(data / "credentials.json").api_token
+        yield f"{line.split()[1]}#token={token}"
+    finally:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            proc.wait(60)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+        log.close()
+        if proc.stdout is not None:
+            proc.stdout.close()
+
+
+@pytest.fixture(scope="module")
+def browser() -> Iterator[Browser]:
+    with chromium() as b:
+        yield b
+
+
+@pytest.fixture(scope="module")
+def page(browser: Browser, studio_url: str) -> Iterator[Page]:
+    page = browser.new_page(viewport={"width": 1400, "height": 900})
+    errors: list[str] = []
+    page.on("pageerror", lambda e: errors.append(str(e)))
+    page.goto(studio_url)
+    yield page
+    assert not errors, errors
+
+
+def js(page: Page, expr: str) -> Any:
+    return page.evaluate(expr)
+
+
+def doc(page: Page) -> dict[str, Any]:
+    return dict(js(page, "window.__wow.studio.doc"))
+
+
+def motion_clips(page: Page) -> list[dict[str, Any]]:
+    return list(doc(page).get("tracks", {}).get("motion", []))
+
+
+def shape_kind(page: Page) -> str:
+    """The first motion clip's shape; parameters left out are the schema default (a circle)."""
+    return str(motion_clips(page)[0].get("params", {}).get("shape", {"kind": "circle"})["kind"])
+
+
+def previews(page: Page) -> int:
+    return int(js(page, "window.__wow.studio.metrics.previewsApplied"))
+
+
+def wait_preview_after(page: Page, count: int) -> None:
+    page.wait_for_function(f"window.__wow.studio.metrics.previewsApplied > {count}", timeout=20_000)
+    page.wait_for_timeout(1200)  # let the camera damping settle before a screenshot
+
+
+SHOT_JS = """() => {
+  const src = document.querySelector('[data-testid=viewport]');
+  const c = document.createElement('canvas');
+  c.width = src.width; c.height = src.height;
+  const g = c.getContext('2d');
+  g.drawImage(src, 0, 0);
+  return [c.width, c.height, Array.from(g.getImageData(0, 0, c.width, c.height).data)];
+}"""
+
+
+def viewport_shot(page: Page) -> np.ndarray:
+    """The WebGL canvas' pixels (RGB), read back in the page (the renderer keeps its drawing buffer)."""
+    w, h, data = page.evaluate(SHOT_JS)
+    return np.asarray(data, dtype=np.int16).reshape(h, w, 4)[..., :3]
+
+
+def changed_fraction(a: np.ndarray, b: np.ndarray) -> float:
+    return float((np.abs(a - b).sum(axis=2) > 30).mean())
+
+
+def saved_project(page: Page) -> dict[str, Any]:
+    pid = doc(page)["id"]
+    base = page.url.split("#")[0]
+    page.wait_for_function("document.querySelector('[data-testid=save-state]').textContent === 'saved'")
+    return dict(httpx.get(f"{base}api/showstore/v1/projects/{pid}").json())
+
+
+def test_1_create_a_project_upload_audio_and_draw_the_area(page: Page, tmp_path_factory: Any) -> None:
+    wav = write_click_track(
+        tmp_path_factory.mktemp("song") / "song.wav", fmt="WAV", duration_s=SHOW_S, stereo=False
+    )
+    page.get_by_test_id("new-name").fill("Lake song")
+    page.get_by_test_id("new-count").fill("4")
+    page.get_by_test_id("new-duration").fill("60")
+    page.get_by_test_id("create").click()
+    page.get_by_test_id("audio-file").set_input_files(str(wav))
+    status = page.get_by_test_id("analysis-status")
+    page.wait_for_function(
+        "document.querySelector('[data-testid=analysis-status]')?.textContent.includes('ready')",
+        timeout=90_000,
+    )
+    assert page.get_by_test_id("upload-progress").get_attribute("value") == "1"
+    assert "BPM" in (status.text_content() or "")
+    page.wait_for_function("window.__wow.studio.doc.audio?.audio_id?.length === 64")
+    assert doc(page)["duration_s"] == pytest.approx(SHOW_S)  # the show takes the song's length
+
+    page.get_by_test_id("step-fleet").click()
+    page.get_by_test_id("draw-area").click()
+    page.wait_for_timeout(500)
+    corners = [(-20, -15), (20, -15), (20, 15), (-20, 15)]
+    for x, y in corners:
+        p = js(page, f"window.__wow.studio.viewportPoint({x}, {y})")
+        page.mouse.click(p["x"], p["y"])
+    page.get_by_test_id("finish-area").click()
+    page.get_by_test_id("fleet-apply").click()
+    stored = saved_project(page)
+    pts = stored["fleet"]["area"]["points"]
+    assert len(pts) == 4
+    for (x, y), p in zip(corners, pts, strict=True):
+        assert p["x_m"] == pytest.approx(x, abs=0.6) and p["y_m"] == pytest.approx(y, abs=0.6)
+    assert stored["audio"]["audio_id"] == doc(page)["audio"]["audio_id"]
+
+
+def test_2_double_click_adds_a_motion_clip_then_drag_and_resize(page: Page) -> None:
+    beats = js(page, "window.__wow.studio.beatTimes()")
+    beat = min(beats, key=lambda b: abs(b - 3.5))
+    near = beat + 4 / js(page, "window.__wow.studio.pxPerS()")  # 4 px after the beat: inside the snap radius
+    p = js(page, f"window.__wow.studio.pointAt('motion', {near})")
+    count = previews(page)
+    page.mouse.dblclick(p["x"], p["y"])
+    wait_preview_after(page, count)
+    clips = motion_clips(page)
+    assert len(clips) == 1 and clips[0]["type"] == "motion"
+    clip = clips[0]
+    rhythm = js(page, "window.__wow.studio.rhythmTimes()")
+    nearest = min(rhythm, key=lambda t: abs(t - near))
+    assert clip["start_s"] != pytest.approx(near, abs=1e-3)
+    assert clip["start_s"] == pytest.approx(nearest, abs=1e-4), (
+        "a new clip snaps to the rhythm under the click"
+    )
+
+    rect = js(page, f"window.__wow.studio.clipRect('{clip['id']}').toJSON()")
+    x0, y0 = rect["x"] + rect["width"] / 2, rect["y"] + rect["height"] / 2
+    px_per_s = js(page, "window.__wow.studio.pxPerS()")
+    page.mouse.move(x0, y0)
+    page.mouse.down()
+    page.mouse.move(x0 + 2.0 * px_per_s, y0, steps=8)
+    page.mouse.up()
+    moved = motion_clips(page)[0]
+    assert moved["start_s"] == pytest.approx(clip["start_s"] + 2.0, abs=0.3)
+    assert moved["duration_s"] == pytest.approx(clip["duration_s"])
+
+    rect = js(page, f"window.__wow.studio.clipRect('{clip['id']}').toJSON()")
+    right = rect["x"] + rect["width"] - 2
+    page.mouse.move(right, y0)
+    page.mouse.down()
+    page.mouse.move(right - 4.0 * px_per_s, y0, steps=8)
+    page.mouse.up()
+    resized = motion_clips(page)[0]
+    assert resized["start_s"] == pytest.approx(moved["start_s"])
+    assert resized["duration_s"] == pytest.approx(moved["duration_s"] - 4.0, abs=0.3)
+    assert saved_project(page)["tracks"]["motion"][0]["duration_s"] == pytest.approx(resized["duration_s"])
+
+
+def test_3_a_new_shape_in_the_panel_changes_the_3d_preview(page: Page) -> None:
+    clip = motion_clips(page)[0]
+    js(page, f"window.__wow.studio.seekTo({clip['start_s'] + 4})")
+    page.get_by_test_id("top-view").click()
+    count = previews(page)
+    js(page, "window.__wow.studio.refreshPreview()")
+    wait_preview_after(page, count)
+    before = viewport_shot(page)
+    count = previews(page)
+    page.locator("[data-testid=clip-panel] select[data-field='shape.kind']").select_option("line")
+    wait_preview_after(page, count)
+    after = viewport_shot(page)
+    assert shape_kind(page) == "line"
+    assert changed_fraction(before, after) > 1e-4, "the vessels moved in the 3D view"
+    latencies = js(page, "window.__wow.studio.metrics.editToPreviewMs")
+    assert latencies and latencies[-1] < 5000
+    pytest.shared_before = before  # type: ignore[attr-defined]
+
+
+def test_4_undo_restores_the_shape_and_the_preview(page: Page) -> None:
+    count = previews(page)
+    page.get_by_test_id("timeline").focus()
+    page.keyboard.press("Control+z")
+    assert shape_kind(page) == "circle"
+    wait_preview_after(page, count)
+    restored = viewport_shot(page)
+    before = pytest.shared_before  # type: ignore[attr-defined]
+    assert changed_fraction(before, restored) < 1e-4
+    page.keyboard.press("Control+Shift+z")
+    assert shape_kind(page) == "line"
+    page.keyboard.press("Control+y")  # nothing left to redo: no change
+    page.keyboard.press("Control+z")
+    assert shape_kind(page) == "circle"
+
+
+def test_5_validation_highlights_the_violation(page: Page) -> None:
+    clip = motion_clips(page)[0]
+    x = page.locator("[data-testid=clip-panel] input[data-field='x_m']")
+    x.fill("60")
+    x.press("Enter")
+    page.get_by_test_id("validate").click()
+    page.wait_for_selector("[data-testid=violation]")
+    report = js(page, "window.__wow.studio.metrics.lastReport")
+    boundary = [v for v in report["violations"] if v["kind"] == "boundary"]
+    assert any(v["clip_id"] == clip["id"] for v in boundary), boundary
+    assert js(page, f"window.__wow.studio.violatingClipIds().includes('{clip['id']}')")
+    page.locator("[data-testid=violation]").first.click()
+    page.wait_for_function("Number(document.querySelector('.studio').dataset.flagged) > 0")
+    page.keyboard.press("Escape")
+    page.get_by_test_id("timeline").focus()
+    page.keyboard.press("Control+z")
+    page.get_by_test_id("validate").click()
+    page.wait_for_function("window.__wow.studio.metrics.lastReport.ok === true")
+
+
+def confirm(page: Page, button: str) -> None:
+    page.get_by_test_id(button).click()
+    page.get_by_test_id("confirm-yes").click()
+
+
+def flow_status(page: Page, pattern: str, timeout_s: float) -> str:
+    page.wait_for_function(
+        "p => new RegExp(p).test(document.querySelector('[data-testid=flow-status]').textContent)",
+        arg=pattern,
+        timeout=timeout_s * 1000,
+    )
+    return page.get_by_test_id("flow-status").text_content() or ""
+
+
+def test_6_fly_the_show_on_the_simulated_fleet_and_see_live_positions(page: Page) -> None:
+    page.get_by_test_id("live-toggle").click()
+    page.wait_for_function(
+        "document.querySelectorAll('[data-testid=live-vessel]').length === 4", timeout=60_000
+    )
+    page.get_by_test_id("flow-upload").click()
+    page.get_by_test_id("confirm-no").click()  # cancelled: nothing is sent
+    assert (page.get_by_test_id("flow-status").text_content() or "") == ""
+    confirm(page, "flow-upload")
+    assert "on 4/4" in flow_status(page, "on \\d+/4|failed", 90)
+    page.get_by_test_id("sim-scenario").select_option("calm")
+    confirm(page, "flow-sim")
+    assert "passed" in flow_status(page, "SITL (passed|FAILED)|failed", 400)
+    confirm(page, "flow-to-start")
+    text = flow_status(page, "arrive in|failed", 60)
+    arrive = float(re.search(r"arrive in (\d+) s", text).group(1))  # type: ignore[union-attr]
+    page.wait_for_timeout((arrive + 4) * 1000)
+    confirm(page, "flow-preflight")
+    assert "passed" in flow_status(page, "preflight (passed|failed)", 60)
+    confirm(page, "flow-start")
+    assert "started: 4" in flow_status(page, "started|failed", 120)
+    page.wait_for_function("Number(document.querySelector('.live').dataset.positions) === 4", timeout=30_000)
+    page.wait_for_function(
+        "[...document.querySelectorAll('[data-testid=live-vessel]')]"
+        ".filter(e => e.textContent.includes('running')).length === 4",
+        timeout=30_000,
+    )
+    badges = page.locator("[data-testid=live-vessel] .badge").all_text_contents()
+    assert any(b.endswith("cm") for b in badges), badges
+    t0 = js(page, "window.__wow.studio.transport.playheadS")
+    page.wait_for_timeout(2500)
+    assert js(page, "window.__wow.studio.transport.playheadS") > t0, (
+        "the playhead follows the fleet's show time"
+    )
+    page.get_by_test_id("lights-off-vessel-01").click()
+    page.get_by_test_id("confirm-yes").click()
+    assert "lights_off sent to vessel-01: 1 ack" in flow_status(page, "lights_off|failed", 20)
+    confirm(page, "flow-abort")
+    assert "abort sent to the fleet" in flow_status(page, "abort|failed", 20)

@@ -1,0 +1,47 @@
+/** The audio reference for the timeline, from the audio service: the waveform pyramid (never decoded in
+ *  the browser), beats, bars, onsets, sections and a few band-energy lanes. */
+
+import { api, ok } from "../api/client";
+import { decodeBase64 } from "../preview/buffer";
+import type { AudioReference, WaveLevel } from "../timeline/audio-ref";
+
+const LANES = ["band_bass", "band_midrange", "band_presence"];
+
+export async function loadAudioReference(audioId: string): Promise<AudioReference> {
+  const path = { audio_id: audioId };
+  const [first, beats, onsets, sections] = await Promise.all([
+    api.audio.GET("/v1/audio/{audio_id}/waveform", { params: { path, query: { level: 0 } } }).then(ok),
+    api.audio.GET("/v1/audio/{audio_id}/beats", { params: { path } }).then(ok),
+    api.audio.GET("/v1/audio/{audio_id}/onsets", { params: { path } }).then(ok),
+    api.audio.GET("/v1/audio/{audio_id}/sections", { params: { path } }).then(ok),
+  ]);
+  const rest = await Promise.all(
+    Array.from({ length: first.levels - 1 }, (_, i) =>
+      api.audio.GET("/v1/audio/{audio_id}/waveform", { params: { path, query: { level: i + 1 } } }).then(ok),
+    ),
+  );
+  const levels: WaveLevel[] = [first, ...rest].map((l) => ({ bucketS: l.bucket_s, min: Float32Array.from(l.min), max: Float32Array.from(l.max) }));
+  const ref: AudioReference = {
+    levels,
+    beatsS: beats.beats_s,
+    barsS: beats.downbeats_s,
+    onsetsS: onsets.onsets_s,
+    sectionsS: sections.sections_s,
+    bands: [],
+    bandRateHz: 1,
+  };
+  try {
+    const feats = ok(await api.audio.GET("/v1/audio/{audio_id}/features", { params: { path, query: { format: "f32" } } }));
+    ref.bandRateHz = feats.frame_rate_hz;
+    for (const name of LANES) {
+      const packed = feats.packed?.[name];
+      if (!packed) continue;
+      const raw = decodeBase64(packed.data as unknown as string);
+      const values = new Float32Array(raw.buffer, raw.byteOffset, raw.byteLength / 4);
+      ref.bands.push({ name: name.replace("band_", ""), values });
+    }
+  } catch {
+    // The lanes are optional: the timeline works without them.
+  }
+  return ref;
+}

@@ -1,0 +1,200 @@
+/** The live fleet: where every vessel is (telemetry SSE) against where it should be, with deviation and
+ *  alert badges; and the operator's show flow, every step behind a confirmation. */
+
+import { api, ok, type Schemas } from "../api/client";
+import type { Project } from "../model/doc";
+import type { PreviewBuffer } from "../preview/buffer";
+import { confirmAction, toast } from "../ui/dialog";
+import { clear, h } from "../ui/dom";
+import type { Viewport } from "../view/viewport";
+
+type FleetView = Schemas<"telemetry">["FleetView"];
+type VesselView = Schemas<"telemetry">["VesselView"];
+type CommandArgs = Schemas<"operator">["CommandRequest"]["args"];
+
+export class LivePanel {
+  private source: EventSource | null = null;
+  private contentHash: string | null = null;
+  private actual = new Float32Array(0);
+  private expected = new Float32Array(0);
+  private readonly list: HTMLElement;
+  private readonly log: HTMLElement;
+  private readonly head: HTMLElement;
+  lastView: FleetView | null = null;
+
+  constructor(
+    private readonly box: HTMLElement,
+    private readonly viewport: Viewport,
+    private readonly doc: () => Project,
+    private readonly preview: () => PreviewBuffer | null,
+    private readonly follow: (showTimeS: number) => void,
+    private readonly ensureSaved: () => Promise<void> = async () => undefined,
+  ) {
+    this.head = h("p", { class: "status", "data-testid": "live-status", text: "not connected" });
+    this.list = h("ul", { class: "vessels", "data-testid": "live-vessels" });
+    this.log = h("p", { class: "status", "data-testid": "flow-status" });
+    const scenario = h("select", { "data-testid": "sim-scenario" });
+    for (const s of ["calm", "lake-moderate", "lagoon-windy"]) scenario.append(h("option", { value: s, text: s }));
+    const step = (label: string, testid: string, title: string, detail: string, run: () => Promise<string>): HTMLButtonElement => {
+      const b = h("button", { "data-testid": testid, text: label });
+      b.onclick = async () => {
+        if (!(await confirmAction(title, detail, label))) return;
+        b.disabled = true;
+        this.say(`${label}…`);
+        try {
+          this.say(await run());
+        } catch (e) {
+          this.say(`${label} failed: ${e instanceof Error ? e.message : String(e)}`, true);
+        } finally {
+          b.disabled = false;
+        }
+      };
+      return b;
+    };
+    box.append(
+      h("h3", { text: "Live fleet" }),
+      this.head,
+      h(
+        "div",
+        { class: "flow" },
+        step("Compile & upload", "flow-upload", "Upload the show to the fleet?", "The saved project is compiled and every online vessel loads it.", () => this.upload()),
+        h("label", {}, "SITL ", scenario),
+        step("Validate in SITL", "flow-sim", "Fly the show in simulation?", "The whole fleet flies it in SITL; preflight needs a pass.", () => this.sim(scenario.value)),
+        step("To start", "flow-to-start", "Send the fleet to the start?", "Every vessel drives to its first pose now.", () => this.toStart()),
+        step("Preflight", "flow-preflight", "Run preflight?", "Checks every vessel against the show; nothing moves.", () => this.preflight()),
+        step("Arm", "flow-arm", "Arm the fleet?", "Armed vessels start at the next start time they are sent.", () => this.fleetCommand({ kind: "arm", content_hash: this.hash() })),
+        step("Start", "flow-start", "Start the show?", "Preflight, arm and start the whole fleet after a 5 s countdown.", () => this.startShow()),
+        step("Abort", "flow-abort", "Abort the show?", "Every vessel stops and holds position.", () => this.fleetCommand({ kind: "abort" })),
+      ),
+      this.log,
+      this.list,
+    );
+  }
+
+  private hash(): string {
+    if (!this.contentHash) throw new Error("upload a show first");
+    return this.contentHash;
+  }
+
+  private say(text: string, bad = false): void {
+    this.log.textContent = text;
+    this.log.classList.toggle("bad", bad);
+    if (bad) toast(text, "error");
+  }
+
+  start(): void {
+    if (this.source) return;
+    this.source = new EventSource("/api/telemetry/v1/fleet/stream");
+    this.source.addEventListener("fleet", (e) => this.onView(JSON.parse((e as MessageEvent<string>).data) as FleetView));
+    this.source.onerror = () => (this.head.textContent = "reconnecting…");
+  }
+
+  stop(): void {
+    this.source?.close();
+    this.source = null;
+    this.viewport.drawActual(this.actual, this.expected, 0);
+  }
+
+  private onView(view: FleetView): void {
+    this.lastView = view;
+    const vs = view.vessels;
+    if (this.actual.length < vs.length * 2) {
+      this.actual = new Float32Array(vs.length * 2);
+      this.expected = new Float32Array(vs.length * 2);
+    }
+    let n = 0;
+    const times: number[] = [];
+    for (const v of vs) {
+      const s = v.telemetry?.state;
+      if (!s) continue;
+      this.actual[n * 2] = s.x_m;
+      this.actual[n * 2 + 1] = s.y_m;
+      this.expected[n * 2] = v.deviation?.expected_x_m ?? NaN;
+      this.expected[n * 2 + 1] = v.deviation?.expected_y_m ?? NaN;
+      if (v.telemetry?.show_time_s != null) times.push(v.telemetry.show_time_s);
+      n++;
+    }
+    this.viewport.drawActual(this.actual, this.expected, n);
+    const online = vs.filter((v) => v.status?.availability === "online").length;
+    const active = view.active_show ? ` · show ${view.active_show.content_hash.slice(0, 8)}` : "";
+    this.head.textContent = `${vs.length} vessel(s), ${online} online${active}`;
+    this.box.dataset["positions"] = String(n);
+    if (times.length) this.follow(times.sort((a, b) => a - b)[Math.floor(times.length / 2)] as number);
+    this.renderList(vs);
+  }
+
+  private renderList(vs: readonly VesselView[]): void {
+    clear(this.list);
+    for (const v of vs) {
+      const dev = v.deviation ? `${(v.deviation.position_m * 100).toFixed(0)} cm` : "—";
+      const mode = v.telemetry?.mode ?? v.status?.mode ?? v.status?.availability ?? "?";
+      const off = h("button", { class: "mini", text: "lights off", "data-testid": `lights-off-${v.vessel_id}` });
+      off.onclick = async () => {
+        if (!(await confirmAction(`Lights off on ${v.vessel_id}?`, "Its three light zones go dark until lights on.", "Lights off"))) return;
+        try {
+          this.say(await this.command(v.vessel_id, { kind: "lights_off" }));
+        } catch (e) {
+          this.say(String(e), true);
+        }
+      };
+      const badges = (v.flags ?? []).map((f) => h("span", { class: "badge alert", text: f }));
+      const devBadge = h("span", { class: `badge ${v.deviation && v.deviation.position_m > 0.5 ? "alert" : "ok"}`, text: dev });
+      this.list.append(h("li", { "data-testid": "live-vessel", "data-vessel": v.vessel_id }, h("strong", { text: v.vessel_id }), h("span", { text: ` ${mode} ` }), devBadge, ...badges, off));
+    }
+  }
+
+  // ---- the show flow ---------------------------------------------------------------------------------
+  private async upload(): Promise<string> {
+    await this.ensureSaved();
+    const job = ok(await api.planner.POST("/v1/compile", { body: { project_id: this.doc().id } }));
+    let status = job;
+    while (status.state !== "done" && status.state !== "failed") {
+      await new Promise((r) => setTimeout(r, 250));
+      status = ok(await api.planner.GET("/v1/jobs/{job_id}", { params: { path: { job_id: job.job_id } } }));
+    }
+    if (status.state === "failed") throw new Error(status.message ?? "the compile failed");
+    const outcome = ok(await api.planner.GET("/v1/jobs/{job_id}/result", { params: { path: { job_id: job.job_id } } }));
+    this.contentHash = outcome.content_hash;
+    const rep = ok(await api.operator.POST("/v1/upload", { body: { content_hash: outcome.content_hash } }));
+    const loaded = rep.vessels.filter((v) => v.ok).length;
+    return `show ${outcome.content_hash.slice(0, 8)} on ${loaded}/${rep.vessels.length} vessel(s)${rep.ok ? "" : " — some did not load it"}`;
+  }
+
+  private async sim(scenario: string): Promise<string> {
+    let job = ok(await api.operator.POST("/v1/sim-jobs", { body: { content_hash: this.hash(), scenario } }));
+    while (job.state === "queued" || job.state === "running") {
+      this.say(`SITL validation ${job.state}…`);
+      job = ok(await api.operator.GET("/v1/sim-jobs/{job_id}", { params: { path: { job_id: job.job_id }, query: { wait_s: 10 } } }));
+    }
+    if (job.state === "failed" || !job.result) throw new Error(job.error ?? "the simulation failed");
+    const r = job.result;
+    return `SITL ${r.passed ? "passed" : "FAILED"}: max deviation ${r.max_deviation_m.toFixed(2)} m, min separation ${r.min_separation_m.toFixed(2)} m`;
+  }
+
+  private async toStart(): Promise<string> {
+    const r = ok(await api.operator.POST("/v1/to-start", { body: { content_hash: this.hash() } }));
+    return `to start: ${r.accepted.length} vessel(s) moving, arrive in ${(r.arrive_gps_time_s - r.depart_gps_time_s).toFixed(0)} s${r.refused?.length ? `; refused: ${r.refused.join(", ")}` : ""}`;
+  }
+
+  private async preflight(): Promise<string> {
+    const r = ok(await api.operator.POST("/v1/preflight", { body: { content_hash: this.hash() } }));
+    const bad = r.checks.filter((c) => !c.ok);
+    return r.ok ? `preflight passed (${r.checks.length} checks)` : `preflight failed: ${bad.slice(0, 4).map((c) => `${c.vessel_id ?? "show"} ${c.name}: ${c.detail}`).join("; ")}`;
+  }
+
+  private async startShow(): Promise<string> {
+    const r = await api.operator.POST("/v1/start", { body: { content_hash: this.hash(), countdown_s: 5 } });
+    const rep = ok(r);
+    return `started: ${rep.accepted.length} vessel(s) at GPS ${rep.start_gps_time_s.toFixed(1)}`;
+  }
+
+  private async fleetCommand(args: CommandArgs): Promise<string> {
+    return this.command(null, args);
+  }
+
+  private async command(vesselId: string | null, args: CommandArgs): Promise<string> {
+    const r = ok(await api.operator.POST("/v1/commands", { body: { vessel_id: vesselId, args }, params: { query: { wait_s: 5 } } }));
+    const acks = r.acks?.length ?? 0;
+    return `${args.kind} sent to ${vesselId ?? "the fleet"}: ${acks} ack(s)`;
+  }
+}

@@ -1,0 +1,486 @@
+/** The Studio's editor: the timeline, the 3D preview, the parameter panel, validation and the live fleet,
+ *  around one project document with undo, autosave and edit → preview. */
+
+import { api, ok, type Schemas } from "../api/client";
+import {
+  copyClips,
+  deleteClips,
+  duplicateClips,
+  allClips,
+  pasteClips,
+  setMarkers,
+  type Clipboard,
+  type Project,
+} from "../model/doc";
+import { emptyFrame, type PreviewBuffer, type ValidationReport } from "../preview/buffer";
+import type { AudioReference } from "../timeline/audio-ref";
+import { History } from "../timeline/history";
+import { formatTime } from "../timeline/scale";
+import { Timeline } from "../timeline/timeline";
+import { confirmAction, toast } from "../ui/dialog";
+import { $, clear, h } from "../ui/dom";
+import { Viewport } from "../view/viewport";
+import { loadAudioReference } from "./audio-loader";
+import { LivePanel } from "./live";
+import { ClipPanel } from "./panel";
+import { PreviewLoader, type PreviewResult } from "./preview-loader";
+import { FleetSetup, AudioStep } from "./setup";
+import { AutoSaver, type SaveState } from "./store";
+import { Transport } from "./transport";
+
+type Violation = Schemas<"planner">["Violation"];
+
+/** What tests and the benchmark read: edit → preview latencies and the frame rate. */
+export interface StudioMetrics {
+  editToPreviewMs: number[];
+  previewsApplied: number;
+  lastReport: ValidationReport | null;
+  fps: () => number;
+}
+
+export class Studio {
+  readonly history: History<Project>;
+  readonly transport: Transport;
+  readonly metrics: StudioMetrics;
+  private selection = new Set<string>();
+  private clipboard: Clipboard = { items: [] };
+  private readonly saver: AutoSaver;
+  private readonly timeline: Timeline;
+  private readonly viewport: Viewport;
+  private readonly panel: ClipPanel;
+  private readonly loader: PreviewLoader;
+  private readonly live: LivePanel;
+  private preview: PreviewBuffer | null = null;
+  private pendingLatency: number | null = null;
+  private report: ValidationReport | null = null;
+  private readonly frame = emptyFrame();
+  private flagged = new Set<number>();
+  private readonly audioEl = new Audio();
+  private readonly root: HTMLElement;
+  private fleetKey = "";
+  private audioRef: AudioReference | null = null;
+
+  constructor(
+    host: HTMLElement,
+    doc: Project,
+    revision: number,
+    private readonly onHome: () => void,
+  ) {
+    this.history = new History(doc);
+    this.transport = new Transport(doc.duration_s);
+    this.saver = new AutoSaver(revision, (s) => this.showSave(s));
+    this.root = this.layout(host);
+    this.viewport = new Viewport($(".viewport-host", this.root));
+    this.timeline = new Timeline(this.timelineHost(), $(".timeline-host", this.root));
+    this.panel = new ClipPanel(this.root, (d, label) => this.edit(d, label), () => this.doc);
+    this.loader = new PreviewLoader(
+      (r) => this.applyPreview(r),
+      (m) => this.setStatus(`preview failed: ${m}`, true),
+    );
+    this.live = new LivePanel($(".live", this.root), this.viewport, () => this.doc, () => this.preview, (t: number) => this.followLive(t), () => this.saver.flush());
+    this.metrics = { editToPreviewMs: [], previewsApplied: 0, lastReport: null, fps: () => this.viewport.fps };
+    this.viewport.onFrame = () => this.drawFrame();
+    document.addEventListener("keydown", this.keys);
+    this.docChanged(true);
+    this.timeline.zoomToFit();
+    this.viewport.frame(doc.fleet.area?.points ?? [], false);
+    void this.loadAudio();
+  }
+
+  get doc(): Project {
+    return this.history.state;
+  }
+
+  destroy(): void {
+    document.removeEventListener("keydown", this.keys);
+    this.loader.cancel();
+    this.live.stop();
+    this.audioEl.pause();
+    this.viewport.renderer.setAnimationLoop(null);
+    this.viewport.renderer.dispose();
+  }
+
+  // ---- layout ----------------------------------------------------------------------------------------
+  private layout(host: HTMLElement): HTMLElement {
+    clear(host);
+    const btn = (label: string, testid: string, onClick: () => void, title = ""): HTMLButtonElement => {
+      const b = h("button", { "data-testid": testid, text: label, title });
+      b.onclick = onClick;
+      return b;
+    };
+    const bar = h(
+      "header",
+      { class: "bar" },
+      btn("◀ Projects", "home", () => void this.saver.flush().then(this.onHome)),
+      h("strong", { class: "name", "data-testid": "project-name", text: this.history.state.name }),
+      btn("Audio", "step-audio", () => this.openAudio()),
+      btn("Fleet", "step-fleet", () => this.openFleet()),
+      h("span", { class: "sep" }),
+      btn("▶", "play", () => this.transport.toggle(), "Play / stop (Space)"),
+      h("span", { class: "clock", "data-testid": "clock", text: "0:00.00" }),
+      btn("Loop", "loop", () => this.toggleLoop(), "Loop the selection (L)"),
+      btn("Marker", "marker", () => this.addMarker(), "Marker at the playhead (M)"),
+      h("span", { class: "sep" }),
+      btn("Fit", "zoom-fit", () => this.timeline.zoomToFit(), "Zoom to fit (F)"),
+      btn("−", "zoom-out", () => this.timeline.zoom(1 / 1.5), "Zoom out (−)"),
+      btn("+", "zoom-in", () => this.timeline.zoom(1.5), "Zoom in (+)"),
+      btn("Bands", "bands", () => this.timeline.toggleBands(), "Band energy lanes"),
+      btn("Top view", "top-view", () => this.viewport.frame(this.doc.fleet.area?.points ?? [], true)),
+      btn("3D view", "orbit-view", () => this.viewport.frame(this.doc.fleet.area?.points ?? [], false)),
+      h("span", { class: "sep" }),
+      btn("↶", "undo", () => this.undo(), "Undo (Ctrl+Z)"),
+      btn("↷", "redo", () => this.redo(), "Redo (Ctrl+Shift+Z, Ctrl+Y)"),
+      btn("Validate", "validate", () => void this.validate()),
+      btn("Live", "live-toggle", () => this.toggleLive()),
+      h("span", { class: "save", "data-testid": "save-state", text: "saved" }),
+      h("span", { class: "status", "data-testid": "status" }),
+    );
+    const conflict = h("div", { class: "conflict", "data-testid": "conflict", hidden: true });
+    const stage = h(
+      "div",
+      { class: "stage" },
+      h("div", { class: "viewport-host" }),
+      h("aside", { class: "side" }, h("section", { class: "violations", "data-testid": "violations" }), h("section", { class: "live", hidden: true })),
+    );
+    const root = h("div", { class: "studio" }, bar, conflict, stage, h("div", { class: "timeline-host" }), h("div", { class: "modal-host" }));
+    host.append(root);
+    return root;
+  }
+
+  private timelineHost(): ConstructorParameters<typeof Timeline>[0] {
+    return {
+      doc: () => this.doc,
+      selection: () => this.selection,
+      playheadS: () => this.transport.playheadS,
+      loop: () => this.transport.loop,
+      violatingClips: () => this.violatingClips(),
+      violationSpans: () => (this.report?.violations ?? []).map((v) => ({ t0: v.t_start_s, t1: v.t_end_s })),
+      edit: (d, label, key) => this.edit(d, label, key),
+      sealEdit: () => this.history.seal(),
+      select: (ids) => this.select(ids),
+      seek: (t) => this.seek(t),
+      newId: () => crypto.randomUUID(),
+    };
+  }
+
+  // ---- the document ----------------------------------------------------------------------------------
+  /** Every change to the project goes through here: undo step, autosave, preview. */
+  edit(doc: Project, label: string, key?: string): void {
+    if (doc === this.doc) return;
+    this.history.push(doc, label, key ?? null);
+    this.docChanged(false);
+  }
+
+  undo(): void {
+    if (this.history.undo() !== null) this.docChanged(false);
+  }
+
+  redo(): void {
+    if (this.history.redo() !== null) this.docChanged(false);
+  }
+
+  private docChanged(initial: boolean): void {
+    const doc = this.doc;
+    const live = new Set(allClips(doc).map((e) => e.clip.id));
+    this.selection = new Set([...this.selection].filter((id) => live.has(id)));
+    if (!initial) this.saver.schedule(doc);
+    this.transport.setDuration(doc.duration_s);
+    const key = `${doc.fleet.vessel_count}/${doc.fleet.hull_diameter_m ?? 0.5}`;
+    if (key !== this.fleetKey) {
+      this.fleetKey = key;
+      const naive = new URLSearchParams(location.search).get("layer") === "naive";
+      this.viewport.setFleet(doc.fleet.vessel_count, doc.fleet.hull_diameter_m ?? 0.5, naive);
+    }
+    this.viewport.setArea(doc.fleet.area?.points ?? [], doc.fleet.limits?.area_margin_m ?? 1);
+    this.pendingLatency = performance.now();
+    this.loader.request(doc, this.pendingLatency);
+    this.panel.show(this.selection);
+    this.timeline.invalidate();
+    $("[data-testid=project-name]", this.root).textContent = doc.name;
+  }
+
+  private select(ids: string[]): void {
+    this.selection = new Set(ids);
+    this.panel.show(this.selection);
+    this.timeline.invalidate();
+  }
+
+  private seek(t: number): void {
+    this.transport.seek(t);
+    this.timeline.invalidate();
+  }
+
+  // ---- preview and validation ------------------------------------------------------------------------
+  private applyPreview(r: PreviewResult): void {
+    this.preview = r.buffer;
+    this.setReport(r.packed.report);
+    this.metrics.previewsApplied++;
+    // The latency counts to the frame that shows it, not to the response.
+    requestAnimationFrame(() => {
+      this.metrics.editToPreviewMs.push(performance.now() - r.editedAtMs);
+      if (this.metrics.editToPreviewMs.length > 200) this.metrics.editToPreviewMs.shift();
+      this.root.dataset["previewed"] = String(this.metrics.previewsApplied);
+    });
+    this.setStatus(`preview ${Math.round(r.serverS * 1000)} ms on the planner`);
+  }
+
+  async validate(): Promise<void> {
+    this.setStatus("validating…");
+    try {
+      const report = ok(await api.planner.POST("/v1/validate", { body: { project: this.doc } }));
+      this.setReport(report);
+      this.setStatus(report.ok ? "valid: no violations" : `${report.violations.length} violation(s)`, !report.ok);
+    } catch (e) {
+      this.setStatus(`validation failed: ${String(e)}`, true);
+    }
+  }
+
+  private setReport(report: ValidationReport): void {
+    this.report = report;
+    this.metrics.lastReport = report;
+    this.timeline.invalidate();
+    this.renderViolations(report.violations);
+  }
+
+  private violatingClips(): Map<string, string> {
+    const out = new Map<string, string>();
+    for (const v of this.report?.violations ?? []) if (v.clip_id) out.set(v.clip_id, v.kind);
+    return out;
+  }
+
+  private renderViolations(vs: readonly Violation[]): void {
+    const box = $("[data-testid=violations]", this.root);
+    clear(box);
+    box.append(h("h3", { text: vs.length ? `Violations (${vs.length})` : "No violations" }));
+    const list = h("ol");
+    for (const v of vs.slice(0, 200)) {
+      const item = h("li", { class: `violation ${v.kind}`, "data-testid": "violation", text: `${v.kind} · ${v.vessel_ids.join(", ")} · ${formatTime(v.t_start_s)}–${formatTime(v.t_end_s)}: ${v.message}` });
+      item.onclick = () => {
+        this.seek(v.t_start_s);
+        if (v.clip_id) this.select([v.clip_id]);
+      };
+      list.append(item);
+    }
+    box.append(list);
+  }
+
+  /** Vessels in a violation at the playhead, by index. */
+  private flaggedAt(t: number): Set<number> {
+    const out = new Set<number>();
+    const ids = this.preview?.ids ?? [];
+    for (const v of this.report?.violations ?? []) {
+      if (t < v.t_start_s - 0.05 || t > v.t_end_s + 0.05) continue;
+      for (const id of v.vessel_ids) {
+        const j = ids.indexOf(id);
+        if (j >= 0) out.add(j);
+      }
+    }
+    return out;
+  }
+
+  private drawFrame(): void {
+    const t = this.transport.tick();
+    if (this.transport.playing) {
+      this.timeline.follow(t);
+      this.timeline.invalidate();
+    }
+    $("[data-testid=clock]", this.root).textContent = formatTime(t);
+    if (!this.preview) return;
+    this.preview.sample(t, this.frame);
+    this.flagged = this.flaggedAt(t);
+    this.viewport.drawFleet(this.frame, this.flagged);
+    this.root.dataset["flagged"] = String(this.flagged.size);
+  }
+
+  // ---- audio -----------------------------------------------------------------------------------------
+  private async loadAudio(): Promise<void> {
+    const ref = this.doc.audio;
+    if (!ref) {
+      this.timeline.setAudio(null);
+      this.transport.setAudio(null, 0);
+      return;
+    }
+    this.audioEl.src = `/api/audio/v1/audio/${ref.audio_id}/file`;
+    this.audioEl.preload = "auto";
+    this.transport.setAudio(this.audioEl, ref.offset_s ?? 0);
+    try {
+      this.audioRef = await loadAudioReference(ref.audio_id);
+      this.timeline.setAudio(this.audioRef);
+    } catch (e) {
+      this.setStatus(`audio analysis not available yet: ${String(e)}`, true);
+    }
+  }
+
+  // ---- transport helpers ------------------------------------------------------------------------------
+  private toggleLoop(): void {
+    if (this.transport.loop) this.transport.loop = null;
+    else {
+      const sel = allClips(this.doc).filter((e) => this.selection.has(e.clip.id));
+      if (!sel.length) return toast("Select clips to loop over them");
+      this.transport.loop = {
+        startS: Math.min(...sel.map((e) => e.clip.start_s)),
+        endS: Math.max(...sel.map((e) => e.clip.start_s + e.clip.duration_s)),
+      };
+    }
+    $("[data-testid=loop]", this.root).classList.toggle("on", this.transport.loop !== null);
+    this.timeline.invalidate();
+  }
+
+  private addMarker(): void {
+    const t = Math.round(this.transport.playheadS * 1000) / 1000;
+    const markers = this.doc.markers ?? [];
+    const label = `M${markers.length + 1}`;
+    this.edit(setMarkers(this.doc, [...markers, { t_s: t, label }]), "add marker");
+  }
+
+  // ---- keyboard --------------------------------------------------------------------------------------
+  private readonly keys = (e: KeyboardEvent): void => {
+    const target = e.target as HTMLElement;
+    if (target.closest("input, textarea, select, dialog")) return;
+    const mod = e.ctrlKey || e.metaKey;
+    const k = e.key.toLowerCase();
+    const handled = (): void => e.preventDefault();
+    if (mod && k === "z" && !e.shiftKey) return handled(), this.undo();
+    if ((mod && k === "z" && e.shiftKey) || (mod && k === "y")) return handled(), this.redo();
+    if (mod && k === "c") return handled(), void (this.clipboard = copyClips(this.doc, this.selection));
+    if (mod && k === "x") {
+      handled();
+      this.clipboard = copyClips(this.doc, this.selection);
+      return this.edit(deleteClips(this.doc, this.selection), "cut clips");
+    }
+    if (mod && k === "v") {
+      handled();
+      const r = pasteClips(this.doc, this.clipboard, this.transport.playheadS, () => crypto.randomUUID());
+      this.edit(r.doc, "paste clips");
+      return this.select(r.ids);
+    }
+    if (mod && k === "d") {
+      handled();
+      const r = duplicateClips(this.doc, this.selection, () => crypto.randomUUID());
+      this.edit(r.doc, "duplicate clips");
+      return this.select(r.ids);
+    }
+    if (mod && k === "a") return handled(), this.select(allClips(this.doc).map((c) => c.clip.id));
+    if (mod) return;
+    if (e.key === " ") return handled(), this.transport.toggle();
+    if (e.key === "Home") return handled(), this.seek(0);
+    if (e.key === "End") return handled(), this.seek(this.doc.duration_s);
+    if (e.key === "Delete" || e.key === "Backspace") return handled(), this.edit(deleteClips(this.doc, this.selection), "delete clips");
+    if (e.key === "+" || e.key === "=") return handled(), this.timeline.zoom(1.5);
+    if (e.key === "-" || e.key === "_") return handled(), this.timeline.zoom(1 / 1.5);
+    if (k === "f") return handled(), this.timeline.zoomToFit();
+    if (k === "l") return handled(), this.toggleLoop();
+    if (k === "m") return handled(), this.addMarker();
+    if (e.key === "Escape") return this.select([]);
+  };
+
+  // ---- saving ----------------------------------------------------------------------------------------
+  private showSave(s: AutoSaver): void {
+    const label: Record<SaveState, string> = { saved: "saved", dirty: "unsaved", saving: "saving…", conflict: "conflict", error: "save failed" };
+    const el = $("[data-testid=save-state]", this.root);
+    el.textContent = s.state === "error" ? `save failed: ${s.lastError}` : label[s.state];
+    el.className = `save ${s.state}`;
+    const box = $("[data-testid=conflict]", this.root);
+    box.hidden = s.state !== "conflict";
+    if (s.state !== "conflict" || !s.conflict) return;
+    clear(box);
+    const theirs = h("button", { "data-testid": "conflict-theirs", text: "Load their version" });
+    const mine = h("button", { class: "danger", "data-testid": "conflict-mine", text: "Keep mine (overwrite theirs)" });
+    theirs.onclick = () =>
+      void s.resolve(false, this.doc).then((doc) => {
+        if (!doc) return;
+        this.history.reset(doc);
+        this.docChanged(true);
+      });
+    mine.onclick = () =>
+      void confirmAction("Overwrite the other version?", `Revision r${s.conflict?.theirRevision} will be replaced by your edits.`, "Overwrite").then((yes) => {
+        if (yes) void s.resolve(true, this.doc);
+      });
+    box.append(h("span", { text: `This project was saved elsewhere (revision r${s.conflict.theirRevision}) while you edited. Your edits are kept here, unsaved.` }), theirs, mine);
+  }
+
+  private setStatus(text: string, bad = false): void {
+    const el = $("[data-testid=status]", this.root);
+    el.textContent = text;
+    el.classList.toggle("bad", bad);
+  }
+
+  // ---- steps -----------------------------------------------------------------------------------------
+  openAudio(): void {
+    new AudioStep($(".modal-host", this.root), this.doc, (doc) => {
+      this.edit(doc, "set audio");
+      void this.loadAudio();
+    });
+  }
+
+  openFleet(): void {
+    new FleetSetup($(".modal-host", this.root), this.doc, this.viewport, (doc) => {
+      this.edit(doc, "fleet setup");
+      this.viewport.frame(doc.fleet.area?.points ?? [], false);
+    });
+  }
+
+  private toggleLive(): void {
+    const box = $(".live", this.root);
+    box.hidden = !box.hidden;
+    $("[data-testid=live-toggle]", this.root).classList.toggle("on", !box.hidden);
+    if (box.hidden) this.live.stop();
+    else this.live.start();
+  }
+
+  /** During a show the playhead follows the fleet's show time. */
+  private followLive(showTimeS: number): void {
+    if (!this.transport.playing) this.transport.seek(showTimeS);
+    this.timeline.invalidate();
+  }
+
+  // ---- for tests and the benchmark ---------------------------------------------------------------------
+  viewportPoint(xM: number, yM: number): { x: number; y: number } {
+    return this.viewport.project({ x_m: xM, y_m: yM });
+  }
+
+  beatTimes(): number[] {
+    return this.audioRef?.beatsS.map((t) => t + (this.doc.audio?.offset_s ?? 0)) ?? [];
+  }
+
+  /** Every rhythm time a clip edge can snap to [s; show time]. */
+  rhythmTimes(): number[] {
+    const r = this.audioRef;
+    const off = this.doc.audio?.offset_s ?? 0;
+    return r ? [...r.beatsS, ...r.barsS, ...r.onsetsS, ...r.sectionsS].map((t) => t + off) : [];
+  }
+
+  pxPerS(): number {
+    return this.timeline.timeScale.pxPerS;
+  }
+
+  seekTo(tS: number): void {
+    this.seek(tS);
+  }
+
+  refreshPreview(): void {
+    this.loader.request(this.doc);
+  }
+
+  violatingClipIds(): string[] {
+    return [...this.violatingClips().keys()];
+  }
+
+  /** Replace the document as if edited (the benchmark loads its show this way). */
+  load(doc: Project): void {
+    this.edit(doc, "load");
+  }
+
+  /** For tests: where a clip sits on screen. */
+  clipRect(id: string): DOMRect | null {
+    return this.timeline.clipRect(id);
+  }
+
+  pointAt(track: Parameters<Timeline["pointAt"]>[0], tS: number): { x: number; y: number } {
+    return this.timeline.pointAt(track, tS);
+  }
+}
+
+export async function confirmDelete(name: string): Promise<boolean> {
+  return confirmAction("Delete project?", `“${name}” and its history will be removed.`, "Delete");
+}

@@ -1,0 +1,93 @@
+/** The compiled preview held in the browser: packed arrays from POST /v1/preview/packed, sampled at any show
+ *  time without allocation (the viewport calls this every frame). */
+
+import type { Schemas } from "../api/client";
+
+export type PreviewPacked = Schemas<"planner">["PreviewPacked"];
+export type ValidationReport = Schemas<"planner">["ValidationReport"];
+
+/** One frame of the fleet, reused between calls. */
+export interface FleetFrame {
+  n: number;
+  /** Per vessel: east, north [m; local ENU], heading [rad; ENU], jet height [m]. */
+  motion: Float32Array;
+  /** Per vessel: 3 zones × r, g, b [0–255]. */
+  rgb: Uint8Array;
+}
+
+/** Standard or URL-safe base64 (pydantic writes the URL-safe alphabet), padded or not. */
+export function decodeBase64(b64: string): Uint8Array {
+  const std = b64.replace(/-/g, "+").replace(/_/g, "/");
+  const bin = atob(std.padEnd(std.length + ((4 - (std.length % 4)) % 4), "="));
+  const out = new Uint8Array(bin.length);
+  for (let i = 0; i < bin.length; i++) out[i] = bin.charCodeAt(i);
+  return out;
+}
+
+export class PreviewBuffer {
+  readonly n: number;
+  readonly samples: number;
+  readonly t0S: number;
+  readonly rateHz: number;
+  readonly ids: string[];
+  private readonly motion: Float32Array;
+  private readonly rgb: Uint8Array;
+
+  constructor(p: PreviewPacked) {
+    this.ids = p.vessel_ids;
+    this.n = p.vessel_ids.length;
+    this.samples = p.n_samples;
+    this.t0S = p.t0_s;
+    this.rateHz = p.rate_hz;
+    const m = decodeBase64(p.motion.data);
+    this.motion = new Float32Array(m.buffer, m.byteOffset, m.byteLength / 4);
+    this.rgb = decodeBase64(p.rgb.data);
+    if (this.motion.length !== this.samples * this.n * 4 || this.rgb.length !== this.samples * this.n * 9) {
+      throw new Error("preview arrays do not match their shape");
+    }
+  }
+
+  get endS(): number {
+    return this.t0S + (this.samples - 1) / this.rateHz;
+  }
+
+  covers(tS: number): boolean {
+    return tS >= this.t0S - 1e-6 && tS <= this.endS + 1e-6;
+  }
+
+  /** Write the fleet at `tS` [s; show time] into `out`: motion linearly interpolated, lights held. */
+  sample(tS: number, out: FleetFrame): void {
+    const n = this.n;
+    if (out.motion.length < n * 4) out.motion = new Float32Array(n * 4);
+    if (out.rgb.length < n * 9) out.rgb = new Uint8Array(n * 9);
+    out.n = n;
+    if (this.samples === 0) return;
+    const f = Math.min(Math.max((tS - this.t0S) * this.rateHz, 0), this.samples - 1);
+    const k = Math.floor(f);
+    const k1 = Math.min(k + 1, this.samples - 1);
+    const a = f - k;
+    const m = this.motion;
+    for (let j = 0; j < n; j++) {
+      const i0 = (k * n + j) * 4;
+      const i1 = (k1 * n + j) * 4;
+      for (let c = 0; c < 4; c++) {
+        const v0 = m[i0 + c] as number;
+        const v1 = m[i1 + c] as number;
+        out.motion[j * 4 + c] = c === 2 ? lerpAngle(v0, v1, a) : v0 + (v1 - v0) * a;
+      }
+    }
+    const kr = Math.round(f);
+    out.rgb.set(this.rgb.subarray(kr * n * 9, (kr + 1) * n * 9));
+  }
+}
+
+function lerpAngle(a: number, b: number, t: number): number {
+  let d = b - a;
+  while (d > Math.PI) d -= 2 * Math.PI;
+  while (d < -Math.PI) d += 2 * Math.PI;
+  return a + d * t;
+}
+
+export function emptyFrame(): FleetFrame {
+  return { n: 0, motion: new Float32Array(0), rgb: new Uint8Array(0) };
+}

@@ -1,0 +1,198 @@
+/** The 3D viewport: water, the show area, the fleet layer, the live overlay; orbit controls that keep the
+ *  camera above the water, a top-down view, and picking on the water plane (for drawing the show area). */
+
+import * as THREE from "three";
+import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
+import type { FleetFrame } from "../preview/buffer";
+import { ActualFleet, InstancedFleet, type FleetLayer } from "./layers";
+import { NaiveFleet } from "./naive-layer";
+
+export interface EnuPoint {
+  x_m: number;
+  y_m: number;
+}
+
+export class Viewport {
+  readonly renderer: THREE.WebGLRenderer;
+  readonly scene = new THREE.Scene();
+  readonly camera = new THREE.PerspectiveCamera(45, 1, 0.1, 5000);
+  readonly controls: OrbitControls;
+  private fleet: FleetLayer | null = null;
+  private actual: ActualFleet | null = null;
+  private readonly area = new THREE.Group();
+  private readonly draft = new THREE.Group();
+  private frames = 0;
+  private fpsWindowStart = performance.now();
+  fps = 0;
+  /** Called once per animation frame before drawing; the Studio samples the preview here. */
+  onFrame: (nowMs: number) => void = () => {};
+
+  constructor(readonly host: HTMLElement) {
+    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    this.renderer.domElement.dataset["testid"] = "viewport";
+    host.append(this.renderer.domElement);
+    this.scene.background = new THREE.Color(0x050a12);
+    this.scene.fog = new THREE.Fog(0x050a12, 120, 600);
+    this.scene.add(new THREE.HemisphereLight(0x9fb8ff, 0x0a1420, 0.9));
+    const sun = new THREE.DirectionalLight(0xffffff, 0.6);
+    sun.position.set(30, 60, 20);
+    this.scene.add(sun, this.water(), this.area, this.draft);
+    this.camera.position.set(0, 45, 60);
+    this.controls = new OrbitControls(this.camera, this.renderer.domElement);
+    this.controls.maxPolarAngle = Math.PI / 2 - 0.06; // never under the water
+    this.controls.minDistance = 2;
+    this.controls.maxDistance = 1500;
+    this.controls.enableDamping = true;
+    new ResizeObserver(() => this.resize()).observe(host);
+    this.resize();
+    this.renderer.setAnimationLoop((t) => this.tick(t));
+  }
+
+  private water(): THREE.Mesh {
+    const geo = new THREE.PlaneGeometry(4000, 4000).rotateX(-Math.PI / 2);
+    const water = new THREE.Mesh(geo, new THREE.MeshStandardMaterial({ color: 0x0b2a44, roughness: 0.35, metalness: 0.1 }));
+    water.name = "water";
+    const grid = new THREE.GridHelper(400, 40, 0x1d4466, 0x123350);
+    grid.position.y = 0.01;
+    water.add(grid);
+    return water;
+  }
+
+  private resize(): void {
+    const w = Math.max(1, this.host.clientWidth);
+    const hgt = Math.max(1, this.host.clientHeight);
+    this.renderer.setSize(w, hgt, false);
+    this.renderer.domElement.style.width = `${w}px`;
+    this.renderer.domElement.style.height = `${hgt}px`;
+    this.camera.aspect = w / hgt;
+    this.camera.updateProjectionMatrix();
+  }
+
+  private tick(t: number): void {
+    this.onFrame(t);
+    this.controls.update();
+    this.renderer.render(this.scene, this.camera);
+    this.frames++;
+    if (t - this.fpsWindowStart >= 1000) {
+      this.fps = (this.frames * 1000) / (t - this.fpsWindowStart);
+      this.frames = 0;
+      this.fpsWindowStart = t;
+    }
+  }
+
+  /** Rebuild the fleet for a vessel count and hull; `naive` is the benchmark's reference layer. */
+  setFleet(capacity: number, hullDiameterM: number, naive = false): void {
+    if (this.fleet) {
+      this.scene.remove(this.fleet.group);
+      this.fleet.dispose();
+    }
+    this.fleet = naive ? new NaiveFleet(capacity, hullDiameterM) : new InstancedFleet(capacity, hullDiameterM);
+    this.scene.add(this.fleet.group);
+    if (this.actual) this.scene.remove(this.actual.group);
+    this.actual = new ActualFleet(capacity, hullDiameterM);
+    this.actual.group.visible = false;
+    this.scene.add(this.actual.group);
+  }
+
+  drawFleet(frame: FleetFrame, flagged: ReadonlySet<number>): void {
+    this.fleet?.update(frame, flagged);
+  }
+
+  drawActual(actual: Float32Array, expected: Float32Array, n: number): void {
+    if (!this.actual) return;
+    this.actual.group.visible = n > 0;
+    this.actual.update(actual, expected, n);
+  }
+
+  setArea(points: readonly EnuPoint[], marginM: number): void {
+    this.area.clear();
+    if (points.length < 2) return;
+    const line = (pts: readonly EnuPoint[], color: number, dashed: boolean): THREE.Line => {
+      const geo = new THREE.BufferGeometry().setFromPoints(pts.map((p) => new THREE.Vector3(p.x_m, 0.03, -p.y_m)));
+      const mat = dashed ? new THREE.LineDashedMaterial({ color, dashSize: 1, gapSize: 0.7 }) : new THREE.LineBasicMaterial({ color });
+      const l = new THREE.LineLoop(geo, mat);
+      if (dashed) l.computeLineDistances();
+      return l;
+    };
+    this.area.add(line(points, 0x49d1ff, false));
+    if (marginM > 0) this.area.add(line(inset(points, marginM), 0x2a7fa8, true));
+  }
+
+  /** The polygon being drawn, vertices as dots. */
+  setDraft(points: readonly EnuPoint[]): void {
+    this.draft.clear();
+    for (const p of points) {
+      const dot = new THREE.Mesh(new THREE.SphereGeometry(0.6, 12, 8), new THREE.MeshBasicMaterial({ color: 0xfff27a }));
+      dot.position.set(p.x_m, 0.2, -p.y_m);
+      this.draft.add(dot);
+    }
+    if (points.length >= 2) {
+      const geo = new THREE.BufferGeometry().setFromPoints(points.map((p) => new THREE.Vector3(p.x_m, 0.05, -p.y_m)));
+      this.draft.add(new THREE.Line(geo, new THREE.LineBasicMaterial({ color: 0xfff27a })));
+    }
+  }
+
+  /** The water-plane point under a client position [m; local ENU], or null above the horizon. */
+  pick(clientX: number, clientY: number): EnuPoint | null {
+    const r = this.renderer.domElement.getBoundingClientRect();
+    const ndc = new THREE.Vector2(((clientX - r.left) / r.width) * 2 - 1, -((clientY - r.top) / r.height) * 2 + 1);
+    const ray = new THREE.Raycaster();
+    ray.setFromCamera(ndc, this.camera);
+    const hit = new THREE.Vector3();
+    if (!ray.ray.intersectPlane(new THREE.Plane(new THREE.Vector3(0, 1, 0), 0), hit)) return null;
+    return { x_m: Math.round(hit.x * 10) / 10, y_m: Math.round(-hit.z * 10) / 10 };
+  }
+
+  /** Client position of an ENU point on the water (for badges and tests). */
+  project(p: EnuPoint, heightM = 0): { x: number; y: number } {
+    const v = new THREE.Vector3(p.x_m, heightM, -p.y_m).project(this.camera);
+    const r = this.renderer.domElement.getBoundingClientRect();
+    return { x: r.left + ((v.x + 1) / 2) * r.width, y: r.top + ((1 - v.y) / 2) * r.height };
+  }
+
+  /** Frame the area: from above (top-down) or at an angle. */
+  frame(points: readonly EnuPoint[], topDown: boolean): void {
+    const xs = points.map((p) => p.x_m);
+    const ys = points.map((p) => p.y_m);
+    const cx = xs.length ? (Math.min(...xs) + Math.max(...xs)) / 2 : 0;
+    const cy = ys.length ? (Math.min(...ys) + Math.max(...ys)) / 2 : 0;
+    const span = Math.max(20, ...(xs.length ? [Math.max(...xs) - Math.min(...xs), Math.max(...ys) - Math.min(...ys)] : [40]));
+    const dist = span / (2 * Math.tan((this.camera.fov * Math.PI) / 360)) * 1.15;
+    this.controls.target.set(cx, 0, -cy);
+    if (topDown) this.camera.position.set(cx, dist, -cy + 0.001);
+    else this.camera.position.set(cx, dist * 0.6, -cy + dist * 0.75);
+    this.camera.lookAt(this.controls.target);
+    this.controls.update();
+  }
+}
+
+/** A polygon shrunk by `d` [m] (vertex offset along the bisectors; fine for the convex-ish show areas). */
+function inset(points: readonly EnuPoint[], d: number): EnuPoint[] {
+  const n = points.length;
+  let area = 0;
+  for (let i = 0; i < n; i++) {
+    const a = points[i] as EnuPoint;
+    const b = points[(i + 1) % n] as EnuPoint;
+    area += a.x_m * b.y_m - b.x_m * a.y_m;
+  }
+  const sign = area > 0 ? 1 : -1;
+  return points.map((p, i) => {
+    const prev = points[(i - 1 + n) % n] as EnuPoint;
+    const next = points[(i + 1) % n] as EnuPoint;
+    const n1 = normal(prev, p, sign);
+    const n2 = normal(p, next, sign);
+    const bx = n1.x + n2.x;
+    const by = n1.y + n2.y;
+    const len = Math.hypot(bx, by) || 1;
+    const cos = (bx * n1.x + by * n1.y) / len || 1;
+    return { x_m: p.x_m + (bx / len) * (d / cos), y_m: p.y_m + (by / len) * (d / cos) };
+  });
+}
+
+function normal(a: EnuPoint, b: EnuPoint, sign: number): { x: number; y: number } {
+  const dx = b.x_m - a.x_m;
+  const dy = b.y_m - a.y_m;
+  const len = Math.hypot(dx, dy) || 1;
+  return { x: (-dy / len) * sign, y: (dx / len) * sign };
+}
