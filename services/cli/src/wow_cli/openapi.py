@@ -19,10 +19,19 @@ DEFAULT_DIR = Path("web/src/api/openapi")
 
 
 def service_openapi(module: str, env_prefix: str) -> dict[str, Any]:
-    """The OpenAPI document of one service's app, built with dev settings (nothing is started)."""
-    os.environ.setdefault(f"{env_prefix}DEV_MODE", "true")
-    app = importlib.import_module(f"{module}.app").create_app()
-    doc: dict[str, Any] = app.openapi()
+    """The OpenAPI document of one service's app, built with dev settings (nothing is started). The env
+    var is restored afterwards: the process (a test run) must not inherit dev mode."""
+    key = f"{env_prefix}DEV_MODE"
+    saved = os.environ.get(key)
+    os.environ[key] = "true"
+    try:
+        app = importlib.import_module(f"{module}.app").create_app()
+        doc: dict[str, Any] = app.openapi()
+    finally:
+        if saved is None:
+            os.environ.pop(key, None)
+        else:
+            os.environ[key] = saved
     return doc
 
 
