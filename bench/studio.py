@@ -9,11 +9,7 @@
 
 from __future__ import annotations
 
-import os
-import signal
 import statistics
-import subprocess
-import sys
 import tempfile
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -22,31 +18,19 @@ from typing import Any
 
 import httpx
 from wow_cli.stack.credentials import load_or_create
-from wow_cli.stack.ports import free_port
 
 from bench.common import report
 from bench.compile import bench_project
 from tests.support.browser import chromium
+from tests.support.stack import wow_up
 
 EDITS = 15
 
 
 @contextmanager
 def stack() -> Iterator[tuple[str, str]]:
-    with tempfile.TemporaryDirectory() as tmp:
-        data = Path(tmp) / "wow"
-        cmd = [sys.executable, "-m", "wow_cli", "up", "--data-dir", str(data), "--port", str(free_port())]
-        proc = subprocess.Popen(
-            cmd, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, start_new_session=True
-        )
-        try:
-            assert proc.stdout is not None
-            line = proc.stdout.readline().decode()
-            assert line.startswith("WOW_READY"), line
-            yield line.split()[1], load_or_create(data / "credentials.json").api_token
-        finally:
-            os.killpg(proc.pid, signal.SIGINT)
-            proc.wait(60)
+    with tempfile.TemporaryDirectory() as tmp, wow_up(Path(tmp) / "wow") as url:
+        yield url, load_or_create(Path(tmp) / "wow" / "credentials.json").api_token
 
 
 def _store(base: str, token: str, n: int) -> str:
@@ -65,7 +49,7 @@ EDIT_JS = """async (k) => {
   const t0 = performance.now();
   while (s.metrics.previewsApplied === before) await new Promise(r => setTimeout(r, 2));
   await new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
-  return s.metrics.editToPreviewMs.at(-1);
+  return [s.metrics.editToPreviewMs.at(-1), s.metrics.serverMs.at(-1)];
 }"""
 
 REFERENCE_JS = """async (k) => {
@@ -92,7 +76,9 @@ def _open(browser: Any, base: str, token: str, pid: str, query: str = "") -> Any
 def edit_to_preview(browser: Any, base: str, token: str) -> dict[str, object]:
     page = _open(browser, base, token, _store(base, token, 24))
     page.evaluate(EDIT_JS, 0)  # warm the planner's render cache
-    ours = [float(page.evaluate(EDIT_JS, k)) / 1000 for k in range(1, EDITS + 1)]
+    runs = [page.evaluate(EDIT_JS, k) for k in range(1, EDITS + 1)]
+    ours = [float(total) / 1000 for total, _ in runs]
+    server = [float(s) / 1000 for _, s in runs]
     ref = [float(page.evaluate(REFERENCE_JS, k)[0]) / 1000 for k in range(1, 6)]
     page.close()
     return report(
@@ -100,6 +86,7 @@ def edit_to_preview(browser: Any, base: str, token: str) -> dict[str, object]:
         statistics.median(ours),
         statistics.median(ref),
         p90_s=round(sorted(ours)[int(0.9 * len(ours))], 4),
+        planner_render_median_s=round(statistics.median(server), 4),
         goal="<= 0.3 s",
     )
 

@@ -9,8 +9,6 @@ back), one is darkened by the operator, and then the whole fleet is aborted.
 
 from __future__ import annotations
 
-import os
-import signal
 import subprocess
 import sys
 import time
@@ -22,7 +20,6 @@ import httpx
 import pytest
 from pydantic import BaseModel
 from wow_cli.stack.info import read_stack
-from wow_cli.stack.ports import free_port
 from wow_proto.events import AlertFlag
 from wow_proto.fleet import AlertLog, FleetView, RunReport, VesselView
 from wow_proto.operator import (
@@ -36,6 +33,8 @@ from wow_proto.operator import (
 from wow_proto.telemetry import VesselFault, VesselMode
 from wow_proto.timebase import gps_from_unix
 
+from tests.support.stack import wow_up
+
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
 VESSELS = 8
 M = TypeVar("M", bound=BaseModel)
@@ -44,40 +43,9 @@ M = TypeVar("M", bound=BaseModel)
 @pytest.fixture(scope="module")
 def stack(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Path]:
     data = tmp_path_factory.mktemp("e2e") / "wow"
-    log = (data.parent / "up.log").open("wb")
-    proc = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "wow_cli",
-            "up",
-            "--vessels",
-            str(VESSELS),
-            "--scenario",
-            "lake-moderate",
-            "--data-dir",
-            str(data),
-            "--port",
-            str(free_port()),
-        ],
-        stdout=subprocess.PIPE,
-        stderr=log,
-        start_new_session=True,
-    )
-    try:
-        assert proc.stdout is not None
-        line = proc.stdout.readline().decode()
-        assert line.startswith("WOW_READY"), (data.parent / "up.log").read_text()[-3000:]
+    args = ("--vessels", str(VESSELS), "--scenario", "lake-moderate")
+    with wow_up(data, *args, log=data.parent / "up.log"):
         yield data
-    finally:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(60)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-        log.close()
-        if proc.stdout is not None:
-            proc.stdout.close()
 
 
 def wow(data: Path, *args: str, timeout_s: float = 300) -> str:

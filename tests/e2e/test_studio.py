@@ -5,11 +5,7 @@ the simulated fleet and see live positions."""
 
 from __future__ import annotations
 
-import os
 import re
-import signal
-import subprocess
-import sys
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -19,10 +15,10 @@ import numpy as np
 import pytest
 from playwright.sync_api import Browser, Page
 from wow_cli.stack.credentials import load_or_create
-from wow_cli.stack.ports import free_port
 
 from tests.support.audio import write_click_track
 from tests.support.browser import chromium
+from tests.support.stack import wow_up
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
 ROOT = Path(__file__).resolve().parents[2]
@@ -34,25 +30,8 @@ def studio_url(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     if not (ROOT / "web" / "dist" / "index.html").exists():
         pytest.fail("web/dist is not built: run deploy/scripts/bootstrap.sh")
     data = tmp_path_factory.mktemp("studio") / "wow"
-    log = (data.parent / "up.log").open("wb")
-    cmd = [sys.executable, "-m", "wow_cli", "up", "--vessels", "4", "--scenario", "calm"]
-    cmd += ["--data-dir", str(data), "--port", str(free_port())]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=log, start_new_session=True)
-    try:
-        assert proc.stdout is not None
-        line = proc.stdout.readline().decode()
-        assert line.startswith("WOW_READY"), (data.parent / "up.log").read_text()[-3000:]
-        token = load_or_create(data / "credentials.json").api_token
-        yield f"{line.split()[1]}#token={token}"
-    finally:
-        os.killpg(proc.pid, signal.SIGINT)
-        try:
-            proc.wait(60)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-        log.close()
-        if proc.stdout is not None:
-            proc.stdout.close()
+    with wow_up(data, "--vessels", "4", "--scenario", "calm", log=data.parent / "up.log") as url:
+        yield f"{url}#token={load_or_create(data / 'credentials.json').api_token}"
 
 
 @pytest.fixture(scope="module")

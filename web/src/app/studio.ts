@@ -33,6 +33,8 @@ type Violation = Schemas<"planner">["Violation"];
 /** What tests and the benchmark read: edit → preview latencies and the frame rate. */
 export interface StudioMetrics {
   editToPreviewMs: number[];
+  /** The planner's render time for each of those previews [ms]. */
+  serverMs: number[];
   previewsApplied: number;
   lastReport: ValidationReport | null;
   fps: () => number;
@@ -51,7 +53,6 @@ export class Studio {
   private readonly loader: PreviewLoader;
   private readonly live: LivePanel;
   private preview: PreviewBuffer | null = null;
-  private pendingLatency: number | null = null;
   private report: ValidationReport | null = null;
   private readonly frame = emptyFrame();
   private flagged = new Set<number>();
@@ -59,6 +60,12 @@ export class Studio {
   private readonly root: HTMLElement;
   private fleetKey = "";
   private audioRef: AudioReference | null = null;
+  private violationSpans: { t0: number; t1: number; vessels: number[] }[] = [];
+  private readonly clockEl: HTMLElement;
+  private drawn: { t: number; preview: PreviewBuffer | null; report: ValidationReport | null } = { t: NaN, preview: null, report: null };
+  private previewEditedAtMs: number | null = null;
+  private previewServerS = 0;
+  private clockT = NaN;
 
   constructor(
     host: HTMLElement,
@@ -70,6 +77,7 @@ export class Studio {
     this.transport = new Transport(doc.duration_s);
     this.saver = new AutoSaver(revision, (s) => this.showSave(s));
     this.root = this.layout(host);
+    this.clockEl = $("[data-testid=clock]", this.root);
     this.viewport = new Viewport($(".viewport-host", this.root));
     this.timeline = new Timeline(this.timelineHost(), $(".timeline-host", this.root));
     this.panel = new ClipPanel(this.root, (d, label) => this.edit(d, label), () => this.doc);
@@ -78,8 +86,9 @@ export class Studio {
       (m) => this.setStatus(`preview failed: ${m}`, true),
     );
     this.live = new LivePanel($(".live", this.root), this.viewport, () => this.doc, () => this.preview, (t: number) => this.followLive(t), () => this.saver.flush());
-    this.metrics = { editToPreviewMs: [], previewsApplied: 0, lastReport: null, fps: () => this.viewport.fps };
+    this.metrics = { editToPreviewMs: [], serverMs: [], previewsApplied: 0, lastReport: null, fps: () => this.viewport.fps };
     this.viewport.onFrame = () => this.drawFrame();
+    this.viewport.onRendered = () => this.afterRender();
     document.addEventListener("keydown", this.keys);
     this.docChanged(true);
     this.timeline.zoomToFit();
@@ -192,8 +201,7 @@ export class Studio {
       this.viewport.setFleet(doc.fleet.vessel_count, doc.fleet.hull_diameter_m ?? 0.5, naive);
     }
     this.viewport.setArea(doc.fleet.area?.points ?? [], doc.fleet.limits?.area_margin_m ?? 1);
-    this.pendingLatency = performance.now();
-    this.loader.request(doc, this.pendingLatency);
+    this.loader.request(doc);
     this.panel.show(this.selection);
     this.timeline.invalidate();
     $("[data-testid=project-name]", this.root).textContent = doc.name;
@@ -213,14 +221,10 @@ export class Studio {
   // ---- preview and validation ------------------------------------------------------------------------
   private applyPreview(r: PreviewResult): void {
     this.preview = r.buffer;
+    this.previewEditedAtMs = r.editedAtMs;
+    this.previewServerS = r.serverS;
     this.setReport(r.packed.report);
     this.metrics.previewsApplied++;
-    // The latency counts to the frame that shows it, not to the response.
-    requestAnimationFrame(() => {
-      this.metrics.editToPreviewMs.push(performance.now() - r.editedAtMs);
-      if (this.metrics.editToPreviewMs.length > 200) this.metrics.editToPreviewMs.shift();
-      this.root.dataset["previewed"] = String(this.metrics.previewsApplied);
-    });
     this.setStatus(`preview ${Math.round(r.serverS * 1000)} ms on the planner`);
   }
 
@@ -238,6 +242,7 @@ export class Studio {
   private setReport(report: ValidationReport): void {
     this.report = report;
     this.metrics.lastReport = report;
+    this.indexViolations();
     this.timeline.invalidate();
     this.renderViolations(report.violations);
   }
@@ -264,17 +269,20 @@ export class Studio {
     box.append(list);
   }
 
+  /** Violations as vessel indices of the preview, rebuilt when either changes (not every frame). */
+  private indexViolations(): void {
+    const index = new Map((this.preview?.ids ?? []).map((id, j) => [id, j]));
+    this.violationSpans = (this.report?.violations ?? []).map((v) => ({
+      t0: v.t_start_s - 0.05,
+      t1: v.t_end_s + 0.05,
+      vessels: v.vessel_ids.map((id) => index.get(id) ?? -1).filter((j) => j >= 0),
+    }));
+  }
+
   /** Vessels in a violation at the playhead, by index. */
   private flaggedAt(t: number): Set<number> {
     const out = new Set<number>();
-    const ids = this.preview?.ids ?? [];
-    for (const v of this.report?.violations ?? []) {
-      if (t < v.t_start_s - 0.05 || t > v.t_end_s + 0.05) continue;
-      for (const id of v.vessel_ids) {
-        const j = ids.indexOf(id);
-        if (j >= 0) out.add(j);
-      }
-    }
+    for (const v of this.violationSpans) if (t >= v.t0 && t <= v.t1) for (const j of v.vessels) out.add(j);
     return out;
   }
 
@@ -284,12 +292,28 @@ export class Studio {
       this.timeline.follow(t);
       this.timeline.invalidate();
     }
-    $("[data-testid=clock]", this.root).textContent = formatTime(t);
-    if (!this.preview) return;
+    if (t !== this.clockT) {
+      this.clockT = t;
+      this.clockEl.textContent = formatTime(t);
+    }
+    if (!this.preview || (t === this.drawn.t && this.preview === this.drawn.preview && this.report === this.drawn.report)) return;
     this.preview.sample(t, this.frame);
     this.flagged = this.flaggedAt(t);
     this.viewport.drawFleet(this.frame, this.flagged);
     this.root.dataset["flagged"] = String(this.flagged.size);
+    this.drawn = { t, preview: this.preview, report: this.report };
+  }
+
+  /** The latency counts to the first frame drawn with the new preview, not to the response. */
+  private afterRender(): void {
+    const edited = this.previewEditedAtMs;
+    if (edited === null || this.drawn.preview !== this.preview) return;
+    this.previewEditedAtMs = null;
+    const m = this.metrics;
+    m.editToPreviewMs.push(performance.now() - edited);
+    m.serverMs.push(this.previewServerS * 1000);
+    for (const a of [m.editToPreviewMs, m.serverMs]) if (a.length > 200) a.shift();
+    this.root.dataset["previewed"] = String(m.previewsApplied);
   }
 
   // ---- audio -----------------------------------------------------------------------------------------

@@ -17,6 +17,15 @@ export interface FleetFrame {
 
 /** Standard or URL-safe base64 (pydantic writes the URL-safe alphabet), padded or not. */
 export function decodeBase64(b64: string): Uint8Array {
+  // Native where the browser has it (Chromium ≥ 140): megabytes decode in a few milliseconds.
+  const native = (Uint8Array as unknown as { fromBase64?: (s: string, o: { alphabet: string }) => Uint8Array }).fromBase64;
+  if (native) {
+    try {
+      return native(b64, { alphabet: "base64url" });
+    } catch {
+      // fall through to the portable path (e.g. a standard-alphabet string)
+    }
+  }
   const std = b64.replace(/-/g, "+").replace(/_/g, "/");
   const bin = atob(std.padEnd(std.length + ((4 - (std.length % 4)) % 4), "="));
   const out = new Uint8Array(bin.length);

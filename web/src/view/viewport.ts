@@ -24,8 +24,14 @@ export class Viewport {
   private frames = 0;
   private fpsWindowStart = performance.now();
   fps = 0;
-  /** Called once per animation frame before drawing; the Studio samples the preview here. */
+  /** Called once per animation frame; the Studio samples the preview here and calls invalidate() when
+   *  the scene changed. */
   onFrame: (nowMs: number) => void = () => {};
+  /** Called after a frame was drawn. */
+  onRendered: () => void = () => {};
+  /** Draw only when something changed: a still scene costs nothing, which on software GL is the
+   *  difference between an idle page and a busy one. */
+  private dirty = true;
 
   constructor(readonly host: HTMLElement) {
     this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
@@ -44,6 +50,7 @@ export class Viewport {
     this.controls.minDistance = 2;
     this.controls.maxDistance = 1500;
     this.controls.enableDamping = true;
+    this.controls.addEventListener("change", () => this.invalidate());
     new ResizeObserver(() => this.resize()).observe(host);
     this.resize();
     this.renderer.setAnimationLoop((t) => this.tick(t));
@@ -60,6 +67,7 @@ export class Viewport {
   }
 
   private resize(): void {
+    this.invalidate();
     const w = Math.max(1, this.host.clientWidth);
     const hgt = Math.max(1, this.host.clientHeight);
     this.renderer.setSize(w, hgt, false);
@@ -69,10 +77,17 @@ export class Viewport {
     this.camera.updateProjectionMatrix();
   }
 
+  invalidate(): void {
+    this.dirty = true;
+  }
+
   private tick(t: number): void {
     this.onFrame(t);
-    this.controls.update();
+    this.controls.update(); // damping: emits "change" while the camera is still moving
+    if (!this.dirty) return;
+    this.dirty = false;
     this.renderer.render(this.scene, this.camera);
+    this.onRendered();
     this.frames++;
     if (t - this.fpsWindowStart >= 1000) {
       this.fps = (this.frames * 1000) / (t - this.fpsWindowStart);
@@ -87,6 +102,7 @@ export class Viewport {
       this.scene.remove(this.fleet.group);
       this.fleet.dispose();
     }
+    this.invalidate();
     this.fleet = naive ? new NaiveFleet(capacity, hullDiameterM) : new InstancedFleet(capacity, hullDiameterM);
     this.scene.add(this.fleet.group);
     if (this.actual) this.scene.remove(this.actual.group);
@@ -96,17 +112,20 @@ export class Viewport {
   }
 
   drawFleet(frame: FleetFrame, flagged: ReadonlySet<number>): void {
+    this.invalidate();
     this.fleet?.update(frame, flagged);
   }
 
   drawActual(actual: Float32Array, expected: Float32Array, n: number): void {
     if (!this.actual) return;
+    this.invalidate();
     this.actual.group.visible = n > 0;
     this.actual.update(actual, expected, n);
   }
 
   setArea(points: readonly EnuPoint[], marginM: number): void {
-    this.area.clear();
+    this.invalidate();
+    disposeAll(this.area);
     if (points.length < 2) return;
     const line = (pts: readonly EnuPoint[], color: number, dashed: boolean): THREE.Line => {
       const geo = new THREE.BufferGeometry().setFromPoints(pts.map((p) => new THREE.Vector3(p.x_m, 0.03, -p.y_m)));
@@ -121,7 +140,8 @@ export class Viewport {
 
   /** The polygon being drawn, vertices as dots. */
   setDraft(points: readonly EnuPoint[]): void {
-    this.draft.clear();
+    this.invalidate();
+    disposeAll(this.draft);
     for (const p of points) {
       const dot = new THREE.Mesh(new THREE.SphereGeometry(0.6, 12, 8), new THREE.MeshBasicMaterial({ color: 0xfff27a }));
       dot.position.set(p.x_m, 0.2, -p.y_m);
@@ -165,6 +185,16 @@ export class Viewport {
     this.camera.lookAt(this.controls.target);
     this.controls.update();
   }
+}
+
+function disposeAll(group: THREE.Group): void {
+  group.traverse((o) => {
+    if (o instanceof THREE.Mesh || o instanceof THREE.Line) {
+      o.geometry.dispose();
+      (o.material as THREE.Material).dispose();
+    }
+  });
+  group.clear();
 }
 
 /** A polygon shrunk by `d` [m] (vertex offset along the bisectors; fine for the convex-ish show areas). */

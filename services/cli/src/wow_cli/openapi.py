@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import importlib
 import json
-import os
 import sys
+import typing
 from pathlib import Path
 from typing import Any
 
@@ -18,20 +18,12 @@ from wow_cli.stack.services import SERVICES
 DEFAULT_DIR = Path("web/src/api/openapi")
 
 
-def service_openapi(module: str, env_prefix: str) -> dict[str, Any]:
-    """The OpenAPI document of one service's app, built with dev settings (nothing is started). The env
-    var is restored afterwards: the process (a test run) must not inherit dev mode."""
-    key = f"{env_prefix}DEV_MODE"
-    saved = os.environ.get(key)
-    os.environ[key] = "true"
-    try:
-        app = importlib.import_module(f"{module}.app").create_app()
-        doc: dict[str, Any] = app.openapi()
-    finally:
-        if saved is None:
-            os.environ.pop(key, None)
-        else:
-            os.environ[key] = saved
+def service_openapi(module: str) -> dict[str, Any]:
+    """The OpenAPI document of one service's app, built with dev settings (nothing is started)."""
+    create_app = importlib.import_module(f"{module}.app").create_app
+    hint = typing.get_type_hints(create_app)["settings"]
+    settings_cls = next(a for a in typing.get_args(hint) if a is not type(None))
+    doc: dict[str, Any] = create_app(settings_cls(dev_mode=True)).openapi()
     return doc
 
 
@@ -40,7 +32,7 @@ def render(doc: dict[str, Any]) -> str:
 
 
 def documents() -> dict[str, str]:
-    return {s.name: render(service_openapi(s.module, s.env_prefix)) for s in SERVICES}
+    return {s.name: render(service_openapi(s.module)) for s in SERVICES}
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -113,6 +113,8 @@ class _State:
     jet_target: F64
     valve: npt.NDArray[np.bool_]
     jet_gain: F64
+    heights_m: F64
+    """The slew-limited jet heights [m], reused while no jet or jet-gain clip changed."""
     spans: dict[str, tuple[float, float]]
     """Where each clip was, so a moved clip also repaints where it used to be [s; show time]."""
 
@@ -149,11 +151,24 @@ class Compiler:
         jet_keys = {c.id: _digest(base, _json(c)) for c in tracks.jet}
         gain_keys = {c.id: _digest(base, _json(c)) for c in tracks.intensity}
         lights = self._lights(project, audio, plan, t_light, light_keys, gain_keys, prev, stats)
-        jet_target, valve, jet_gain = self._jets(project, audio, t_jet, jet_keys, gain_keys, prev, stats)
-        heights = jet_track.slew_limit(jet_target * jet_gain, 1.0 / JET_HZ)
+        jet_target, valve, jet_gain, jets_changed = self._jets(
+            project, audio, t_jet, jet_keys, gain_keys, prev, stats
+        )
+        if prev is not None and not jets_changed:
+            heights = prev.heights_m  # the slew limit runs over the whole show: skip it when nothing moved
+        else:
+            heights = jet_track.slew_limit(jet_target * jet_gain, 1.0 / JET_HZ)
         spans = {c.id: (c.start_s, c.end_s) for c in tracks.all_clips()}
         self._state[project.id] = _State(
-            base, light_keys | gain_keys, jet_keys | gain_keys, lights, jet_target, valve, jet_gain, spans
+            base,
+            light_keys | gain_keys,
+            jet_keys | gain_keys,
+            lights,
+            jet_target,
+            valve,
+            jet_gain,
+            heights,
+            spans,
         )
         self._state.move_to_end(project.id)
         while len(self._state) > CACHE_PROJECTS:  # a planner serves many projects; keep the recent ones
@@ -253,7 +268,8 @@ class Compiler:
         gain_keys: dict[str, str],
         prev: _State | None,
         stats: CompileStats,
-    ) -> tuple[F64, npt.NDArray[np.bool_], F64]:
+    ) -> tuple[F64, npt.NDArray[np.bool_], F64, bool]:
+        """Jet target, valve and gain; and whether anything differs from the previous render."""
         n = project.fleet.vessel_count
         clips = [c for c in project.tracks.jet if not c.muted]
         gains = [c for c in project.tracks.intensity if not c.muted and c.params.target in ("jet", "both")]
@@ -263,6 +279,8 @@ class Compiler:
         }
         renders = {c.id: self._render(keys[c.id], partial(_jet_render, c, t), stats) for c in clips}
         spans = _changed_spans(prev, prev.jet_clips if prev else None, keys | gain_keys, project)
+        if prev is not None and spans == []:
+            return prev.jet_target, prev.valve, prev.jet_gain, False
         if prev is not None and spans is not None:
             target, valve, gain = prev.jet_target.copy(), prev.valve.copy(), prev.jet_gain.copy()
         else:
@@ -273,7 +291,7 @@ class Compiler:
             if len(sel):
                 target[sel], valve[sel] = _composite_jets(clips, renders, sel, n)
                 gain[sel] = _gain(gains, envs, t, sel, n)
-        return target, valve, gain
+        return target, valve, gain, True
 
     # ---- show --------------------------------------------------------------------------------------
     def _assemble(
