@@ -227,7 +227,7 @@ def test_5_validation_highlights_the_violation(page: Page) -> None:
     assert any(v["clip_id"] == clip["id"] for v in boundary), boundary
     assert js(page, f"window.__wow.studio.violatingClipIds().includes('{clip['id']}')")
     page.locator("[data-testid=violation]").first.click()
-    page.wait_for_function("Number(document.querySelector('.studio').dataset.flagged) > 0")
+    page.wait_for_function("window.__wow.studio.flaggedVessels() > 0")
     page.keyboard.press("Escape")
     page.get_by_test_id("timeline").focus()
     page.keyboard.press("Control+z")

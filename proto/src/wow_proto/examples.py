@@ -87,6 +87,7 @@ from wow_proto.planner import (
     PreviewPacked,
     PreviewRequest,
     PreviewResponse,
+    SampleRun,
     TransitionPreview,
     TransitionPreviewRequest,
     ValidateRequest,
@@ -629,7 +630,13 @@ def _planner_examples() -> dict[str, BaseModel]:
             clips_rendered=3,
             elapsed_s=0.12,
         ),
-        "PreviewRequest": PreviewRequest(project=proj, t0_s=10.0, t1_s=20.0, rate_hz=5.0),
+        "PreviewRequest": PreviewRequest(
+            project=proj,
+            t0_s=10.0,
+            t1_s=20.0,
+            rate_hz=5.0,
+            base_preview_id="0a1b2c3d4e5f60718293a4b5c6d7e8f9",
+        ),
         "PreviewResponse": PreviewResponse(
             t_s=[10.0],
             vessels=[
@@ -646,10 +653,13 @@ def _planner_examples() -> dict[str, BaseModel]:
             elapsed_s=0.02,
         ),
         "PreviewPacked": PreviewPacked(
+            preview_id="5f0c3a9e2b7d4c61a8e9f0b1c2d3e4f5",
+            base_preview_id="0a1b2c3d4e5f60718293a4b5c6d7e8f9",
             t0_s=10.0,
             rate_hz=10.0,
-            n_samples=1,
+            n_samples=50,
             vessel_ids=["vessel-01"],
+            runs=[SampleRun(first=12, count=1)],
             motion=PackedArray(dtype="<f4", shape=[1, 1, 4], data=struct.pack("<4f", 1.0, 2.0, 1.5, 3.0)),
             rgb=PackedArray(dtype="<u1", shape=[1, 1, 9], data=bytes([255, 0, 0] * 3)),
             report=validation_report(),

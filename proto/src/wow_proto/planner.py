@@ -16,6 +16,9 @@ from wow_proto.rest import ValidationReport
 from wow_proto.show import PackedArray
 
 Floats = Annotated[list[float], Field(max_length=200_000)]
+PreviewId = Annotated[
+    str, Field(pattern=r"^[0-9a-f]{32}$", description="A packed preview the planner issued")
+]
 
 
 class CompileRequest(WowModel):
@@ -57,6 +60,11 @@ class PreviewRequest(WowModel):
     t1_s: float | None = Field(default=None, description="Window end; None = the show's end [s; show time]")
     rate_hz: float = Field(default=10.0, gt=0, le=25, description="Output sample rate [Hz]")
     vessels: list[int] | None = Field(default=None, max_length=5000, description="Vessel indices; None = all")
+    base_preview_id: PreviewId | None = Field(
+        default=None,
+        description="The packed preview the client holds. When the planner still has it and the window is "
+        "the same, /v1/preview/packed sends only the samples that differ from it",
+    )
 
 
 class VesselPreview(WowModel):
@@ -78,23 +86,37 @@ class PreviewResponse(WowModel):
     elapsed_s: float = Field(ge=0, description="Render time on the server [s]")
 
 
+class SampleRun(WowModel):
+    """``count`` consecutive samples of a window, from sample index ``first``."""
+
+    first: int = Field(ge=0, description="Index of the run's first sample [1]")
+    count: int = Field(ge=1, description="Samples in the run [1]")
+
+
 class PreviewPacked(WowModel):
     """The same window as ``PreviewResponse``, packed for the Studio: two dense arrays instead of nested
     lists, so a 24-vessel, 5-minute preview encodes and decodes in milliseconds.
 
-    Sample k is at ``t0_s + k / rate_hz`` [s; show time]; vessel j is ``vessel_ids[j]``.
+    Sample k is at ``t0_s + k / rate_hz`` [s; show time]; vessel j is ``vessel_ids[j]``. The arrays hold the
+    samples of ``runs`` in order: every sample for a full preview, and after an edit (``base_preview_id``
+    set) only those that differ from that preview, the rest being the base's.
     """
 
+    preview_id: PreviewId
+    base_preview_id: PreviewId | None = Field(
+        default=None, description="Set when this is a patch: the preview its runs replace samples of"
+    )
     t0_s: float = Field(ge=0, description="Time of the first sample [s; show time]")
     rate_hz: float = Field(gt=0, le=25, description="Sample rate [Hz]")
-    n_samples: int = Field(ge=0, description="Samples per vessel [1]")
+    n_samples: int = Field(ge=0, description="Samples per vessel in the whole window [1]")
     vessel_ids: list[VesselId] = Field(max_length=5000)
+    runs: list[SampleRun] = Field(description="The samples the arrays hold, in order, never overlapping")
     motion: PackedArray = Field(
-        description="<f4 [sample, vessel, 4]: east [m; local ENU], north [m; local ENU], heading [rad; ENU], "
-        "jet height (0 when the valve is shut) [m]"
+        description="<f4 [run sample, vessel, 4]: east [m; local ENU], north [m; local ENU], heading "
+        "[rad; ENU], jet height (0 when the valve is shut) [m]"
     )
     rgb: PackedArray = Field(
-        description="<u1 [sample, vessel, 9]: internal, waterline, submersible zones as r, g, b with "
+        description="<u1 [run sample, vessel, 9]: internal, waterline, submersible zones as r, g, b with "
         "intensity applied [0–255]"
     )
     report: ValidationReport
@@ -103,7 +125,16 @@ class PreviewPacked(WowModel):
 
     @model_validator(mode="after")
     def _shapes(self) -> PreviewPacked:
-        n, m = self.n_samples, len(self.vessel_ids)
+        end = 0
+        for run in self.runs:
+            if run.first < end or run.first + run.count > self.n_samples:
+                raise ValueError("runs must be in order, apart, and inside the window")
+            end = run.first + run.count
+        if self.base_preview_id is None and self.runs != (
+            [SampleRun(first=0, count=self.n_samples)] if self.n_samples else []
+        ):
+            raise ValueError("a full preview (no base_preview_id) holds every sample in one run")
+        n, m = sum(r.count for r in self.runs), len(self.vessel_ids)
         if self.motion.shape != [n, m, 4] or self.motion.dtype != "<f4":
             raise ValueError(f"motion must be <f4 [{n}, {m}, 4]")
         if self.rgb.shape != [n, m, 9] or self.rgb.dtype != "<u1":

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from wow_planner.motion.area import inside_depth_m
 from wow_planner.motion.limits import Limits, limits_for
 from wow_planner.motion.spatial import candidate_pairs
 from wow_planner.motion.trajectory import Trajectory
-from wow_planner.motion.validate import ClipSpan, inside_depth_m, validate
+from wow_planner.motion.validate import ClipSpan, validate
 from wow_proto.ids import vessel_ids
 from wow_proto.project import FleetConfig
 

@@ -121,6 +121,48 @@ def test_packed_preview_holds_the_same_samples_as_the_list_form(client: TestClie
     assert packed.report == lists.report
 
 
+def _arrays(p: PreviewPacked) -> tuple[np.ndarray, np.ndarray]:
+    motion = np.frombuffer(p.motion.data, dtype="<f4").reshape(p.motion.shape)
+    return motion, np.frombuffer(p.rgb.data, dtype="<u1").reshape(p.rgb.shape)
+
+
+def test_after_an_edit_the_packed_preview_is_a_patch_of_only_what_changed(client: TestClient) -> None:
+    lights = [
+        clip("red", 0, 10, {"effect": {"kind": "solid", "color": "#ff0000"}}),
+        clip("blue", 10, 10, {"effect": {"kind": "solid", "color": "#0000ff"}}),
+    ]
+    body: dict[str, Any] = {"project": _doc(light=lights), "rate_hz": 10.0}
+    first = PreviewPacked.model_validate_json(client.post("/v1/preview/packed", json=body).content)
+    assert first.base_preview_id is None and first.runs[0].count == first.n_samples == 201
+    body["project"]["tracks"]["light"][1]["params"]["effect"]["color"] = "#00ff00"
+    body["base_preview_id"] = first.preview_id
+    patch = PreviewPacked.model_validate_json(client.post("/v1/preview/packed", json=body).content)
+    assert patch.base_preview_id == first.preview_id and patch.preview_id != first.preview_id
+    assert [(r.first, r.count) for r in patch.runs] == [
+        (100, 100)
+    ]  # the blue clip, 10 s to 20 s, nothing else
+    full = PreviewPacked.model_validate_json(
+        client.post("/v1/preview/packed", json=body | {"base_preview_id": None}).content
+    )
+    base_m, base_rgb = _arrays(first)
+    m, rgb = _arrays(patch)
+    base_m, base_rgb = base_m.copy(), base_rgb.copy()
+    base_m[100:200], base_rgb[100:200] = m, rgb
+    assert np.array_equal(base_m, _arrays(full)[0]) and np.array_equal(base_rgb, _arrays(full)[1])
+
+
+def test_a_base_the_planner_lacks_or_another_window_gets_the_whole_preview(client: TestClient) -> None:
+    body: dict[str, Any] = {"project": _doc(), "rate_hz": 10.0}
+    first = PreviewPacked.model_validate_json(client.post("/v1/preview/packed", json=body).content)
+    for change in ({"base_preview_id": "f" * 32}, {"base_preview_id": first.preview_id, "rate_hz": 5.0}):
+        again = PreviewPacked.model_validate_json(
+            client.post("/v1/preview/packed", json=body | change).content
+        )
+        assert again.base_preview_id is None and sum(r.count for r in again.runs) == again.n_samples
+    resp = client.post("/v1/preview/packed", json=body | {"base_preview_id": "not-an-id"})
+    assert resp.status_code == 422 and resp.headers["content-type"].startswith(PROBLEM_JSON)
+
+
 def test_an_empty_window_is_a_422(client: TestClient) -> None:
     body: dict[str, Any] = {"project": _doc(), "t0_s": 5.0, "t1_s": 2.0}
     for path in ("/v1/preview", "/v1/preview/packed"):

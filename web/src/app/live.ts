@@ -118,7 +118,7 @@ export class LivePanel {
     const online = vs.filter((v) => v.status?.availability === "online").length;
     const active = view.active_show ? ` · show ${view.active_show.content_hash.slice(0, 8)}` : "";
     this.head.textContent = `${vs.length} vessel(s), ${online} online${active}`;
-    this.box.dataset["positions"] = String(n);
+    if (this.box.dataset["positions"] !== String(n)) this.box.dataset["positions"] = String(n);
     if (times.length) this.follow(times.sort((a, b) => a - b)[Math.floor(times.length / 2)] as number);
     this.renderList(vs);
   }

@@ -18,7 +18,7 @@ import { History } from "../timeline/history";
 import { formatTime } from "../timeline/scale";
 import { Timeline } from "../timeline/timeline";
 import { confirmAction, toast } from "../ui/dialog";
-import { $, clear, h } from "../ui/dom";
+import { $, clear, h, setText } from "../ui/dom";
 import { Viewport } from "../view/viewport";
 import { loadAudioReference } from "./audio-loader";
 import { LivePanel } from "./live";
@@ -35,6 +35,9 @@ export interface StudioMetrics {
   editToPreviewMs: number[];
   /** The planner's render time for each of those previews [ms]. */
   serverMs: number[];
+  /** Where each of those went [ms]: waiting for the request slot, the request (planner and transfer),
+   *  decoding and patching, and the wait for the frame that drew it. */
+  stagesMs: { queued: number; request: number; build: number; toFrame: number }[];
   previewsApplied: number;
   lastReport: ValidationReport | null;
   fps: () => number;
@@ -64,6 +67,8 @@ export class Studio {
   private readonly clockEl: HTMLElement;
   private drawn: { t: number; preview: PreviewBuffer | null; report: ValidationReport | null } = { t: NaN, preview: null, report: null };
   private previewEditedAtMs: number | null = null;
+  private previewStages: PreviewResult | null = null;
+  private violationsKey = "";
   private previewServerS = 0;
   private clockT = NaN;
 
@@ -86,7 +91,7 @@ export class Studio {
       (m) => this.setStatus(`preview failed: ${m}`, true),
     );
     this.live = new LivePanel($(".live", this.root), this.viewport, () => this.doc, () => this.preview, (t: number) => this.followLive(t), () => this.saver.flush());
-    this.metrics = { editToPreviewMs: [], serverMs: [], previewsApplied: 0, lastReport: null, fps: () => this.viewport.fps };
+    this.metrics = { editToPreviewMs: [], serverMs: [], stagesMs: [], previewsApplied: 0, lastReport: null, fps: () => this.viewport.fps };
     this.viewport.onFrame = () => this.drawFrame();
     this.viewport.onRendered = () => this.afterRender();
     document.addEventListener("keydown", this.keys);
@@ -222,6 +227,7 @@ export class Studio {
   private applyPreview(r: PreviewResult): void {
     this.preview = r.buffer;
     this.previewEditedAtMs = r.editedAtMs;
+    this.previewStages = r;
     this.previewServerS = r.serverS;
     this.setReport(r.packed.report);
     this.metrics.previewsApplied++;
@@ -240,9 +246,12 @@ export class Studio {
   }
 
   private setReport(report: ValidationReport): void {
+    const key = JSON.stringify(report.violations);
     this.report = report;
     this.metrics.lastReport = report;
     this.indexViolations();
+    if (key === this.violationsKey) return; // most edits leave the violations as they were: repaint nothing
+    this.violationsKey = key;
     this.timeline.invalidate();
     this.renderViolations(report.violations);
   }
@@ -289,8 +298,7 @@ export class Studio {
   private drawFrame(): void {
     const t = this.transport.tick();
     if (this.transport.playing) {
-      this.timeline.follow(t);
-      this.timeline.invalidate();
+      this.timeline.follow(t); // repaints only when it has to scroll: the playhead moves by itself
     }
     if (t !== this.clockT) {
       this.clockT = t;
@@ -300,7 +308,6 @@ export class Studio {
     this.preview.sample(t, this.frame);
     this.flagged = this.flaggedAt(t);
     this.viewport.drawFleet(this.frame, this.flagged);
-    this.root.dataset["flagged"] = String(this.flagged.size);
     this.drawn = { t, preview: this.preview, report: this.report };
   }
 
@@ -310,10 +317,12 @@ export class Studio {
     if (edited === null || this.drawn.preview !== this.preview) return;
     this.previewEditedAtMs = null;
     const m = this.metrics;
-    m.editToPreviewMs.push(performance.now() - edited);
+    const now = performance.now();
+    m.editToPreviewMs.push(now - edited);
     m.serverMs.push(this.previewServerS * 1000);
-    for (const a of [m.editToPreviewMs, m.serverMs]) if (a.length > 200) a.shift();
-    this.root.dataset["previewed"] = String(m.previewsApplied);
+    const r = this.previewStages;
+    if (r) m.stagesMs.push({ queued: r.sentAtMs - edited, request: r.receivedAtMs - r.sentAtMs, build: r.builtAtMs - r.receivedAtMs, toFrame: now - r.builtAtMs });
+    for (const a of [m.editToPreviewMs, m.serverMs, m.stagesMs]) if (a.length > 200) a.shift();
   }
 
   // ---- audio -----------------------------------------------------------------------------------------
@@ -402,10 +411,9 @@ export class Studio {
   private showSave(s: AutoSaver): void {
     const label: Record<SaveState, string> = { saved: "saved", dirty: "unsaved", saving: "saving…", conflict: "conflict", error: "save failed" };
     const el = $("[data-testid=save-state]", this.root);
-    el.textContent = s.state === "error" ? `save failed: ${s.lastError}` : label[s.state];
-    el.className = `save ${s.state}`;
+    setText(el, s.state === "error" ? `save failed: ${s.lastError}` : label[s.state], `save ${s.state}`);
     const box = $("[data-testid=conflict]", this.root);
-    box.hidden = s.state !== "conflict";
+    if (box.hidden !== (s.state !== "conflict")) box.hidden = s.state !== "conflict";
     if (s.state !== "conflict" || !s.conflict) return;
     clear(box);
     const theirs = h("button", { "data-testid": "conflict-theirs", text: "Load their version" });
@@ -425,8 +433,7 @@ export class Studio {
 
   private setStatus(text: string, bad = false): void {
     const el = $("[data-testid=status]", this.root);
-    el.textContent = text;
-    el.classList.toggle("bad", bad);
+    setText(el, text, bad ? "status bad" : "status");
   }
 
   // ---- steps -----------------------------------------------------------------------------------------
@@ -488,6 +495,11 @@ export class Studio {
 
   violatingClipIds(): string[] {
     return [...this.violatingClips().keys()];
+  }
+
+  /** How many vessels the 3D view marks as in violation at the playhead. */
+  flaggedVessels(): number {
+    return this.flagged.size;
   }
 
   /** Replace the document as if edited (the benchmark loads its show this way). */

@@ -1,5 +1,6 @@
 /** The compiled preview held in the browser: packed arrays from POST /v1/preview/packed, sampled at any show
- *  time without allocation (the viewport calls this every frame). */
+ *  time without allocation (the viewport calls this every frame). After an edit the planner sends a patch,
+ *  only the runs of samples that changed, which is laid over the preview it was cut against. */
 
 import type { Schemas } from "../api/client";
 
@@ -33,7 +34,14 @@ export function decodeBase64(b64: string): Uint8Array {
   return out;
 }
 
+/** A patch that does not fit the preview held here: ask for the whole preview instead. */
+export class PatchMismatch extends Error {}
+
+const MOTION_CH = 4;
+const RGB_CH = 9;
+
 export class PreviewBuffer {
+  readonly id: string;
   readonly n: number;
   readonly samples: number;
   readonly t0S: number;
@@ -42,18 +50,41 @@ export class PreviewBuffer {
   private readonly motion: Float32Array;
   private readonly rgb: Uint8Array;
 
-  constructor(p: PreviewPacked) {
+  /** A full preview, or a patch laid over `base` (the preview named by its `base_preview_id`). */
+  constructor(p: PreviewPacked, base: PreviewBuffer | null = null) {
+    this.id = p.preview_id;
     this.ids = p.vessel_ids;
     this.n = p.vessel_ids.length;
     this.samples = p.n_samples;
     this.t0S = p.t0_s;
     this.rateHz = p.rate_hz;
     const m = decodeBase64(p.motion.data);
-    this.motion = new Float32Array(m.buffer, m.byteOffset, m.byteLength / 4);
-    this.rgb = decodeBase64(p.rgb.data);
-    if (this.motion.length !== this.samples * this.n * 4 || this.rgb.length !== this.samples * this.n * 9) {
+    const motion = new Float32Array(m.buffer, m.byteOffset, m.byteLength / 4);
+    const rgb = decodeBase64(p.rgb.data);
+    const rows = p.runs.reduce((sum, r) => sum + r.count, 0);
+    if (motion.length !== rows * this.n * MOTION_CH || rgb.length !== rows * this.n * RGB_CH) {
       throw new Error("preview arrays do not match their shape");
     }
+    if (p.base_preview_id == null) {
+      if (rows !== this.samples) throw new Error("a full preview must hold every sample");
+      this.motion = motion;
+      this.rgb = rgb;
+      return;
+    }
+    if (!base || base.id !== p.base_preview_id || !base.sameWindow(this)) throw new PatchMismatch(`patch for ${p.base_preview_id}, holding ${base?.id ?? "nothing"}`);
+    this.motion = base.motion.slice();
+    this.rgb = base.rgb.slice();
+    let at = 0;
+    for (const run of p.runs) {
+      if (run.first + run.count > this.samples) throw new Error("a patch run leaves the window");
+      this.motion.set(motion.subarray(at * this.n * MOTION_CH, (at + run.count) * this.n * MOTION_CH), run.first * this.n * MOTION_CH);
+      this.rgb.set(rgb.subarray(at * this.n * RGB_CH, (at + run.count) * this.n * RGB_CH), run.first * this.n * RGB_CH);
+      at += run.count;
+    }
+  }
+
+  private sameWindow(o: PreviewBuffer): boolean {
+    return this.samples === o.samples && this.t0S === o.t0S && this.rateHz === o.rateHz && this.ids.length === o.ids.length && this.ids.every((id, j) => id === o.ids[j]);
   }
 
   get endS(): number {

@@ -16,6 +16,7 @@ import {
 import { pickLevel, rhythmTargets, type AudioReference } from "./audio-ref";
 import { clampOrigin, formatTime, pxToTime, rulerStep, scrollBy, timeToPx, zoomAt, zoomToFit, type TimeScale } from "./scale";
 import { snapSpan, snapTime, sortTargets, type SnapTarget } from "./snap";
+import { softwareGl } from "../ui/gpu";
 
 export const HEADER_PX = 96;
 export const RULER_PX = 26;
@@ -62,7 +63,9 @@ type Gesture =
 
 export class Timeline {
   readonly canvas: HTMLCanvasElement;
+  /** Where draw() paints: the visible canvas, or with `back` the off-screen one. */
   private readonly ctx: CanvasRenderingContext2D;
+  private readonly back: { canvas: HTMLCanvasElement; screen: CanvasRenderingContext2D; shown: Uint32Array | null } | null;
   private scale: TimeScale = { pxPerS: 4, originS: 0 };
   private gesture: Gesture = { kind: "none" };
   private audio: AudioReference | null = null;
@@ -70,6 +73,8 @@ export class Timeline {
   private showBands = false;
   private dirty = true;
   private snapHint: SnapTarget | null = null;
+  private readonly playhead: HTMLDivElement;
+  private playheadPx = NaN;
   private gestureCount = 0;
 
   constructor(
@@ -81,17 +86,31 @@ export class Timeline {
     this.canvas.dataset["testid"] = "timeline";
     this.canvas.tabIndex = 0;
     parent.append(this.canvas);
-    const ctx = this.canvas.getContext("2d");
-    if (!ctx) throw new Error("no 2D canvas");
+    // Without a GPU every repaint of the page is composited by the software GL, which costs the CPU the
+    // planner needs to answer the edit. So the timeline paints on a CPU canvas off screen and reaches the
+    // screen only when its picture changed (an edit of a clip's parameters often changes nothing here).
+    const software = softwareGl();
+    const visible = this.canvas.getContext("2d", { willReadFrequently: software });
+    const back = software ? document.createElement("canvas") : null;
+    const ctx = back ? back.getContext("2d", { willReadFrequently: true }) : visible;
+    if (!ctx || !visible) throw new Error("no 2D canvas");
     this.ctx = ctx;
+    this.back = back ? { canvas: back, screen: visible, shown: null } : null;
     this.canvas.addEventListener("pointerdown", (e) => this.down(e));
     this.canvas.addEventListener("pointermove", (e) => this.moveEvt(e));
     this.canvas.addEventListener("pointerup", (e) => this.up(e));
     this.canvas.addEventListener("dblclick", (e) => this.dbl(e));
     this.canvas.addEventListener("wheel", (e) => this.wheel(e), { passive: false });
     new ResizeObserver(() => this.invalidate()).observe(parent);
+    // The playhead is its own element over the canvas: while playing only it moves, which the compositor
+    // does for free, instead of the whole timeline being repainted every frame.
+    this.playhead = document.createElement("div");
+    this.playhead.className = "playhead";
+    this.playhead.dataset["testid"] = "playhead";
+    parent.append(this.playhead);
     const frame = (): void => {
       if (this.dirty) this.draw();
+      this.placePlayhead();
       requestAnimationFrame(frame);
     };
     requestAnimationFrame(frame);
@@ -332,9 +351,14 @@ export class Timeline {
     const w = this.canvas.clientWidth;
     const hgt = this.lanesPx() + TRACKS.length * TRACK_PX + 4;
     if (this.canvas.style.height !== `${hgt}px`) this.canvas.style.height = `${hgt}px`;
-    if (this.canvas.width !== Math.round(w * dpr) || this.canvas.height !== Math.round(hgt * dpr)) {
-      this.canvas.width = Math.round(w * dpr);
-      this.canvas.height = Math.round(hgt * dpr);
+    const width = Math.round(w * dpr);
+    const height = Math.round(hgt * dpr);
+    for (const canvas of this.back ? [this.canvas, this.back.canvas] : [this.canvas]) {
+      if (canvas.width !== width || canvas.height !== height) {
+        canvas.width = width;
+        canvas.height = height;
+        if (this.back) this.back.shown = null;
+      }
     }
     const c = this.ctx;
     c.setTransform(dpr, 0, 0, dpr, 0, 0);
@@ -344,6 +368,16 @@ export class Timeline {
     this.drawWave(w);
     this.drawTracks(w);
     this.drawOverlays(hgt);
+    if (this.back) this.present(this.back, width, height);
+  }
+
+  /** Copy the off-screen picture to the screen, unless the screen already shows exactly it. */
+  private present(back: NonNullable<Timeline["back"]>, width: number, height: number): void {
+    if (width === 0 || height === 0) return;
+    const px = new Uint32Array(this.ctx.getImageData(0, 0, width, height).data.buffer);
+    if (back.shown && samePixels(px, back.shown)) return;
+    back.shown = px;
+    back.screen.drawImage(back.canvas, 0, 0);
   }
 
   private xOf(tS: number): number {
@@ -517,6 +551,15 @@ export class Timeline {
     }
   }
 
+  private placePlayhead(): void {
+    const x = Math.round(this.xOf(this.host.playheadS()));
+    if (x === this.playheadPx) return;
+    this.playheadPx = x;
+    const visible = x >= HEADER_PX && x <= this.canvas.clientWidth;
+    this.playhead.style.display = visible ? "" : "none";
+    if (visible) this.playhead.style.transform = `translateX(${x}px)`;
+  }
+
   private drawOverlays(hgt: number): void {
     const c = this.ctx;
     const g = this.gesture;
@@ -533,16 +576,6 @@ export class Timeline {
       c.moveTo(x, RULER_PX);
       c.lineTo(x, hgt);
       c.stroke();
-    }
-    const x = this.xOf(this.host.playheadS()) + 0.5;
-    if (x >= HEADER_PX) {
-      c.strokeStyle = "#ff5b4f";
-      c.lineWidth = 1.5;
-      c.beginPath();
-      c.moveTo(x, 0);
-      c.lineTo(x, hgt);
-      c.stroke();
-      c.lineWidth = 1;
     }
   }
 }
@@ -563,4 +596,10 @@ export function clipTitle(clip: AnyClip): string {
     default:
       return kind(p?.["pattern"]) || "envelope";
   }
+}
+
+function samePixels(a: Uint32Array, b: Uint32Array): boolean {
+  if (a.length !== b.length) return false;
+  for (let i = 0; i < a.length; i++) if (a[i] !== b[i]) return false;
+  return true;
 }

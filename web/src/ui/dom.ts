@@ -27,3 +27,9 @@ export function $(sel: string, root: ParentNode = document): HTMLElement {
   if (!el) throw new Error(`no element ${sel}`);
   return el;
 }
+
+/** Set text and class only when they change: an unchanged label must not cost a repaint. */
+export function setText(el: HTMLElement, text: string, className?: string): void {
+  if (el.textContent !== text) el.textContent = text;
+  if (className !== undefined && el.className !== className) el.className = className;
+}

@@ -3,22 +3,20 @@
 
 import * as THREE from "three";
 import type { FleetFrame } from "../preview/buffer";
+import { Impostors } from "./impostor";
+import { bowGeometry, glowGeometry, glowMaterial, hullGeometry, hullMaterial, jetGeometry, jetMaterial, RING, ringGeometry } from "./geometry";
+
+/** Whether the vessel at (x, z) [three.js world, m] is too small on screen for full geometry. */
+export type FarTest = (x: number, z: number) => boolean;
 
 export interface FleetLayer {
   readonly group: THREE.Group;
-  update(frame: FleetFrame, flagged: ReadonlySet<number>): void;
+  update(frame: FleetFrame, flagged: ReadonlySet<number>, far?: FarTest): void;
   dispose(): void;
 }
 
 export const JET_MAX_M = 6;
 const ZONES = 3;
-
-/** Ring placement per zone [m]: internal on the deck, waterline at the rim, submersible just under water. */
-const RING = [
-  { y: 0.3, radius: 0.18, tube: 0.035 },
-  { y: 0.1, radius: 0.52, tube: 0.04 },
-  { y: -0.05, radius: 0.6, tube: 0.05 },
-];
 
 function basic(color: number, extra: THREE.MeshBasicMaterialParameters = {}): THREE.MeshBasicMaterial {
   return new THREE.MeshBasicMaterial({ color, toneMapped: false, ...extra });
@@ -32,6 +30,8 @@ export class InstancedFleet implements FleetLayer {
   private readonly glow: THREE.InstancedMesh;
   private readonly jets: THREE.InstancedMesh;
   private readonly alarms: THREE.InstancedMesh;
+  /** Far vessels: one quad each instead of hull, bow and rings. */
+  private readonly impostors: Impostors;
   private readonly m = new THREE.Matrix4();
   private readonly q = new THREE.Quaternion();
   private readonly v = new THREE.Vector3();
@@ -43,26 +43,17 @@ export class InstancedFleet implements FleetLayer {
     readonly capacity: number,
     hullDiameterM: number,
   ) {
-    const r = hullDiameterM / 2;
-    const k = hullDiameterM / 1.0; // ring sizes above are for a 1 m hull
-    this.hulls = this.mesh(new THREE.CylinderGeometry(r, r * 0.85, 0.22, 24), new THREE.MeshStandardMaterial({ color: 0xdfe6ee, roughness: 0.5 }));
-    this.bows = this.mesh(new THREE.BoxGeometry(r * 0.5, 0.05, r * 0.2).translate(r * 0.6, 0.13, 0), basic(0x222a33));
-    this.rings = RING.map((z) => {
-      const geo = new THREE.TorusGeometry(z.radius * k, z.tube * Math.max(k, 0.6), 8, 32).rotateX(Math.PI / 2).translate(0, z.y, 0);
-      return this.mesh(geo, basic(0xffffff));
-    });
-    this.glow = this.mesh(
-      new THREE.CircleGeometry(hullDiameterM * 1.6, 32).rotateX(-Math.PI / 2).translate(0, 0.02, 0),
-      basic(0xffffff, { transparent: true, opacity: 0.35, blending: THREE.AdditiveBlending, depthWrite: false }),
-    );
-    this.jets = this.mesh(
-      new THREE.CylinderGeometry(0.05, 0.09, 1, 10, 1, true).translate(0, 0.5, 0),
-      basic(0xffffff, { transparent: true, opacity: 0.65, blending: THREE.AdditiveBlending, depthWrite: false }),
-    );
+    this.hulls = this.mesh(hullGeometry(hullDiameterM), hullMaterial());
+    this.bows = this.mesh(bowGeometry(hullDiameterM), basic(0x222a33));
+    this.rings = RING.map((_, zone) => this.mesh(ringGeometry(zone, hullDiameterM), basic(0xffffff)));
+    this.glow = this.mesh(glowGeometry(hullDiameterM), glowMaterial());
+    this.jets = this.mesh(jetGeometry(), jetMaterial());
     this.alarms = this.mesh(
       new THREE.RingGeometry(hullDiameterM * 0.9, hullDiameterM * 1.15, 32).rotateX(-Math.PI / 2).translate(0, 0.04, 0),
       basic(0xff2a2a, { transparent: true, opacity: 0.9, side: THREE.DoubleSide }),
     );
+    this.impostors = new Impostors(capacity, hullDiameterM);
+    this.group.add(this.impostors.mesh);
     for (const mesh of [...this.rings, this.glow, this.jets]) mesh.setColorAt(0, this.c.set(0));
   }
 
@@ -75,27 +66,35 @@ export class InstancedFleet implements FleetLayer {
     return m;
   }
 
-  update(frame: FleetFrame, flagged: ReadonlySet<number>): void {
+  update(frame: FleetFrame, flagged: ReadonlySet<number>, far: FarTest = () => false): void {
     const n = Math.min(frame.n, this.capacity);
     let alarmCount = 0;
+    let near = 0;
+    let distant = 0;
     for (let j = 0; j < n; j++) {
       const x = frame.motion[j * 4] as number;
       const z = -(frame.motion[j * 4 + 1] as number);
       const heading = frame.motion[j * 4 + 2] as number;
       const jet = Math.min(JET_MAX_M, Math.max(0, frame.motion[j * 4 + 3] as number));
+      const isFar = far(x, z);
       this.q.setFromAxisAngle(this.up, heading);
       this.m.compose(this.v.set(x, 0.05, z), this.q, this.s.set(1, 1, 1));
-      this.hulls.setMatrixAt(j, this.m);
-      this.bows.setMatrixAt(j, this.m);
-      for (const ring of this.rings) ring.setMatrixAt(j, this.m);
+      if (!isFar) {
+        this.hulls.setMatrixAt(near, this.m);
+        this.bows.setMatrixAt(near, this.m);
+        for (const ring of this.rings) ring.setMatrixAt(near, this.m);
+      }
       this.glow.setMatrixAt(j, this.m);
       for (let zone = 0; zone < ZONES; zone++) {
         const o = j * 9 + zone * 3;
         this.c.setRGB((frame.rgb[o] as number) / 255, (frame.rgb[o + 1] as number) / 255, (frame.rgb[o + 2] as number) / 255);
-        (this.rings[zone] as THREE.InstancedMesh).setColorAt(j, this.c);
+        if (isFar) this.impostors.set(distant, this.m, zone, this.c);
+        else (this.rings[zone] as THREE.InstancedMesh).setColorAt(near, this.c);
         if (zone === 1) this.glow.setColorAt(j, this.c);
         if (zone === 0) this.jets.setColorAt(j, this.c.lerp(WHITE, 0.35));
       }
+      if (isFar) distant++;
+      else near++;
       this.m.compose(this.v.set(x, 0.2, z), this.q, this.s.set(1, Math.max(jet, 1e-3), 1));
       this.jets.setMatrixAt(j, this.m);
       if (flagged.has(j)) {
@@ -103,13 +102,22 @@ export class InstancedFleet implements FleetLayer {
         this.alarms.setMatrixAt(alarmCount++, this.m);
       }
     }
-    for (const mesh of [this.hulls, this.bows, ...this.rings, this.glow, this.jets]) {
-      mesh.count = n;
-      mesh.instanceMatrix.needsUpdate = true;
-      if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
-    }
+    for (const mesh of [this.hulls, this.bows, ...this.rings]) this.finish(mesh, near);
+    for (const mesh of [this.glow, this.jets]) this.finish(mesh, n);
+    this.impostors.finish(distant);
     this.alarms.count = alarmCount;
     this.alarms.instanceMatrix.needsUpdate = true;
+  }
+
+  /** How many vessels are drawn in full and as impostors (for tests and the benchmark). */
+  get counts(): { near: number; far: number } {
+    return { near: this.hulls.count, far: this.impostors.mesh.count };
+  }
+
+  private finish(mesh: THREE.InstancedMesh, count: number): void {
+    mesh.count = count;
+    mesh.instanceMatrix.needsUpdate = true;
+    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
   }
 
   dispose(): void {

@@ -4,7 +4,9 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import type { FleetFrame } from "../preview/buffer";
-import { ActualFleet, InstancedFleet, type FleetLayer } from "./layers";
+import { IMPOSTOR_BELOW_PX } from "./impostor";
+import { ActualFleet, InstancedFleet, type FarTest, type FleetLayer } from "./layers";
+import { softwareGl } from "../ui/gpu";
 import { NaiveFleet } from "./naive-layer";
 
 export interface EnuPoint {
@@ -14,6 +16,8 @@ export interface EnuPoint {
 
 export class Viewport {
   readonly renderer: THREE.WebGLRenderer;
+  /** The browser draws WebGL in software (SwiftShader, llvmpipe): no GPU to lean on. */
+  readonly software: boolean;
   readonly scene = new THREE.Scene();
   readonly camera = new THREE.PerspectiveCamera(45, 1, 0.1, 5000);
   readonly controls: OrbitControls;
@@ -21,6 +25,10 @@ export class Viewport {
   private actual: ActualFleet | null = null;
   private readonly area = new THREE.Group();
   private readonly draft = new THREE.Group();
+  private areaKey = "";
+  private hullDiameterM = 0.5;
+  /** The fleet last drawn, redrawn when the camera moves (which vessels are far changes with it). */
+  private shown: { frame: FleetFrame; flagged: ReadonlySet<number> } | null = null;
   private frames = 0;
   private fpsWindowStart = performance.now();
   fps = 0;
@@ -34,8 +42,11 @@ export class Viewport {
   private dirty = true;
 
   constructor(readonly host: HTMLElement) {
-    this.renderer = new THREE.WebGLRenderer({ antialias: true, preserveDrawingBuffer: true });
-    this.renderer.setPixelRatio(Math.min(window.devicePixelRatio, 2));
+    // On a software rasteriser multisampling and a high-DPI buffer multiply the cost of every triangle;
+    // the scene stays legible without them, and editing stays interactive.
+    this.software = softwareGl();
+    this.renderer = new THREE.WebGLRenderer({ antialias: !this.software, preserveDrawingBuffer: true });
+    this.renderer.setPixelRatio(this.software ? 1 : Math.min(window.devicePixelRatio, 2));
     this.renderer.domElement.dataset["testid"] = "viewport";
     host.append(this.renderer.domElement);
     this.scene.background = new THREE.Color(0x050a12);
@@ -50,7 +61,10 @@ export class Viewport {
     this.controls.minDistance = 2;
     this.controls.maxDistance = 1500;
     this.controls.enableDamping = true;
-    this.controls.addEventListener("change", () => this.invalidate());
+    this.controls.addEventListener("change", () => {
+      this.invalidate();
+      if (this.shown) this.fleet?.update(this.shown.frame, this.shown.flagged, this.farTest());
+    });
     new ResizeObserver(() => this.resize()).observe(host);
     this.resize();
     this.renderer.setAnimationLoop((t) => this.tick(t));
@@ -58,7 +72,9 @@ export class Viewport {
 
   private water(): THREE.Mesh {
     const geo = new THREE.PlaneGeometry(4000, 4000).rotateX(-Math.PI / 2);
-    const water = new THREE.Mesh(geo, new THREE.MeshStandardMaterial({ color: 0x0b2a44, roughness: 0.35, metalness: 0.1 }));
+    // Lit per vertex without a GPU: on a flat plane that is the same colour for a fraction of the cost.
+    const mat = this.software ? new THREE.MeshLambertMaterial({ color: 0x0b2a44 }) : new THREE.MeshStandardMaterial({ color: 0x0b2a44, roughness: 0.35, metalness: 0.1 });
+    const water = new THREE.Mesh(geo, mat);
     water.name = "water";
     const grid = new THREE.GridHelper(400, 40, 0x1d4466, 0x123350);
     grid.position.y = 0.01;
@@ -103,6 +119,8 @@ export class Viewport {
       this.fleet.dispose();
     }
     this.invalidate();
+    this.hullDiameterM = hullDiameterM;
+    this.shown = null;
     this.fleet = naive ? new NaiveFleet(capacity, hullDiameterM) : new InstancedFleet(capacity, hullDiameterM);
     this.scene.add(this.fleet.group);
     if (this.actual) this.scene.remove(this.actual.group);
@@ -113,7 +131,17 @@ export class Viewport {
 
   drawFleet(frame: FleetFrame, flagged: ReadonlySet<number>): void {
     this.invalidate();
-    this.fleet?.update(frame, flagged);
+    this.shown = { frame, flagged };
+    this.fleet?.update(frame, flagged, this.farTest());
+  }
+
+  /** A vessel is far when its hull spans fewer than IMPOSTOR_BELOW_PX pixels from this camera. */
+  private farTest(): FarTest {
+    const focalPx = this.renderer.domElement.height / 2 / Math.tan((this.camera.fov * Math.PI) / 360);
+    const limitM = (this.hullDiameterM * focalPx) / IMPOSTOR_BELOW_PX; // beyond this distance: far
+    const limit2 = limitM * limitM;
+    const c = this.camera.position;
+    return (x, z) => (x - c.x) ** 2 + c.y * c.y + (z - c.z) ** 2 > limit2;
   }
 
   drawActual(actual: Float32Array, expected: Float32Array, n: number): void {
@@ -124,6 +152,9 @@ export class Viewport {
   }
 
   setArea(points: readonly EnuPoint[], marginM: number): void {
+    const key = JSON.stringify([points, marginM]);
+    if (key === this.areaKey) return; // every edit passes the area by: a redraw only when it changed
+    this.areaKey = key;
     this.invalidate();
     disposeAll(this.area);
     if (points.length < 2) return;
@@ -180,6 +211,14 @@ export class Viewport {
     const span = Math.max(20, ...(xs.length ? [Math.max(...xs) - Math.min(...xs), Math.max(...ys) - Math.min(...ys)] : [40]));
     const dist = span / (2 * Math.tan((this.camera.fov * Math.PI) / 360)) * 1.15;
     this.controls.target.set(cx, 0, -cy);
+    // Fog and the far plane follow the area's size, so a lake-sized show is not lost in the haze.
+    const fog = this.scene.fog;
+    if (fog instanceof THREE.Fog) {
+      fog.near = Math.max(120, dist * 1.5);
+      fog.far = Math.max(600, dist * 6);
+    }
+    this.camera.far = Math.max(5000, dist * 8);
+    this.camera.updateProjectionMatrix();
     if (topDown) this.camera.position.set(cx, dist, -cy + 0.001);
     else this.camera.position.set(cx, dist * 0.6, -cy + dist * 0.75);
     this.camera.lookAt(this.controls.target);

@@ -35,7 +35,7 @@ from wow_planner.motion.formation import sample_formation
 from wow_planner.motion.limits import limits_for
 from wow_planner.motion.trajectory import Trajectory
 from wow_planner.motion.validate import validate
-from wow_planner.preview import EmptyWindowError, Window, as_lists, as_packed, sample_window
+from wow_planner.preview import EmptyWindowError, Window, as_lists, as_packed, pack, sample_window
 from wow_planner.service import PlannerService
 
 router = APIRouter(prefix="/v1", tags=["planner"])
@@ -108,18 +108,33 @@ async def preview(req: PreviewRequest, request: Request) -> PreviewResponse:
 
 @router.post("/preview/packed", response_model=PreviewPacked)
 async def preview_packed(req: PreviewRequest, request: Request) -> Response:
-    """The same window as ``/v1/preview``, as two packed arrays: what the Studio loads after every edit."""
+    """The same window as ``/v1/preview``, as two packed arrays: what the Studio loads after every edit.
+
+    With ``base_preview_id`` naming a preview this planner still holds for the same window, the answer is a
+    patch: only the runs of samples that changed. Otherwise it is the whole window."""
     t0 = time.perf_counter()
-    r, w = await _window(req, request)
-    packed = as_packed(w, req, r, time.perf_counter() - t0)
-    # Already a validated model: skip FastAPI's second validation pass over megabytes of base64.
-    return Response(packed.to_json_bytes(), media_type="application/json")
+    svc = _svc(request)
+    r = await _rendered(svc, req.project, req)
+    base = svc.previews.get(req.base_preview_id)
+
+    def build() -> bytes:
+        packed = pack(_sample(req, r), req)
+        preview_id = svc.previews.put(packed)
+        out = as_packed(packed, r, time.perf_counter() - t0, preview_id, base)
+        # Already a validated model: skip FastAPI's second validation pass over megabytes of base64.
+        return out.to_json_bytes()
+
+    return Response(await asyncio.to_thread(build), media_type="application/json")
 
 
 async def _window(req: PreviewRequest, request: Request) -> tuple[Rendered, Window]:
     r = await _rendered(_svc(request), req.project, req)
+    return r, _sample(req, r)
+
+
+def _sample(req: PreviewRequest, r: Rendered) -> Window:
     try:
-        return r, sample_window(req, r)
+        return sample_window(req, r)
     except EmptyWindowError as exc:
         raise ProblemError(422, "Empty window", str(exc), slug="window") from exc
 

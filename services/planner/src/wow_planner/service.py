@@ -32,6 +32,7 @@ from wow_proto.store import ShowUpload
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import Compiler, Rendered
 from wow_planner.jobs import Claimed, JobQueue, Keys
+from wow_planner.preview import PreviewCache
 from wow_planner.settings import PlannerSettings
 
 log = logging.getLogger("wow_planner")
@@ -42,6 +43,7 @@ class PlannerService:
     def __init__(self, ctx: ServiceContext, settings: PlannerSettings) -> None:
         self.ctx, self.settings = ctx, settings
         self.compiler = Compiler()
+        self.previews = PreviewCache(settings.preview_cache_mb * 2**20)
         self._lock = threading.Lock()
         self._audio: OrderedDict[str, AudioAnalysis] = OrderedDict()
         self.shows_dir = settings.data_dir / "planner" / "shows"

@@ -19,4 +19,7 @@ class PlannerSettings(ServiceSettings):
     claim_idle_s: float = Field(
         default=15.0, gt=0, description="A job pending this long with a silent worker is taken over [s]"
     )
+    preview_cache_mb: int = Field(
+        default=96, ge=1, description="Packed previews kept as bases for the Studio's patches [MB]"
+    )
     max_body_mb: int = Field(default=64, gt=0, description="Largest request body accepted [MB]")

@@ -111,14 +111,20 @@ def sample_formation(
     path = path or build_path(params.shape, n)
     v = {name: _series(params, name, t, mod) for name in ANIMATABLE}
     pts, tan = _normalised(path, n, v["phase"], np.maximum(v["aspect"], 1e-3))
-    cos, sin = np.cos(v["rotation_rad"]), np.sin(v["rotation_rad"])
-    rot = np.stack([np.stack([cos, -sin], -1), np.stack([sin, cos], -1)], -2)  # (T, 2, 2)
-    scale = np.maximum(v["scale_m"], 1e-3)[:, None, None]
-    world = np.einsum("tij,tnj->tni", rot, pts) * scale
+    cos, sin = np.cos(v["rotation_rad"])[:, None], np.sin(v["rotation_rad"])[:, None]
+    scale = np.maximum(v["scale_m"], 1e-3)[:, None]
     centre = np.stack([v["x_m"], v["y_m"]], -1)[:, None, :]
-    world += centre
-    heading = _headings(params, world, np.einsum("tij,tnj->tni", rot, tan), centre, t)
+    world = _rotated(cos, sin, pts) * scale[..., None] + centre
+    heading = _headings(params, world, _rotated(cos, sin, tan), centre, t)
     return FormationSamples(t, np.transpose(world, (1, 0, 2)), heading.T)
+
+
+def _rotated(cos: F64, sin: F64, v: F64) -> F64:
+    """Each time's rotation applied to its (T, n, 2) vectors; cos and sin are (T, 1)."""
+    out = np.empty_like(v)
+    out[..., 0] = cos * v[..., 0] - sin * v[..., 1]
+    out[..., 1] = sin * v[..., 0] + cos * v[..., 1]
+    return out
 
 
 def _headings(params: MotionParams, world: F64, tangent: F64, centre: F64, t: F64) -> F64:

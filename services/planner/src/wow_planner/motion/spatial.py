@@ -33,12 +33,18 @@ def candidate_pairs(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
 
 
 def _dense(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
+    # One vessel against all later ones per step: slices, not a gathered (pairs, K, 2) copy.
     n = pos_m.shape[0]
-    ii, jj = np.triu_indices(n, 1)
-    d = pos_m[ii] - pos_m[jj]  # (P, K, 2)
-    close = np.einsum("pkc,pkc->pk", d, d) <= radius_m * radius_m
-    p, kk = np.nonzero(close)
-    return ii[p].astype(np.int64), jj[p].astype(np.int64), kk.astype(np.int64)
+    x, y = np.ascontiguousarray(pos_m[..., 0]), np.ascontiguousarray(pos_m[..., 1])
+    r2 = radius_m * radius_m
+    out_i, out_j, out_k = [], [], []
+    for i in range(n - 1):
+        dx, dy = x[i + 1 :] - x[i], y[i + 1 :] - y[i]
+        jj, kk = np.nonzero(dx * dx + dy * dy <= r2)
+        out_i.append(np.full(len(jj), i, dtype=np.int64))
+        out_j.append(jj.astype(np.int64) + i + 1)
+        out_k.append(kk.astype(np.int64))
+    return np.concatenate(out_i), np.concatenate(out_j), np.concatenate(out_k)
 
 
 def _hashed(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:

@@ -45,10 +45,15 @@ class LineTransition:
         """Positions at clip-relative times, shape (N, T, 2)."""
         t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
         offset, dur = self.windows()
-        tau = (t[None, :] - offset[:, None]) / dur[:, None]
-        s = np.empty_like(tau)
-        for v in range(len(offset)):
-            s[v] = progress(tau[v], self.profile, self.smoothness, self._ramp(v, dur[v]))
+        ramps = [self._ramp(v, dur[v]) for v in range(len(offset))]
+        if self.stagger_s == 0 and len(set(ramps)) <= 1:  # one shared profile: evaluate it once
+            shared = progress(t / self.duration_s, self.profile, self.smoothness, ramps[0] if ramps else None)
+            s = np.broadcast_to(shared, (len(offset), len(t)))
+        else:
+            tau = (t[None, :] - offset[:, None]) / dur[:, None]
+            s = np.empty_like(tau)
+            for v in range(len(offset)):
+                s[v] = progress(tau[v], self.profile, self.smoothness, ramps[v])
         delta = self.end_m - self.start_m
         return self.start_m[:, None, :] + s[..., None] * delta[:, None, :]
 

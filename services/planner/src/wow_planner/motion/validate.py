@@ -15,6 +15,7 @@ import numpy.typing as npt
 from wow_proto.rest import ValidationReport, Violation, ViolationType
 from wow_proto.vessel import VesselConstants
 
+from wow_planner.motion.area import area_field
 from wow_planner.motion.certificate import interval_pairs
 from wow_planner.motion.limits import Limits
 from wow_planner.motion.trajectory import Trajectory
@@ -167,25 +168,8 @@ def thrust_demand_n(traj: Trajectory, vessel: VesselConstants) -> tuple[F64, F64
     return _norm(force), vessel.force_capacity_n(body_angle)
 
 
-def inside_depth_m(points: F64, polygon: F64) -> F64:
-    """Signed distance to the polygon's boundary: positive inside, negative outside [m]. points (..., 2)."""
-    p = points.reshape(-1, 2)
-    a, b = polygon, np.roll(polygon, -1, axis=0)
-    ab = b - a
-    ap = p[:, None, :] - a[None, :, :]
-    u = np.clip(np.einsum("pec,ec->pe", ap, ab) / np.maximum(np.einsum("ec,ec->e", ab, ab), 1e-12), 0.0, 1.0)
-    closest = a[None] + u[..., None] * ab[None]
-    dist = np.min(np.hypot(*(p[:, None, :] - closest).transpose(2, 0, 1)), axis=1)
-    crosses = ((a[:, 1] > p[:, None, 1]) != (b[:, 1] > p[:, None, 1])) & (
-        p[:, None, 0]
-        < (b[:, 0] - a[:, 0]) * (p[:, None, 1] - a[:, 1]) / np.where(ab[:, 1] == 0, 1e-12, ab[:, 1]) + a[:, 0]
-    )
-    inside = np.count_nonzero(crosses, axis=1) % 2 == 1
-    return np.asarray(np.where(inside, dist, -dist).reshape(points.shape[:-1]), dtype=np.float64)
-
-
 def _boundary_check(c: _Collector, lim: Limits) -> None:
-    depth = inside_depth_m(c.traj.pos_m, lim.area_m)
+    depth = area_field(lim.area_m).depth_below(c.traj.pos_m, lim.area_margin_m)
     outside = depth < lim.area_margin_m - 1e-9
     c.add_runs("boundary", outside, lim.area_margin_m - depth, lim.area_margin_m, "m", "max")
 
