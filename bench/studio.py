@@ -1,7 +1,8 @@
 """The Studio (issue 8), in headless Debian chromium with software WebGL (SwiftShader), against `wow up`:
 
 - Edit → preview for a 24-vessel, 5-minute show (goal ≤ 300 ms): a motion clip's parameter changed the way
-  the panel changes it, timed in the page from the edit to the first frame drawn with the new preview.
+  the panel changes it (a new value every time, so the planner really re-renders), timed in the page from
+  the edit to the first frame drawn with the new preview, with where the time went.
   Reference: the same edit fetched as the plain JSON preview (`POST /v1/preview`, nested lists) and parsed.
 - Viewport frame rate with 200 vessels playing: our instanced layer against one mesh per part
   (`?layer=naive`, five draw calls a vessel).
@@ -24,7 +25,7 @@ from bench.compile import bench_project
 from tests.support.browser import chromium
 from tests.support.stack import wow_up
 
-EDITS = 15
+EDITS = 20
 
 
 @contextmanager
@@ -44,17 +45,16 @@ EDIT_JS = """async (k) => {
   const s = window.__wow.studio;
   const before = s.metrics.previewsApplied;
   const doc = structuredClone(s.doc);
-  doc.tracks.motion[1].params.scale_m = 20 + (k % 7);
+  doc.tracks.motion[1].params.scale_m = 20 + 0.37 * k;
   s.edit(doc, 'bench edit');
-  const t0 = performance.now();
   while (s.metrics.previewsApplied === before) await new Promise(r => setTimeout(r, 2));
   await new Promise(r => requestAnimationFrame(() => requestAnimationFrame(r)));
-  return [s.metrics.editToPreviewMs.at(-1), s.metrics.serverMs.at(-1)];
+  return [s.metrics.editToPreviewMs.at(-1), s.metrics.serverMs.at(-1), s.metrics.stagesMs.at(-1)];
 }"""
 
 REFERENCE_JS = """async (k) => {
   const doc = structuredClone(window.__wow.studio.doc);
-  doc.tracks.motion[1].params.scale_m = 30 + (k % 7);
+  doc.tracks.motion[1].params.scale_m = 30 + 0.37 * k;
   const t0 = performance.now();
   const res = await fetch('/api/planner/v1/preview', {method: 'POST',
     headers: {'Content-Type': 'application/json'}, body: JSON.stringify({project: doc, rate_hz: 10})});
@@ -77,8 +77,9 @@ def edit_to_preview(browser: Any, base: str, token: str) -> dict[str, object]:
     page = _open(browser, base, token, _store(base, token, 24))
     page.evaluate(EDIT_JS, 0)  # warm the planner's render cache
     runs = [page.evaluate(EDIT_JS, k) for k in range(1, EDITS + 1)]
-    ours = [float(total) / 1000 for total, _ in runs]
-    server = [float(s) / 1000 for _, s in runs]
+    ours = [float(total) / 1000 for total, _, _ in runs]
+    server = [float(s) / 1000 for _, s, _ in runs]
+    stages = {k: round(statistics.median(float(r[2][k]) for r in runs), 1) for k in runs[0][2]}
     ref = [float(page.evaluate(REFERENCE_JS, k)[0]) / 1000 for k in range(1, 6)]
     page.close()
     return report(
@@ -87,6 +88,7 @@ def edit_to_preview(browser: Any, base: str, token: str) -> dict[str, object]:
         statistics.median(ref),
         p90_s=round(sorted(ours)[int(0.9 * len(ours))], 4),
         planner_render_median_s=round(statistics.median(server), 4),
+        stage_medians_ms=stages,
         goal="<= 0.3 s",
     )
 
