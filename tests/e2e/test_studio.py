@@ -220,6 +220,9 @@ def test_5_validation_highlights_the_violation(page: Page) -> None:
     x = page.locator("[data-testid=clip-panel] input[data-field='x_m']")
     x.fill("60")
     x.press("Enter")
+    assert motion_clips(page)[0]["params"]["x_m"] == 60
+    # The panel's own edit keeps its form, so the artist keeps typing where they were.
+    assert js(page, "document.activeElement?.dataset?.field") == "x_m"
     page.get_by_test_id("validate").click()
     page.wait_for_selector("[data-testid=violation]")
     report = js(page, "window.__wow.studio.metrics.lastReport")

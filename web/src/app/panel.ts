@@ -13,6 +13,7 @@ export class ClipPanel {
   private readonly title: HTMLElement;
   private shownId: string | null = null;
   private shownClip: AnyClip | null = null;
+  private formEditing = false;
 
   constructor(
     parent: HTMLElement,
@@ -34,17 +35,27 @@ export class ClipPanel {
     const id = selection.size === 1 ? [...selection][0] ?? null : null;
     const found = id ? findClip(this.doc(), id) : null;
     if (!found) return this.hide();
-    if (id === this.shownId && found.clip === this.shownClip && !this.el.hidden) return;
+    const same = id === this.shownId && !this.el.hidden;
+    this.title.textContent = `${TRACK_LABEL[found.track]} clip · ${found.clip.start_s.toFixed(2)}–${(found.clip.start_s + found.clip.duration_s).toFixed(2)} s`;
+    // The form's own edit: its controls already show the value, and rebuilding them would take the focus.
+    if (same && (found.clip === this.shownClip || this.formEditing)) {
+      this.shownClip = found.clip;
+      return;
+    }
     this.shownId = id;
     this.shownClip = found.clip;
     this.el.hidden = false;
     this.el.dataset["clipType"] = found.track;
-    this.title.textContent = `${TRACK_LABEL[found.track]} clip · ${found.clip.start_s.toFixed(2)}–${(found.clip.start_s + found.clip.duration_s).toFixed(2)} s`;
     clear(this.body);
     const schema = paramsSchema(found.track);
     const form = h("div", { class: "form" });
-    renderForm(form, schema, withDefaults(schema, found.clip.params ?? {}), (params) => {
-      this.edit(updateClip(this.doc(), found.clip.id, { params: params as AnyClip["params"] }), `edit ${found.track}`);
+    renderForm(form, schema, withDefaults(schema, found.clip.params ?? {}), (params, structural) => {
+      this.formEditing = !structural;
+      try {
+        this.edit(updateClip(this.doc(), found.clip.id, { params: params as AnyClip["params"] }), `edit ${found.track}`);
+      } finally {
+        this.formEditing = false;
+      }
     });
     this.body.append(this.common(found.clip), form);
   }

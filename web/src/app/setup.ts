@@ -97,9 +97,10 @@ export class FleetSetup {
     const form = h("div", { class: "form" });
     const schema = editableFleet();
     const redraw = (): void =>
-      renderForm(form, schema, this.fleet, (v) => {
-        this.fleet = v as FleetConfig;
-        redraw();
+      renderForm(form, schema, this.fleet, (v, structural) => {
+        // The area is drawn on the water, not in the form: keep the one drawn since the form was built.
+        this.fleet = { ...(v as FleetConfig), area: this.fleet.area };
+        if (structural) redraw();
       });
     redraw();
     const info = h("p", { class: "status", "data-testid": "area-info" });

@@ -15,22 +15,26 @@ import {
   type Path,
 } from "./schema";
 
-export type OnChange = (value: unknown) => void;
+/** `structural`: the change alters which fields there are (a union's variant, list items, curves), so
+ *  the form must be rendered again; otherwise the controls already show the new value. */
+export type OnChange = (value: unknown, structural: boolean) => void;
 
 interface Ctx {
   root: unknown;
   commit: OnChange;
 }
 
-/** Render `schema` for `value` into `host`; every committed change calls `onChange` with a new whole value. */
+/** Render `schema` for `value` into `host`; every committed change calls `onChange` with a new whole value.
+ *  The form keeps the latest value itself, so it stays usable (and keeps focus) without being rebuilt. */
 export function renderForm(host: HTMLElement, schema: JSONSchema, value: unknown, onChange: OnChange): void {
   clear(host);
   const ctx: Ctx = { root: value, commit: onChange };
   host.append(field(ctx, resolve(schema), [], ""));
 }
 
-function set(ctx: Ctx, path: Path, v: unknown): void {
-  ctx.commit(setAt(ctx.root, path, v));
+function set(ctx: Ctx, path: Path, v: unknown, structural = false): void {
+  ctx.root = setAt(ctx.root, path, v);
+  ctx.commit(ctx.root, structural);
 }
 
 function field(ctx: Ctx, schema: JSONSchema, path: Path, key: string): HTMLElement {
@@ -71,7 +75,7 @@ function union(ctx: Ctx, s: JSONSchema, v: NonNullable<ReturnType<typeof variant
   const kind = String(cur[v.key] ?? Object.keys(v.values)[0]);
   const select = h("select", { "data-field": dataField([...path, v.key]) });
   for (const k of Object.keys(v.values)) select.append(h("option", { value: k, selected: k === kind, text: k }));
-  select.onchange = () => set(ctx, path, defaultFor(v.values[select.value] ?? {}));
+  select.onchange = () => set(ctx, path, defaultFor(v.values[select.value] ?? {}), true);
   const variant = v.values[kind];
   const box = h("fieldset", { class: "union" }, h("legend", { text: labelOf(key || "kind", s) }), select);
   if (variant) box.append(object(ctx, variant, path, "", v.key));
@@ -87,7 +91,7 @@ function svgImport(ctx: Ctx, path: Path): HTMLElement {
     if (!file) return;
     const doc = new DOMParser().parseFromString(await file.text(), "image/svg+xml");
     const d = doc.querySelector("path")?.getAttribute("d");
-    if (d) set(ctx, [...path, "path_d"], d);
+    if (d) set(ctx, [...path, "path_d"], d, true); // the path's text field must show it
   };
   return row("import_svg", { description: "Import the first path of an SVG file" }, input);
 }
@@ -104,12 +108,12 @@ function array(ctx: Ctx, s: JSONSchema, path: Path, key: string): HTMLElement {
   const box = h("fieldset", { class: "list", "data-field": dataField(path) }, h("legend", { text: labelOf(key, s) }));
   items.forEach((_, i) => {
     const remove = h("button", { class: "mini", title: "Remove", text: "✕", "data-field": `${dataField([...path, i])}.remove` });
-    remove.onclick = () => set(ctx, [...path, i], undefined);
+    remove.onclick = () => set(ctx, [...path, i], undefined, true);
     box.append(h("div", { class: "item" }, field(ctx, item, [...path, i], `${i + 1}`), remove));
   });
   if (s.maxItems === undefined || items.length < s.maxItems) {
     const add = h("button", { class: "mini", text: "+ add", "data-field": `${dataField(path)}.add` });
-    add.onclick = () => set(ctx, [...path, items.length], defaultFor(item));
+    add.onclick = () => set(ctx, [...path, items.length], defaultFor(item), true);
     box.append(add);
   }
   return box;
@@ -120,7 +124,8 @@ function enumSet(ctx: Ctx, s: JSONSchema, item: JSONSchema, items: unknown[], pa
   for (const e of item.enum ?? []) {
     const cb = h("input", { type: "checkbox", checked: items.includes(e), "data-field": `${dataField(path)}.${String(e)}` });
     cb.onchange = () => {
-      const next = (item.enum ?? []).filter((x) => (x === e ? cb.checked : items.includes(x)));
+      const now = (getAt(ctx.root, path) ?? items) as unknown[]; // the latest, not the list rendered
+      const next = (item.enum ?? []).filter((x) => (x === e ? cb.checked : now.includes(x)));
       if (next.length >= (s.minItems ?? 0)) set(ctx, path, next);
       else cb.checked = true;
     };
@@ -136,7 +141,7 @@ function curves(ctx: Ctx, s: JSONSchema, path: Path, key: string): HTMLElement {
   const box = h("fieldset", { class: "curves", "data-field": dataField(path) }, h("legend", { text: "Keyframes" }));
   for (const param of Object.keys(cur)) {
     const del = h("button", { class: "mini", text: "✕", title: `Stop animating ${param}` });
-    del.onclick = () => set(ctx, [...path, param], undefined);
+    del.onclick = () => set(ctx, [...path, param], undefined, true);
     box.append(h("div", { class: "item" }, field(ctx, curve, [...path, param], param), del));
   }
   const free = (s.propertyNames?.enum ?? []).map(String).filter((p) => !(p in cur));
@@ -144,7 +149,7 @@ function curves(ctx: Ctx, s: JSONSchema, path: Path, key: string): HTMLElement {
     const pick = h("select", { "data-field": `${dataField(path)}.add` }, h("option", { value: "", text: "+ animate…" }));
     for (const p of free) pick.append(h("option", { value: p, text: p }));
     pick.onchange = () => {
-      if (pick.value) set(ctx, [...path, pick.value], defaultFor(curve));
+      if (pick.value) set(ctx, [...path, pick.value], defaultFor(curve), true);
     };
     box.append(pick);
   }
@@ -200,6 +205,8 @@ function numberInput(ctx: Ctx, s: JSONSchema, path: Path, cur: unknown, canBeNul
       n.title = `must be ${rangeText(s)}`;
       return;
     }
+    n.classList.remove("bad");
+    n.title = "";
     set(ctx, path, x);
   };
   return n;
