@@ -55,17 +55,18 @@ export class History<T> {
   }
 
   undo(): T | null {
-    const prev = this.past.pop();
-    if (!prev) return null;
-    this.future.push({ ...this.current, key: null });
-    this.current = prev;
-    return prev.state;
+    return this.step(this.past, this.future);
   }
 
   redo(): T | null {
-    const next = this.future.pop();
+    return this.step(this.future, this.past);
+  }
+
+  /** Move the present onto `to` and take the newest entry of `from` as the present. */
+  private step(from: Entry<T>[], to: Entry<T>[]): T | null {
+    const next = from.pop();
     if (!next) return null;
-    this.past.push({ ...this.current, key: null });
+    to.push({ ...this.current, key: null });
     this.current = next;
     return next.state;
   }

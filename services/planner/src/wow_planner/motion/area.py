@@ -17,8 +17,8 @@ import numpy.typing as npt
 
 F64 = npt.NDArray[np.float64]
 GRID_CELLS = 128
-"""Cells along the area's longer side: at this size building the grid costs about what one exact pass over a
-1,000 points does, and the bound is within 1 % of the area's size."""
+"""Cells along the area's longer side: building the grid is one exact pass over ~16,000 centres (once per
+area), and the bound's slack is under 1 % of the area's size."""
 
 
 def inside_depth_m(points: F64, polygon: F64) -> F64:
