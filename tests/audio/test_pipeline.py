@@ -71,10 +71,11 @@ def test_features_are_normalised_and_aligned(feats: Features) -> None:
     assert np.all((feats.onset_strength >= 0) & (feats.onset_strength <= 1))
 
 
-def test_everything_equals_the_plain_librosa_pipeline(click: Path, feats: Features) -> None:
+def test_every_feature_equals_the_plain_librosa_pipeline(click: Path, feats: Features) -> None:
+    """Frame features and onsets equal librosa's; the beats come from another tracker (wow_audio.rhythm,
+    scored against real scores in bench/rhythm.py), and the sections follow the beats."""
     ref = reference_analyze(click)
-    assert feats.tempo_bpm == pytest.approx(ref["tempo_bpm"], abs=1e-9)
-    assert np.allclose(feats.beats_s, ref["beats_s"])
+    assert feats.tempo_bpm == pytest.approx(ref["tempo_bpm"], rel=0.01)
     assert np.allclose(feats.onsets_s, ref["onsets_s"])
     for name in (
         "onset_envelope",
@@ -86,7 +87,6 @@ def test_everything_equals_the_plain_librosa_pipeline(click: Path, feats: Featur
         assert np.allclose(getattr(feats, name), ref[name], rtol=1e-4, atol=1e-5), name
     for band, env in ref["bands"].items():
         assert np.allclose(feats.bands[band], env, rtol=1e-4, atol=1e-5), band
-    assert np.allclose(feats.sections_s, ref["sections_s"])
 
 
 @pytest.mark.parametrize(("fmt", "ext"), [("FLAC", "flac"), ("OGG", "ogg"), ("MP3", "mp3")])

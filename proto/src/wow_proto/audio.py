@@ -24,6 +24,13 @@ class AnalyzeSummary(WowModel):
     onset_strength: list[float] = Field(description="Strength of each onset, normalised [1; 0–1]")
     sections_s: list[float] = Field(description="Section start times [s; track time]")
     elapsed_s: float = Field(ge=0, description="Analysis wall time [s]")
+    beats_per_bar: int = Field(
+        default=4, ge=0, le=32, description="Most common bar length; 0 = no pulse [beats]"
+    )
+    steady: bool = Field(default=True, description="False when no steady pulse was found")
+    rhythm_sections: list[RhythmSection] = Field(default_factory=list, description="Tempo, meter, confidence")
+    backend: str = Field(default="wow", max_length=32, description="Rhythm tracker used")
+    licence: str = Field(default="", max_length=200, description="The tracker's licence")
 
 
 class AudioStatus(StrEnum):
@@ -49,11 +56,30 @@ class AudioInfo(WowModel):
     tempo_bpm: float | None = Field(default=None, ge=0, description="Global tempo once analysed [1/min]")
 
 
+class RhythmSection(WowModel):
+    """A stretch of the track with one tempo and meter, and how sure the analysis is of it."""
+
+    start_s: float = Field(ge=0, description="Section start [s; track time]")
+    end_s: float = Field(ge=0, description="Section end [s; track time]")
+    tempo_bpm: float = Field(ge=0, description="Median beat tempo in the section; 0 = no pulse [1/min]")
+    beats_per_bar: int = Field(ge=0, le=32, description="Bar length; 0 = no pulse [beats]")
+    confidence: float = Field(ge=0, le=1, description="How clearly beats and bars were heard [1; 0–1]")
+
+
 class BeatGrid(WowModel):
-    tempo_bpm: float = Field(ge=0, description="Global tempo [1/min]")
+    tempo_bpm: float = Field(ge=0, description="Global tempo; 0 = no steady pulse [1/min]")
     beats_s: list[float] = Field(description="Beat times [s; track time]")
     beat_positions: list[int] = Field(description="Position of each beat in its bar, 1 = downbeat [1]")
     downbeats_s: list[float] = Field(description="Downbeat times [s; track time]")
+    beats_per_bar: list[int] = Field(
+        default_factory=list, description="Bar length each beat belongs to [beats]; empty for old analyses"
+    )
+    steady: bool = Field(
+        default=True, description="False when the track has no steady pulse: then no grid is invented"
+    )
+    sections: list[RhythmSection] = Field(default_factory=list, description="Tempo, meter and confidence")
+    backend: str = Field(default="wow", max_length=32, description="The rhythm tracker that made this grid")
+    licence: str = Field(default="", max_length=200, description="Licence of that tracker (and its model)")
 
 
 class OnsetList(WowModel):

@@ -17,6 +17,7 @@ from wow_proto.audio import (
     BeatGrid,
     FeatureSet,
     OnsetList,
+    RhythmSection,
     SectionList,
     WaveformLevel,
 )
@@ -57,6 +58,7 @@ from wow_proto.fleet import (
     VesselView,
 )
 from wow_proto.geo import GeoPoint, Polygon
+from wow_proto.grid import GridAnchor, GridBeats, GridMap, GridSegment
 from wow_proto.operator import (
     Assignment,
     AssignRequest,
@@ -302,6 +304,18 @@ def show_file() -> ShowFile:
     return build_show(header, vessels)
 
 
+def grid_map() -> GridMap:
+    """An artist's grid: a pickup beat, 4/4 at 120 BPM, 3/4 at 96 BPM from 16.5 s, one dragged beat."""
+    return GridMap(
+        source="manual",
+        segments=[
+            GridSegment(start_s=0.5, tempo_bpm=120.0, beats_per_bar=4),
+            GridSegment(start_s=16.5, tempo_bpm=96.0, beats_per_bar=3),
+        ],
+        anchors=[GridAnchor(beat=0, t_s=0.5), GridAnchor(beat=8, t_s=4.52)],
+    )
+
+
 def project() -> Project:
     tracks = Tracks(
         motion=[
@@ -401,6 +415,16 @@ def all_examples() -> dict[str, BaseModel]:
             status=AudioStatus.READY,
             progress=1.0,
             tempo_bpm=120.0,
+        ),
+        "RhythmSection": RhythmSection(
+            start_s=0.0, end_s=16.0, tempo_bpm=120.0, beats_per_bar=4, confidence=0.8
+        ),
+        "GridMap": grid_map(),
+        "GridBeats": GridBeats(
+            beats_s=[0.0, 0.5, 1.0, 1.5],
+            beat_positions=[4, 1, 2, 3],
+            bar_numbers=[0, 1, 1, 1],
+            tempo_bpm=[120.0, 120.0, 120.0, 120.0],
         ),
         "BeatGrid": BeatGrid(
             tempo_bpm=120.0,

@@ -9,6 +9,7 @@ from pydantic import Field, model_validator
 from wow_proto.base import WowModel
 from wow_proto.clips import IntensityParams, JetParams, LightParams, MotionParams, TransitionParams
 from wow_proto.geo import GeoPoint, Polygon
+from wow_proto.grid import GridMap
 from wow_proto.ids import ObjectId, Sha256Hex
 from wow_proto.vessel import REFERENCE_VESSEL, VesselConstants
 
@@ -26,6 +27,48 @@ class FleetLimits(WowModel):
     safety_buffer_m: float = Field(default=0.25, ge=0, description="Clearance added to the hull diameter [m]")
 
 
+class JetCalibration(WowModel):
+    """How long one nozzle's column takes to stand at a height after the command: the pump's latency plus
+    the water's flight to the top (about √(2h/g) for a free jet), measured at the dock."""
+
+    heights_m: list[float] = Field(
+        default_factory=lambda: [0.0, 1.0, 2.0, 4.0, 6.0], min_length=2, max_length=32, description="[m]"
+    )
+    rise_s: list[float] = Field(
+        default_factory=lambda: [0.15, 0.6, 0.79, 1.05, 1.26],
+        min_length=2,
+        max_length=32,
+        description="Command-to-height time at each height [s]",
+    )
+
+    @model_validator(mode="after")
+    def _table(self) -> JetCalibration:
+        if len(self.heights_m) != len(self.rise_s):
+            raise ValueError("jet calibration needs one rise time per height")
+        if any(b <= a for a, b in zip(self.heights_m, self.heights_m[1:], strict=False)):
+            raise ValueError("jet calibration heights must increase")
+        if any(not 0 <= r <= 10 for r in self.rise_s):
+            raise ValueError("jet rise times must lie in 0–10 s")
+        return self
+
+
+class EffectTiming(WowModel):
+    """What the compiler advances effects by, so that they peak on the beat the audience hears."""
+
+    jet: JetCalibration = Field(default_factory=JetCalibration)
+    nozzles: dict[str, JetCalibration] = Field(
+        default_factory=dict, max_length=2000, description="Per-vessel calibration by vessel id (vessel-01 …)"
+    )
+    light_latency_s: float = Field(default=0.03, ge=0, le=2, description="Command to full light [s]")
+    audience_from_speakers_m: float = Field(
+        default=0.0,
+        ge=0,
+        le=2000,
+        description="Audience's distance from the speakers: sound reaches them this late, so lights and jets "
+        "are delayed by it at 343 m/s [m]",
+    )
+
+
 class FleetConfig(WowModel):
     vessel_count: int = Field(ge=1, le=2000, description="Number of vessels [1]")
     hull_diameter_m: float = Field(default=0.5, gt=0, le=5, description="Hull diameter [m]")
@@ -33,6 +76,7 @@ class FleetConfig(WowModel):
     origin: GeoPoint = Field(default_factory=lambda: GeoPoint(lat_deg=47.3667, lon_deg=8.5500))
     limits: FleetLimits = Field(default_factory=FleetLimits)
     vessel: VesselConstants = Field(default_factory=lambda: REFERENCE_VESSEL)
+    effects: EffectTiming = Field(default_factory=EffectTiming)
 
     @property
     def separation_m(self) -> float:
@@ -46,6 +90,10 @@ class AudioRef(WowModel):
     duration_s: float | None = Field(default=None, gt=0, description="Track length [s]")
     sample_rate_hz: int | None = Field(default=None, gt=0, description="Native sample rate [Hz]")
     offset_s: float = Field(default=0.0, description="Show time at which the track starts [s; show time]")
+    grid: GridMap | None = Field(
+        default=None,
+        description="The artist's beat grid; None uses the analysis. Never overwritten by a re-analysis",
+    )
 
 
 class ClipBase(WowModel):

@@ -12,6 +12,7 @@ from wow_proto.audio import (
     BeatGrid,
     FeatureSet,
     OnsetList,
+    RhythmSection,
     SectionList,
     WaveformLevel,
 )
@@ -27,6 +28,7 @@ from wow_proto.fleet import (
     ShowScore,
     VesselView,
 )
+from wow_proto.grid import GridBeats, GridMap
 from wow_proto.operator import (
     Assignment,
     AssignRequest,
@@ -98,6 +100,9 @@ MODELS: dict[str, type[BaseModel]] = {
         AnalyzeSummary,
         AudioInfo,
         BeatGrid,
+        RhythmSection,
+        GridMap,
+        GridBeats,
         OnsetList,
         SectionList,
         WaveformLevel,

@@ -23,8 +23,10 @@ PROGRESS_EVERY_S = 0.5
 
 
 class Analyzer:
-    def __init__(self, ctx: ServiceContext, repo: AudioRepository, paths: results.Paths) -> None:
-        self.ctx, self.repo, self.paths = ctx, repo, paths
+    def __init__(
+        self, ctx: ServiceContext, repo: AudioRepository, paths: results.Paths, backend: str = "wow"
+    ) -> None:
+        self.ctx, self.repo, self.paths, self.backend = ctx, repo, paths, backend
         self._lock = asyncio.Semaphore(1)
         self._tasks: set[asyncio.Future[object]] = set()
         self.completed = ctx.metrics.counter("wow_audio_analyses_total", "Analyses finished", ("result",))
@@ -89,7 +91,7 @@ class Analyzer:
         mono, sr = mono_from_file(path)
         writer = results.SpectrogramWriter(self.paths.spectrogram(audio_id), len(mono))
         try:
-            feats = analyze(mono, sr, progress=progress, spec_sink=writer)  # type: ignore[arg-type]
+            feats = analyze(mono, sr, progress=progress, spec_sink=writer, backend=self.backend)  # type: ignore[arg-type]
         finally:
             writer.close()
         results.save(self.paths, audio_id, feats, pyramid(mono))

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import asyncio
+import pathlib
+import tempfile
 from typing import Annotated, Literal
 
+import numpy as np
 from fastapi import APIRouter, Path, Query, Request
 from fastapi.responses import FileResponse, JSONResponse
 from wow_kit.auth import Authorized
@@ -20,8 +23,9 @@ from wow_proto.audio import (
     WaveformLevel,
 )
 from wow_proto.clips import BANDS_HZ
+from wow_proto.grid import GridMap, grid_from_beats
 
-from wow_audio import documents, results
+from wow_audio import documents, results, tempo_map
 from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
 from wow_audio.intake import check_file
@@ -99,6 +103,80 @@ async def analysis(audio_id: AudioId, request: Request) -> AudioAnalysis:
 @router.get("/{audio_id}/beats", response_model=BeatGrid)
 async def beats(audio_id: AudioId, request: Request) -> BeatGrid:
     return documents.beat_grid(await _svc(request).features(audio_id))
+
+
+@router.get("/{audio_id}/grid", response_model=GridMap)
+async def analysed_grid(audio_id: AudioId, request: Request) -> GridMap:
+    """The analysis' beats as an editable grid (every beat anchored): where an artist's correction starts.
+    422 when the track has no steady pulse: then a grid is set by hand, tapped or imported."""
+    f = await _svc(request).features(audio_id)
+    if not f.rhythm_steady or len(f.beats_s) < 2:
+        raise ProblemError(
+            422, "No beat grid", "the track has no steady pulse; set the grid by hand", slug="no-pulse"
+        )
+    bpb = f.beats_per_bar if len(f.beats_per_bar) == len(f.beats_s) else np.full(len(f.beats_s), 4)
+    return grid_from_beats(f.beats_s, f.beat_positions, bpb, source="analysis")
+
+
+async def _body(request: Request, limit: int) -> bytes:
+    declared = request.headers.get("content-length")
+    if declared is not None and declared.isdigit() and int(declared) > limit:
+        raise ProblemError(413, "Too large", f"the body is larger than {limit} bytes", slug="too-large")
+    chunks: list[bytes] = []
+    size = 0
+    async for chunk in request.stream():
+        size += len(chunk)
+        if size > limit:
+            raise ProblemError(413, "Too large", f"the body is larger than {limit} bytes", slug="too-large")
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+@router.post("/{audio_id}/grid/midi", response_model=GridMap)
+async def grid_from_midi_file(
+    audio_id: AudioId,
+    request: Request,
+    _who: Authorized,
+    offset_s: Annotated[
+        float, Query(ge=-600, le=600, description="Track time of the MIDI's time 0 [s]")
+    ] = 0.0,
+) -> GridMap:
+    """A grid from a MIDI file's tempo map (the raw file as the body). Refused, with the reason, when it
+    does not match the audio's length or holds no tempo map."""
+    svc = _svc(request)
+    info = await svc.info(audio_id)
+    data = await _body(request, tempo_map.MAX_MIDI_BYTES)
+    try:
+        return await asyncio.to_thread(tempo_map.grid_from_midi, data, info.duration_s, offset_s)
+    except tempo_map.TempoMapError as exc:
+        raise ProblemError(422, "Tempo map refused", str(exc), slug=exc.reason) from exc
+
+
+@router.post("/{audio_id}/grid/click", response_model=GridMap)
+async def grid_from_click_file(audio_id: AudioId, request: Request, _who: Authorized) -> GridMap:
+    """A grid from a click track of the song (a WAV, FLAC, OGG or MP3 file as the body)."""
+    svc = _svc(request)
+    info = await svc.info(audio_id)
+    data = await _body(request, svc.settings.max_upload_bytes)
+    try:
+        return await asyncio.to_thread(_click_grid, data, info.duration_s, svc.tmp_dir)
+    except (tempo_map.TempoMapError, AudioRejectedError) as exc:
+        raise ProblemError(422, "Click track refused", str(exc), slug=exc.reason) from exc
+
+
+def _click_grid(data: bytes, audio_duration_s: float, tmp_dir: pathlib.Path) -> GridMap:
+    from wow_audio.analysis.decode import probe
+    from wow_audio.analysis.pipeline import mono_from_file
+
+    tmp_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile(dir=tmp_dir, suffix=".audio") as fh:
+        fh.write(data)
+        fh.flush()
+        path = pathlib.Path(fh.name)
+        probe(path)
+        mono, sr = mono_from_file(path)
+    tempo_map.check_length(len(mono) / sr, audio_duration_s, "click track")
+    return tempo_map.grid_from_click(mono, sr)
 
 
 @router.get("/{audio_id}/onsets", response_model=OnsetList)

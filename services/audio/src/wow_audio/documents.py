@@ -5,11 +5,12 @@ from __future__ import annotations
 from typing import Literal
 
 import numpy as np
-from wow_proto.audio import AudioAnalysis, BeatGrid, FeatureSet, OnsetList, SectionList
+from wow_proto.audio import AudioAnalysis, BeatGrid, FeatureSet, OnsetList, RhythmSection, SectionList
 from wow_proto.show_codec import pack
 
 from wow_audio import results
 from wow_audio.analysis.pipeline import Features
+from wow_audio.rhythm.backends import BACKENDS
 
 
 def feature_set(feats: Features, fmt: Literal["json", "f32"] = "json") -> FeatureSet:
@@ -21,12 +22,31 @@ def feature_set(feats: Features, fmt: Literal["json", "f32"] = "json") -> Featur
     return FeatureSet(**base, arrays={k: v.astype(float).round(6).tolist() for k, v in series.items()})
 
 
+def rhythm_sections(f: Features) -> list[RhythmSection]:
+    return [
+        RhythmSection(
+            start_s=max(s.start_s, 0.0),
+            end_s=max(s.end_s, 0.0),
+            tempo_bpm=max(s.tempo_bpm, 0.0),
+            beats_per_bar=s.beats_per_bar,
+            confidence=round(s.confidence, 4),
+        )
+        for s in f.rhythm_sections
+    ]
+
+
 def beat_grid(f: Features) -> BeatGrid:
+    backend = BACKENDS.get(f.rhythm_backend)
     return BeatGrid(
         tempo_bpm=f.tempo_bpm,
         beats_s=f.beats_s.tolist(),
         beat_positions=f.beat_positions.tolist(),
         downbeats_s=f.downbeats_s.tolist(),
+        beats_per_bar=f.beats_per_bar.tolist(),
+        steady=f.rhythm_steady,
+        sections=rhythm_sections(f),
+        backend=f.rhythm_backend,
+        licence=backend.licence if backend else "",
     )
 
 

@@ -15,6 +15,7 @@ from wow_proto.clips import BANDS_HZ
 
 from wow_audio.analysis.bands import band_envelope
 from wow_audio.analysis.pipeline import HOP, N_FFT, Features
+from wow_audio.rhythm import Section
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -23,6 +24,8 @@ RHYTHM = (
     "beats_s",
     "beat_positions",
     "downbeats_s",
+    "beats_per_bar",
+    "beat_confidence",
     "onsets_s",
     "onset_strength",
     "sections_s",
@@ -79,6 +82,12 @@ def save(paths: Paths, audio_id: str, feats: Features, wave: list[tuple[F32, F32
     arrays |= {f"band_{k}": v for k, v in feats.bands.items()}
     arrays |= {name: np.asarray(getattr(feats, name)) for name in RHYTHM}
     arrays["scalars"] = np.array([feats.sample_rate_hz, feats.duration_s, feats.tempo_bpm])
+    arrays["rhythm_steady"] = np.array(feats.rhythm_steady)
+    arrays["rhythm_backend"] = np.array(feats.rhythm_backend)
+    arrays["rhythm_sections"] = np.array(
+        [[s.start_s, s.end_s, s.tempo_bpm, s.beats_per_bar, s.confidence] for s in feats.rhythm_sections],
+        dtype=np.float64,
+    ).reshape(-1, 5)
     _atomic_npz(target, arrays)
     waves = {f"min_{i}": lo for i, (lo, _) in enumerate(wave)} | {
         f"max_{i}": hi for i, (_, hi) in enumerate(wave)
@@ -109,7 +118,15 @@ def load(paths: Paths, audio_id: str) -> Features:
         )
         feats.tempo_bpm = float(tempo)
         for name in RHYTHM:
-            setattr(feats, name, z[name])
+            if name in z.files:  # analyses stored before a field existed keep its default
+                setattr(feats, name, z[name])
+        if "rhythm_steady" in z.files:
+            feats.rhythm_steady = bool(z["rhythm_steady"])
+            feats.rhythm_backend = str(z["rhythm_backend"])
+            feats.rhythm_sections = [
+                Section(float(a), float(b), float(c), int(d), float(e))
+                for a, b, c, d, e in z["rhythm_sections"]
+            ]
     return feats
 
 

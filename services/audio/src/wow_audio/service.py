@@ -32,7 +32,7 @@ class AudioService:
         self.paths = results.Paths(root)
         self.repo = AudioRepository(ctx.require_redis(), settings)
         self.cache = results.FeatureCache(self.paths)
-        self.analyzer = Analyzer(ctx, self.repo, self.paths)
+        self.analyzer = Analyzer(ctx, self.repo, self.paths, settings.rhythm_backend)
 
     def file_of(self, info: AudioInfo) -> Path:
         return self.audio_dir / f"{info.audio_id}{Path(info.filename).suffix.lower() or '.audio'}"

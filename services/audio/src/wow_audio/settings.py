@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from typing import ClassVar
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import SettingsConfigDict
 from wow_kit.settings import ServiceSettings
 
@@ -16,6 +16,16 @@ class AudioSettings(ServiceSettings):
     max_upload_mb: int = Field(default=200, gt=0, description="Upload size limit [MB]")
     max_duration_min: float = Field(default=30.0, gt=0, description="Track length limit [min]")
     warm_up: bool = Field(default=True, description="Compile the pipeline's numba kernels at start-up")
+    rhythm_backend: str = Field(
+        default="wow", description="Beat tracker: wow (default, MIT) or librosa (ISC); see docs/rhythm.md"
+    )
+
+    @field_validator("rhythm_backend")
+    @classmethod
+    def _known_backend(cls, value: str) -> str:
+        from wow_audio.rhythm.backends import get_backend
+
+        return get_backend(value).name
 
     @property
     def max_upload_bytes(self) -> int:

@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 from typing import Annotated
 
+import numpy as np
 import typer
 
 
@@ -17,6 +18,7 @@ def _round(values: object, digits: int = 4) -> list[float]:
 def analyze(
     file: Annotated[Path, typer.Argument(help="wav, flac, ogg or mp3", exists=False)],
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object and nothing else")] = False,
+    backend: Annotated[str, typer.Option(help="Rhythm tracker: wow (default, MIT) or librosa (ISC)")] = "wow",
 ) -> None:
     """Analyse a track: tempo, beats, bars, onsets and sections."""
     from wow_audio.analysis.decode import AudioRejectedError, probe
@@ -27,11 +29,21 @@ def analyze(
     if not file.is_file():
         typer.echo(f"error: {file} is not a file", err=True)
         raise typer.Exit(2)
+    from wow_audio.documents import rhythm_sections
+    from wow_audio.rhythm.backends import UnknownBackendError, get_backend
+
+    try:
+        chosen = get_backend(backend)
+    except UnknownBackendError as exc:
+        typer.echo(f"error: {exc}", err=True)
+        raise typer.Exit(2) from exc
+    if not as_json:
+        typer.echo(f"rhythm backend: {chosen.name} — licence: {chosen.licence}", err=True)
     started = time.perf_counter()
     try:
         probe(file)
         mono, sr = mono_from_file(file)
-        feats = run_pipeline(mono, sr)
+        feats = run_pipeline(mono, sr, backend=chosen.name)
     except AudioRejectedError as exc:
         typer.echo(f"error: {exc} ({exc.reason})", err=True)
         raise typer.Exit(2) from exc
@@ -45,13 +57,29 @@ def analyze(
         onset_strength=_round(feats.onset_strength),
         sections_s=_round(feats.sections_s),
         elapsed_s=round(time.perf_counter() - started, 4),
+        beats_per_bar=int(np.bincount(feats.beats_per_bar).argmax()) if len(feats.beats_per_bar) else 0,
+        steady=feats.rhythm_steady,
+        rhythm_sections=rhythm_sections(feats),
+        backend=chosen.name,
+        licence=chosen.licence,
     )
     if as_json:
         sys.stdout.write(summary.model_dump_json() + "\n")
         return
     bars = len(summary.downbeats_s)
     typer.echo(f"{file.name}: {summary.duration_s:.1f} s at {sr} Hz")
-    typer.echo(f"  tempo {summary.tempo_bpm:.1f} BPM, {len(summary.beats_s)} beats in {bars} bars")
+    if not summary.steady:
+        typer.echo("  no steady pulse: no beat grid (set one by hand in the Studio, or import a tempo map)")
+    else:
+        typer.echo(
+            f"  tempo {summary.tempo_bpm:.1f} BPM, {summary.beats_per_bar} beats a bar, "
+            f"{len(summary.beats_s)} beats in {bars} bars"
+        )
+        for sec in summary.rhythm_sections:
+            typer.echo(
+                f"    {sec.start_s:7.1f}–{sec.end_s:7.1f} s  {sec.tempo_bpm:6.1f} BPM  "
+                f"{sec.beats_per_bar}/bar  confidence {sec.confidence:.2f}"
+            )
     typer.echo(
         f"  {len(summary.onsets_s)} onsets, {len(summary.sections_s)} sections at "
         + ", ".join(f"{s:.1f}" for s in summary.sections_s)

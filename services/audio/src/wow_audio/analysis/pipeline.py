@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import librosa
 import numpy as np
@@ -47,6 +48,15 @@ class Features:
     beat_positions: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
     """Each beat's position in its bar, 1 = downbeat."""
     downbeats_s: F64 = field(default_factory=lambda: np.zeros(0))
+    beats_per_bar: npt.NDArray[np.int64] = field(default_factory=lambda: np.zeros(0, dtype=np.int64))
+    """The bar length each beat belongs to [beats]."""
+    beat_confidence: F64 = field(default_factory=lambda: np.zeros(0))
+    """How sure the tracker is of each beat and its bar position [1; 0–1]."""
+    rhythm_steady: bool = True
+    """False when the track has no steady pulse (then there are no beats: no grid is invented)."""
+    rhythm_sections: list[Any] = field(default_factory=list)
+    """wow_audio.rhythm.Section per stretch of one tempo and meter."""
+    rhythm_backend: str = "wow"
     onsets_s: F64 = field(default_factory=lambda: np.zeros(0))
     onset_strength: F64 = field(default_factory=lambda: np.zeros(0))
     """Strength of each detected onset, normalised to [0, 1]."""
@@ -188,6 +198,7 @@ def analyze(
     *,
     progress: Progress | None = None,
     spec_sink: Callable[[int, F32], None] | None = None,
+    backend: str = "wow",
 ) -> Features:
     """Every feature of a mono track at its native rate."""
     report = progress or (lambda _stage, _f: None)
@@ -213,7 +224,7 @@ def analyze(
     report("rhythm", 0.6)
     from wow_audio.analysis.structure import rhythm, sections
 
-    rhythm(feats, onset_env)
+    rhythm(feats, onset_env, mono, backend)
     report("structure", 0.85)
     mfcc = librosa.feature.mfcc(S=mel_db, n_mfcc=13)
     feats.sections_s = sections(np.concatenate(acc.chroma, axis=1), mfcc, feats)

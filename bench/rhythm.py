@@ -1,0 +1,138 @@
+"""Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
+
+`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|all] [--only NAME]`) renders
+the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure (70 ms),
+CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed beat offset on matched beats, and the
+analysis time. Scores follow mir_eval's conventions (the first 5 s are trimmed from beats and downbeats).
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from bench.common import machine
+from bench.rhythm_set import Track, build
+
+
+@dataclass(frozen=True)
+class Estimate:
+    tempo_bpm: float
+    beats_s: np.ndarray
+    downbeats_s: np.ndarray
+    beats_per_bar: int
+    elapsed_s: float
+
+
+Backend = Callable[[np.ndarray, int], tuple[float, np.ndarray, np.ndarray, int]]
+
+
+def plain_librosa(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
+    """librosa as its docs show it: beat_track on the signal; no downbeats (every 4th beat from the first)."""
+    import librosa
+
+    tempo, frames = librosa.beat.beat_track(y=mono, sr=sr, units="frames")
+    beats = librosa.frames_to_time(frames, sr=sr)
+    return float(np.atleast_1d(tempo)[0]), beats, beats[::4], 4
+
+
+def seed_pipeline(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
+    """The analysis before this work: librosa's beats, bar phase from accents, 4/4 assumed."""
+    from wow_audio.analysis.pipeline import analyze
+
+    f = analyze(mono, sr)
+    return f.tempo_bpm, f.beats_s, f.downbeats_s, 4
+
+
+def wow_default(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
+    from wow_audio.rhythm import analyse_rhythm
+
+    r = analyse_rhythm(mono, sr)
+    return r.tempo_bpm, r.beats_s, r.downbeats_s, r.main_beats_per_bar
+
+
+BACKENDS: dict[str, Backend] = {"librosa": plain_librosa, "seed": seed_pipeline, "wow": wow_default}
+
+
+def score(track: Track, est: Estimate) -> dict[str, float]:
+    import mir_eval
+
+    ref = mir_eval.beat.trim_beats(np.asarray(track.beats_s))
+    beats = mir_eval.beat.trim_beats(np.asarray(est.beats_s))
+    ref_down = mir_eval.beat.trim_beats(np.asarray(track.downbeats_s))
+    downs = mir_eval.beat.trim_beats(np.asarray(est.downbeats_s))
+    f = mir_eval.beat.f_measure(ref, beats)
+    _cmlc, cmlt, _amlc, amlt = mir_eval.beat.continuity(ref, beats)
+    fd = mir_eval.beat.f_measure(ref_down, downs) if len(ref_down) else float("nan")
+    offsets = [
+        b - ref[np.argmin(np.abs(ref - b))] for b in beats if len(ref) and np.min(np.abs(ref - b)) < 0.07
+    ]
+    return {
+        "beat_f": f,
+        "cmlt": cmlt,
+        "amlt": amlt,
+        "down_f": fd,
+        "tempo_ok": float(abs(est.tempo_bpm / track.tempo_bpm - 1.0) <= 0.04) if track.tempo_bpm else 0.0,
+        "meter_ok": float(est.beats_per_bar == track.main_beats_per_bar),
+        "offset_ms": 1000 * float(np.mean(offsets)) if offsets else float("nan"),
+        "elapsed_s": est.elapsed_s,
+        "est_bpm": est.tempo_bpm,
+        "est_meter": float(est.beats_per_bar),
+    }
+
+
+def run_backend(fn: Backend, track: Track) -> Estimate:
+    import soundfile as sf
+
+    mono, sr = sf.read(track.audio, dtype="float32", always_2d=True)
+    mono = mono.mean(axis=1)
+    t0 = time.perf_counter()
+    tempo, beats, downs, bpb = fn(mono, int(sr))
+    return Estimate(tempo, np.asarray(beats), np.asarray(downs), bpb, time.perf_counter() - t0)
+
+
+def table(rows: dict[str, list[dict[str, float]]]) -> None:
+    keys = ["beat_f", "cmlt", "amlt", "down_f", "tempo_ok", "meter_ok", "offset_ms", "elapsed_s"]
+    hidden = {"est_bpm", "est_meter"}
+    del hidden
+    print(f"{'backend':10s} " + " ".join(f"{k:>9s}" for k in keys) + "   tracks")
+    for name, scores in rows.items():
+        means = [
+            statistics.fmean([s[k] for s in scores if not np.isnan(s[k])] or [float("nan")]) for k in keys
+        ]
+        print(f"{name:10s} " + " ".join(f"{m:9.3f}" for m in means) + f"   {len(scores)}", flush=True)
+
+
+def run(split: str = "all", only: list[str] | None = None, verbose: bool = False) -> None:
+    tracks = [t for t in build() if split in ("all", t.split)]
+    print(f"rhythm: {len(tracks)} tracks ({split}), machine: {machine()}", flush=True)
+    rows: dict[str, list[dict[str, float]]] = {}
+    for name, fn in BACKENDS.items():
+        if only and name not in only:
+            continue
+        rows[name] = []
+        for t in tracks:
+            s = score(t, run_backend(fn, t))
+            rows[name].append(s)
+            if verbose:
+                print(
+                    f"  {name:8s} {t.split:4s} {t.meter:5s} {t.tempo_bpm:6.1f} "
+                    + " ".join(f"{k}={v:.2f}" for k, v in s.items())
+                    + f"  {t.name}",
+                    flush=True,
+                )
+    table(rows)
+
+
+if __name__ == "__main__":
+    p = argparse.ArgumentParser()
+    p.add_argument("--split", default="all", choices=["dev", "test", "all"])
+    p.add_argument("--only", action="append")
+    p.add_argument("-v", "--verbose", action="store_true")
+    a = p.parse_args()
+    run(a.split, a.only, a.verbose)

@@ -1,0 +1,388 @@
+"""The rhythm evaluation set: real scores rendered with FluidSynth, with the true beat grid from the score.
+
+Material (all from music21's BSD-distributed corpus, none of it kept in the repo; the audio is rendered into
+a cache on demand):
+- string quartets, chorales and piano music with their own parts (Haydn, Mozart, Beethoven, Bach, Joplin…);
+- fiddle tunes from Ryan's Mammoth Collection (jigs 6/8, slip jigs 9/8, waltzes 3/4, reels, hornpipes and
+  polkas in 2/4 and 4/4), arranged for a small band (melody, bass on the bar, chords on the other beats,
+  drums on some) the way a dance band plays them;
+- a few tunes re-barred in 3/4, 5/4 and 7/8, meters the corpus's dance tunes lack.
+
+Truth comes from the score, not from the audio: a beat is each beat of the measure's time signature
+(dotted quarters in compound meters, as pretty_midi counts them), a downbeat is the start of each full
+measure (a pickup bar has beats but no downbeat). Show time is the score's quarter offset mapped through the
+tempo curve the piece is rendered at: steady, ramped (accelerando / ritardando) or stepped.
+
+Debian's planetblupi and openttd-openmsx music is kept out of this set on purpose: it is the independent
+evaluation.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import random
+import shutil
+import subprocess
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+CACHE = Path(__file__).resolve().parent.parent / ".wow" / "rhythm-set"
+SOUNDFONTS = ("/usr/share/sounds/sf2/FluidR3_GM.sf2", "/usr/share/sounds/sf2/TimGM6mb.sf2")
+SR_HZ = 44100
+MAX_SECONDS = 40.0
+SET_VERSION = 8
+"""Bump when the builder changes, so cached renders are redone."""
+
+CLASSICAL = [
+    "haydn/opus74no1/movement1.mxl",
+    "haydn/opus74no1/movement3.mxl",
+    "mozart/k80/movement1.mxl",
+    "mozart/k80/movement3.mxl",
+    "mozart/k155/movement1.mxl",
+    "beethoven/opus18no1/movement3.mxl",
+    "beethoven/opus18no1/movement4.mxl",
+    "joplin/maple_leaf_rag.mxl",
+    "bach/bwv66.6.mxl",
+    "bach/bwv846.mxl",
+    "schumann_robert/opus48no2.mxl",
+    "leadSheet/berlinAlexandersRagtime.mxl",
+    "corelli/opus3no1/1grave.xml",
+    "handel/rinaldo/lascia_chio_pianga.mxl",
+    "schubert/Lindenbaum.xml",
+]
+TUNE_KINDS = {"Jig": 6, "Slipjig": 3, "Reel": 6, "Hornpipe": 4, "Strathspey": 3, "Clog": 2}
+REBARS = {3: 5, 5: 2, 7: 2}
+"""Odd or missing meters: so many reels re-barred in each numerator."""
+
+
+@dataclass(frozen=True)
+class Track:
+    name: str
+    split: str
+    """'dev' tracks may be looked at while tuning; 'test' tracks are only ever scored."""
+    audio: str
+    beats_s: list[float]
+    downbeats_s: list[float]
+    beats_per_bar: list[int]
+    """Per downbeat, the bar's beat count (compound meters count dotted quarters)."""
+    meter: str
+    tempo_bpm: float
+    """Median true tempo [1/min]."""
+    tempo_kind: str
+
+    @property
+    def main_beats_per_bar(self) -> int:
+        values, counts = np.unique(self.beats_per_bar or [4], return_counts=True)
+        return int(values[np.argmax(counts)])
+
+
+# ---- tempo curves ---------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class TempoCurve:
+    """Beat tempo as a function of score position: steady, a linear ramp or one step."""
+
+    quarter_bpm: float
+    kind: str = "steady"
+    ratio: float = 1.0
+    """The tempo at the end (ramp) or after the step, as a multiple of the start."""
+    span_q: float = 1.0
+
+    def seconds(self, q: np.ndarray) -> np.ndarray:
+        grid = np.linspace(0.0, max(self.span_q, float(np.max(q, initial=0.0))) + 1.0, 20001)
+        frac = np.clip(grid / self.span_q, 0.0, 1.0)
+        if self.kind == "ramp":
+            bpm = self.quarter_bpm * (1.0 + (self.ratio - 1.0) * frac)
+        elif self.kind == "step":
+            bpm = self.quarter_bpm * np.where(frac < 0.5, 1.0, self.ratio)
+        else:
+            bpm = np.full_like(grid, self.quarter_bpm)
+        dt = np.diff(grid) * 60.0 / bpm[:-1]
+        t = np.concatenate([[0.0], np.cumsum(dt)])
+        return np.interp(q, grid, t)
+
+
+# ---- scores -------------------------------------------------------------------------------------------
+def _measures(score):  # type: ignore[no-untyped-def]
+    """(offset, left padding, sounding length, time signature) per measure [quarters]. A measure before the
+    first time signature (some ABC tunes open with one) takes the first signature."""
+    import music21 as m21
+
+    part = score.parts[0] if score.parts else score
+    rows = []
+    for m in part.getElementsByClass(m21.stream.Measure):
+        bar_q = float(m.barDuration.quarterLength) - float(m.paddingRight)
+        rows.append(
+            [float(m.offset), float(m.paddingLeft), bar_q, m.getContextByClass(m21.meter.TimeSignature)]
+        )
+    first = next((r[3] for r in rows if r[3] is not None), m21.meter.TimeSignature("4/4"))
+    for r in rows:
+        if r[3] is None:
+            r[3] = first
+    return [tuple(r) for r in rows]
+
+
+def score_grid(score) -> tuple[list[float], list[float], list[int], str, float]:  # type: ignore[no-untyped-def]
+    """Beats and downbeats in quarter lengths from a score's measures and time signatures, and the score's
+    length [quarters]."""
+    beats: list[float] = []
+    downs: list[float] = []
+    counts: list[int] = []
+    meters: list[str] = []
+    end_q = 0.0
+    for offset, pad, bar_q, ts in _measures(score):
+        beat_q = float(ts.beatDuration.quarterLength)
+        n = int(ts.beatCount)
+        start = offset - pad if pad > 0 else offset
+        actual = bar_q - pad if pad > 0 else bar_q
+        for k in range(n):
+            q = start + k * beat_q
+            if q >= offset - 1e-6 and q < offset + actual - 1e-6:
+                beats.append(q)
+        if pad <= 1e-6:
+            downs.append(offset)
+            counts.append(n)
+        meters.append(ts.ratioString)
+        end_q = offset + bar_q - pad
+    main = max(set(meters), key=meters.count) if meters else "4/4"
+    # Repeat endings can overlap in offset: keep one beat per position, in order.
+    beats = sorted({round(b, 6) for b in beats})
+    bars = dict(sorted({round(d, 6): c for d, c in zip(downs, counts, strict=True)}.items()))
+    downs, counts = list(bars), list(bars.values())
+    return beats, downs, counts, main, end_q
+
+
+# ---- arrangement of melody-only tunes -------------------------------------------------------------------
+def band_arrangement(score, rng: random.Random, drums: bool):  # type: ignore[no-untyped-def]
+    """Melody plus a bass note on each bar, the bar's notes as chords on its other beats, and maybe drums."""
+    import music21 as m21
+
+    melody = score.parts[0] if score.parts else score
+    bass = m21.stream.Part()
+    chords = m21.stream.Part()
+    kit = m21.stream.Part()
+    all_notes = list(melody.flatten().notes)
+    for offset, pad, bar_q, ts in _measures(score):
+        notes = [n for n in all_notes if offset - 1e-6 <= float(n.offset) < offset + bar_q - 1e-6]
+        if not notes or pad > 0:
+            continue
+        pitches = sorted({p.midi for n in notes for p in n.pitches})
+        root = pitches[0] % 12
+        beat_q = float(ts.beatDuration.quarterLength)
+        n_beats = int(ts.beatCount)
+        b = m21.note.Note(36 + root, quarterLength=beat_q * 0.9)
+        b.volume.velocity = 100
+        bass.insert(offset, b)
+        triad = sorted({60 + (p % 12) for p in pitches[:3]})
+        for k in range(1, n_beats):
+            c = m21.chord.Chord(triad, quarterLength=beat_q * 0.6)
+            c.volume.velocity = 62
+            chords.insert(offset + k * beat_q, c)
+        if drums:
+            for k in range(n_beats):
+                at = offset + k * beat_q
+                hit = 36 if k == 0 else (38 if k % 2 == 1 else 42)
+                d = m21.note.Note(hit, quarterLength=0.25)
+                d.volume.velocity = 110 if k == 0 else 80
+                kit.insert(at, d)
+    parts = [("melody", melody, rng.choice([73, 40, 22, 0, 71])), ("bass", bass, rng.choice([32, 33, 43]))]
+    parts.append(("chords", chords, rng.choice([0, 24, 4, 48])))
+    if drums:
+        parts.append(("drums", kit, -1))
+    return parts
+
+
+def rebar(score, numerator: int):  # type: ignore[no-untyped-def]
+    """The tune's notes re-barred in numerator/8 or numerator/4: an odd meter the corpus lacks."""
+    import music21 as m21
+
+    flat = score.parts[0].flatten().notes if score.parts else score.flatten().notes
+    part = m21.stream.Part()
+    denominator = 8 if numerator == 7 else 4
+    part.insert(0, m21.meter.TimeSignature(f"{numerator}/{denominator}"))
+    for n in flat:
+        part.insert(float(n.offset), n)
+    out = m21.stream.Score()
+    out.insert(0, part.makeMeasures())
+    return out
+
+
+# ---- rendering --------------------------------------------------------------------------------------------
+def _program_parts(score, rng: random.Random):  # type: ignore[no-untyped-def]
+    programs = [40, 40, 41, 42, 0, 52, 19, 24]
+    return [
+        (f"p{i}", p, programs[i % len(programs)] if i else rng.choice([40, 0, 73]))
+        for i, p in enumerate(score.parts)
+    ]
+
+
+def write_midi(
+    parts, curve: TempoCurve, path: Path, rng: random.Random, max_q: float, period_q: float
+) -> None:  # type: ignore[no-untyped-def]
+    """Every part's notes at their true seconds (with a little human timing), one instrument per part; the
+    score is played again from the top (every period_q quarters) until max_q."""
+    import pretty_midi
+
+    pm = pretty_midi.PrettyMIDI(resolution=960, initial_tempo=120.0)
+    reps = int(np.ceil(max_q / period_q)) if period_q > 0 else 1
+    for _name, part, program in parts:
+        inst = pretty_midi.Instrument(program=max(program, 0), is_drum=program < 0)
+        notes = list(part.flatten().notes)
+        for rep, n in ((r, n) for r in range(reps) for n in notes):
+            q0 = float(n.offset) + rep * period_q
+            if q0 >= max_q:
+                continue
+            q1 = min(q0 + max(float(n.quarterLength), 0.1), max_q + 1.0)
+            t0, t1 = curve.seconds(np.array([q0, q1]))
+            jitter = rng.gauss(0.0, 0.006)
+            vel = int(np.clip((n.volume.velocity or 80) + rng.randint(-8, 8), 30, 127))
+            for p in n.pitches:
+                start = max(0.0, t0 + jitter)
+                inst.notes.append(pretty_midi.Note(vel, int(p.midi), start, max(t1 + jitter, start + 0.05)))
+        if inst.notes:
+            pm.instruments.append(inst)
+    pm.write(str(path))
+
+
+def render(midi: Path, wav: Path, soundfont: str) -> None:
+    fluidsynth = shutil.which("fluidsynth")
+    if fluidsynth is None:
+        raise RuntimeError(
+            "fluidsynth is not installed (Debian: apt-get install fluidsynth fluid-soundfont-gm)"
+        )
+    subprocess.run(
+        [fluidsynth, "-ni", "-q", "-g", "0.6", "-r", str(SR_HZ), "-F", str(wav), soundfont, str(midi)],
+        check=True,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
+
+
+# ---- the set --------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class Piece:
+    name: str
+    source: str
+    arrange: str
+    """'score' (its own parts), 'band', 'band+drums', 'rebar5' or 'rebar7'."""
+
+
+def pieces() -> list[Piece]:
+    from music21 import corpus
+
+    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in CLASSICAL]
+    root = Path(corpus.__file__).parent / "ryansMammoth"
+    names = sorted(p.name for p in root.glob("*.abc"))
+    rng = random.Random(20261215)
+    for kind, count in TUNE_KINDS.items():
+        matches = [n for n in names if n.removesuffix(".abc").endswith(kind)]
+        if kind == "Jig":
+            matches = [n for n in matches if not n.removesuffix(".abc").lower().endswith("slipjig")]
+        for i, n in enumerate(rng.sample(matches, min(count, len(matches)))):
+            arrange = "band+drums" if i % 2 == 0 else "band"
+            out.append(Piece(n.removesuffix(".abc"), f"ryansMammoth/{n}", arrange))
+    reels = [n for n in names if n.removesuffix(".abc").endswith("Reel")]
+    for numerator, count in REBARS.items():
+        for n in rng.sample(reels, count):
+            out.append(
+                Piece(f"{n.removesuffix('.abc')}-in-{numerator}", f"ryansMammoth/{n}", f"rebar{numerator}")
+            )
+    return out
+
+
+def _tempo(piece: Piece, ts_beat_q: float, rng: random.Random) -> TempoCurve:
+    beat_bpm = rng.uniform(50, 130) if ts_beat_q > 1.2 else rng.uniform(66, 200)
+    kind = rng.choices(["steady", "ramp", "step"], [0.6, 0.25, 0.15])[0]
+    ratio = rng.uniform(0.85, 1.15) if kind != "steady" else 1.0
+    return TempoCurve(quarter_bpm=beat_bpm * ts_beat_q, kind=kind, ratio=ratio)
+
+
+def build_one(piece: Piece, index: int) -> Track:
+    import music21 as m21
+
+    key = hashlib.sha256(f"{SET_VERSION}:{piece}".encode()).hexdigest()[:12]
+    meta_path = CACHE / f"{key}.json"
+    if meta_path.exists():
+        return Track(**json.loads(meta_path.read_text()))
+    rng = random.Random(key)
+    score = m21.corpus.parse(piece.source)
+    if piece.arrange.startswith("rebar"):
+        score = rebar(score, int(piece.arrange.removeprefix("rebar")))
+    beats_q, downs_q, counts, meter, period_q = score_grid(score)
+    reps = 6
+    beats_q = [b + r * period_q for r in range(reps) for b in beats_q if r == 0 or b >= 0]
+    downs_q, counts = _repeat(downs_q, counts, period_q, reps)
+    first_ts = score.recurse().getElementsByClass(m21.meter.TimeSignature).first()
+    beat_q = float(first_ts.beatDuration.quarterLength) if first_ts else 1.0
+    curve = _tempo(piece, beat_q, rng)
+    end_q = float(curve_end_q(curve, beats_q, MAX_SECONDS))
+    curve = TempoCurve(curve.quarter_bpm, curve.kind, curve.ratio, span_q=max(end_q, 1.0))
+    parts = (
+        _program_parts(score, rng)
+        if piece.arrange == "score"
+        else band_arrangement(
+            score, rng, drums=piece.arrange == "band+drums" or piece.arrange.startswith("rebar")
+        )
+    )
+    CACHE.mkdir(parents=True, exist_ok=True)
+    midi = CACHE / f"{key}.mid"
+    wav = CACHE / f"{key}.wav"
+    write_midi(parts, curve, midi, rng, end_q, period_q)
+    render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
+    in_range = [i for i, q in enumerate(downs_q) if q < end_q]
+    beats = curve.seconds(np.array([q for q in beats_q if q < end_q]))
+    downs = curve.seconds(np.array([downs_q[i] for i in in_range]))
+    ibi = np.diff(beats)
+    track = Track(
+        name=piece.name,
+        split="dev" if index % 3 == 0 else "test",
+        audio=str(wav),
+        beats_s=[round(float(b), 5) for b in beats],
+        downbeats_s=[round(float(d), 5) for d in downs],
+        beats_per_bar=[counts[i] for i in in_range],
+        meter=meter,
+        tempo_bpm=round(60.0 / float(np.median(ibi)), 3) if len(ibi) else 0.0,
+        tempo_kind=curve.kind,
+    )
+    meta_path.write_text(json.dumps(asdict(track)))
+    return track
+
+
+def _repeat(
+    downs_q: list[float], counts: list[int], period_q: float, reps: int
+) -> tuple[list[float], list[int]]:
+    """Downbeats of the score played reps times; a pickup bar, when repeated, completes the last bar."""
+    bars = {round(d + r * period_q, 6): c for r in range(reps) for d, c in zip(downs_q, counts, strict=True)}
+    return list(bars), list(bars.values())
+
+
+def curve_end_q(curve: TempoCurve, beats_q: list[float], max_s: float) -> float:
+    """The score position where the rendered excerpt stops: at most max_s seconds in, on a beat."""
+    probe = TempoCurve(
+        curve.quarter_bpm, curve.kind, curve.ratio, span_q=max(beats_q[-1] if beats_q else 1.0, 1.0)
+    )
+    q = np.array(beats_q or [0.0])
+    t = probe.seconds(q)
+    inside = q[t <= max_s]
+    return float(inside[-1]) if len(inside) else float(q[-1])
+
+
+def build(limit: int | None = None) -> list[Track]:
+    """Every track of the set (rendered on first use, then read from the cache)."""
+    chosen = pieces()[:limit] if limit else pieces()
+    return [build_one(p, i) for i, p in enumerate(chosen)]
+
+
+if __name__ == "__main__":
+    for t in build():
+        print(
+            t.split,
+            t.meter,
+            t.main_beats_per_bar,
+            f"{t.tempo_bpm:6.1f}",
+            t.tempo_kind,
+            len(t.beats_s),
+            t.name,
+        )

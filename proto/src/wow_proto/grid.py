@@ -1,0 +1,176 @@
+"""The beat grid the artist owns: tempo and meter segments, warp anchors, and the beats they make.
+
+The analysis proposes a grid; the artist corrects it (first downbeat, a nudge, a new tempo or meter from a bar
+on, tap tempo, a dragged beat, a MIDI tempo map or a click track). The correction is stored in the project
+as a `GridMap`, versioned with it, and read by snapping and by the compiler; a re-analysis never touches it.
+
+All times here are track time [s; track time]: the grid belongs to the song, wherever the song sits in the
+show (`AudioRef.offset_s` maps it to show time).
+
+A segment starts on a downbeat and runs at one tempo and meter until the next segment. Anchors pin beat k
+(counted from the first segment's first downbeat, 0-based) to a time; between two anchors the nominal grid is
+stretched linearly, so dragging one beat marker warps its neighbours up to the next anchors, as a DAW's warp
+markers do. Beats before the first segment (a pickup) are extrapolated back at the first segment's tempo.
+"""
+
+from __future__ import annotations
+
+import itertools
+from typing import Literal
+
+import numpy as np
+import numpy.typing as npt
+from pydantic import Field, model_validator
+
+from wow_proto.base import WowModel
+
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+MAX_BEATS = 200_000
+"""More beats than a 2-hour show at 1,600 BPM: a grid beyond it is refused, not generated."""
+
+
+class GridError(ValueError):
+    """A grid that cannot be built: overlapping segments, anchors out of order, too many beats."""
+
+
+class GridSegment(WowModel):
+    start_s: float = Field(description="Downbeat where the segment begins [s; track time]")
+    tempo_bpm: float = Field(gt=10, le=400, description="Beat tempo [1/min]")
+    beats_per_bar: int = Field(ge=1, le=32, description="Beats in each bar [1]")
+    beat_unit: int = Field(default=4, description="Notated beat value: 4 = quarter, 8 = dotted quarter [1]")
+    subdivision: Literal[2, 3] = Field(default=2, description="Tatums per beat: 3 for compound meters [1]")
+
+    @property
+    def beat_s(self) -> float:
+        return 60.0 / self.tempo_bpm
+
+
+class GridAnchor(WowModel):
+    beat: int = Field(ge=-10_000, le=MAX_BEATS, description="Beat index from the first downbeat [1]")
+    t_s: float = Field(description="Where that beat sits [s; track time]")
+
+
+GridSource = Literal["analysis", "manual", "tap", "midi", "click"]
+
+
+class GridMap(WowModel):
+    """The artist's grid for one song."""
+
+    source: GridSource = Field(default="manual", description="What the grid was last set from")
+    segments: list[GridSegment] = Field(min_length=1, max_length=2000)
+    anchors: list[GridAnchor] = Field(default_factory=list, max_length=MAX_BEATS)
+
+    @model_validator(mode="after")
+    def _ordered(self) -> GridMap:
+        starts = [s.start_s for s in self.segments]
+        if any(b <= a for a, b in itertools.pairwise(starts)):
+            raise ValueError("grid segments must start in increasing time order")
+        beats = [a.beat for a in self.anchors]
+        times = [a.t_s for a in self.anchors]
+        if any(b <= a for a, b in itertools.pairwise(beats)):
+            raise ValueError("grid anchors must be in increasing beat order")
+        if any(b <= a for a, b in itertools.pairwise(times)):
+            raise ValueError("grid anchors must be in increasing time order")
+        return self
+
+
+class GridBeats(WowModel):
+    """The beats a grid makes over a track (what snapping and the compiler read)."""
+
+    beats_s: list[float] = Field(description="Beat times [s; track time]")
+    beat_positions: list[int] = Field(description="Position in bar, 1 = downbeat [1]")
+    bar_numbers: list[int] = Field(description="Bar of each beat, 1 = first full bar [1]")
+    tempo_bpm: list[float] = Field(description="Local tempo at each beat [1/min]")
+
+
+# ---- the pure grid ------------------------------------------------------------------------------------
+def _nominal(grid: GridMap, duration_s: float) -> tuple[F64, I64, I64]:
+    """Beat times before warping, their position in the bar and bar number (0 = the pickup).
+
+    The first segment is extended back as far as the track's start or the earliest anchor needs, the last one
+    on as far as the track's end or the latest anchor needs; what falls outside the track is cropped later.
+    """
+    first = grid.segments[0]
+    lowest = min([a.beat for a in grid.anchors], default=0)
+    pickup = max(int(np.ceil(first.start_s / first.beat_s)) + 1, -lowest)
+    times = [first.start_s - k * first.beat_s for k in range(pickup, 0, -1)]
+    pos = [(-k) % first.beats_per_bar + 1 for k in range(pickup, 0, -1)]
+    bars = [0] * pickup
+    bar = 1
+    for i, seg in enumerate(grid.segments):
+        if i + 1 < len(grid.segments):
+            count = max(1, int(np.ceil((grid.segments[i + 1].start_s - seg.start_s) / seg.beat_s - 1e-6)))
+        else:
+            highest = max([a.beat for a in grid.anchors], default=0) - len(times) + pickup
+            count = max(int(np.floor((duration_s - seg.start_s) / seg.beat_s + 1e-9)) + 2, highest + 2, 1)
+        if len(times) + count > MAX_BEATS:
+            raise GridError(f"the grid would have more than {MAX_BEATS} beats")
+        j = np.arange(count)
+        times.extend((seg.start_s + j * seg.beat_s).tolist())
+        pos.extend((j % seg.beats_per_bar + 1).tolist())
+        bars.extend((bar + j // seg.beats_per_bar).tolist())
+        bar += int(np.ceil(count / seg.beats_per_bar))
+    return np.asarray(times), np.asarray(pos, dtype=np.int64), np.asarray(bars, dtype=np.int64)
+
+
+def _warp(times: F64, first_downbeat: int, anchors: list[GridAnchor]) -> F64:
+    """Move anchored beats to their times and stretch the beats between anchors linearly."""
+    if not anchors or len(times) == 0:
+        return times
+    idx = np.arange(len(times)) - first_downbeat
+    a_beat = np.array([a.beat for a in anchors], dtype=np.int64)
+    a_shift = np.array([a.t_s for a in anchors]) - times[a_beat + first_downbeat]
+    # Outside the anchors the whole grid moves with the nearest anchor's shift.
+    shift = np.interp(idx, a_beat.astype(np.float64), a_shift)
+    out = times + shift
+    if np.any(np.diff(out) <= 0):
+        raise GridError("the anchors fold the grid: a beat would come before the one before it")
+    return out
+
+
+def grid_beats(grid: GridMap, duration_s: float) -> GridBeats:
+    """Every beat of the grid inside [0, duration_s] [s; track time]."""
+    times, pos, bars = _nominal(grid, duration_s)
+    first_downbeat = int(np.argmax(bars >= 1))
+    warped = _warp(times, first_downbeat, grid.anchors)
+    keep = (warped >= -1e-9) & (warped <= duration_s + 1e-9)
+    warped, pos, bars = warped[keep], pos[keep], bars[keep]
+    ibi = np.diff(warped)
+    local = 60.0 / np.concatenate([ibi, ibi[-1:]]) if len(ibi) else np.full(len(warped), 0.0)
+    return GridBeats(
+        beats_s=[round(float(t), 6) for t in warped],
+        beat_positions=pos.tolist(),
+        bar_numbers=bars.tolist(),
+        tempo_bpm=[round(float(b), 4) for b in local],
+    )
+
+
+def grid_from_beats(
+    beats_s: F64, positions: I64, beats_per_bar: I64, source: GridSource = "analysis"
+) -> GridMap:
+    """A grid that reproduces tracked beats: one segment per run of bars at one meter, every beat anchored.
+
+    This is what the artist starts editing from when they first correct an analysed grid. Each segment's
+    tempo is the one that fits its tracked beat count between its first downbeat and the next segment's.
+    """
+    beats_s = np.asarray(beats_s, dtype=np.float64)
+    positions = np.asarray(positions, dtype=np.int64)
+    if len(beats_s) < 2:
+        raise GridError("a grid needs at least two beats")
+    downs = np.flatnonzero(positions == 1)
+    if len(downs) == 0:
+        downs = np.array([0])
+    d0 = int(downs[0])
+    starts = [d for i, d in enumerate(downs) if i == 0 or beats_per_bar[d] != beats_per_bar[downs[i - 1]]]
+    segments: list[GridSegment] = []
+    for i, d in enumerate(starts):
+        stop = starts[i + 1] if i + 1 < len(starts) else len(beats_s) - 1
+        span = beats_s[stop] - beats_s[d] if stop > d else 0.5
+        bpm = 60.0 * max(int(stop) - int(d), 1) / float(span)
+        m = int(beats_per_bar[d]) if len(beats_per_bar) else 4
+        segments.append(
+            GridSegment(start_s=float(beats_s[d]), tempo_bpm=float(np.clip(bpm, 10.5, 400)), beats_per_bar=m)
+        )
+    anchors = [GridAnchor(beat=k - d0, t_s=float(t)) for k, t in enumerate(beats_s)]
+    return GridMap(source=source, segments=segments, anchors=anchors)

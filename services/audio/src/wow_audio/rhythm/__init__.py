@@ -1,0 +1,123 @@
+"""Rhythm analysis: tempo, beats, downbeats, meter and confidence, behind a pluggable backend.
+
+The default backend ("wow", this package, MIT like the rest of the project) needs nothing but numpy, scipy,
+librosa and numba. `backends.py` lists the others and their licences.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from wow_audio.rhythm.beats import track_beats
+from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
+from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
+
+F32 = npt.NDArray[np.float32]
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+MIN_SALIENCE = 0.09
+"""Below this beat salience (activation on the beats against half-way between them) the track has no steady
+pulse: noise, pads and ambient textures score about 0.05, the quietest scored music 0.12."""
+SECTION_BARS = 8
+"""Confidence and tempo are reported for sections of about this many bars."""
+
+
+@dataclass(frozen=True)
+class Section:
+    start_s: float
+    end_s: float
+    tempo_bpm: float
+    beats_per_bar: int
+    confidence: float
+
+
+@dataclass(frozen=True)
+class RhythmResult:
+    tempo_bpm: float
+    """Median tempo; 0 when no steady pulse was found [1/min]."""
+    beats_s: F64
+    beat_positions: I64
+    beats_per_bar: I64
+    confidence: F64
+    """Per beat [1; 0–1]."""
+    steady: bool
+    sections: list[Section]
+
+    @property
+    def downbeats_s(self) -> F64:
+        return np.asarray(self.beats_s[self.beat_positions == 1], dtype=np.float64)
+
+    @property
+    def main_beats_per_bar(self) -> int:
+        if len(self.beats_per_bar) == 0:
+            return 0
+        values, counts = np.unique(self.beats_per_bar, return_counts=True)
+        return int(values[np.argmax(counts)])
+
+    @classmethod
+    def no_pulse(cls, duration_s: float) -> RhythmResult:
+        empty = np.zeros(0)
+        none = np.zeros(0, dtype=np.int64)
+        return cls(0.0, empty, none, none, empty, False, [Section(0.0, duration_s, 0.0, 0, 0.0)])
+
+
+def beat_salience(activation: F64, beats_s: F64) -> F64:
+    """Per beat, (on − off) / (on + off): the activation's peak on the beat against half-way to the next."""
+    frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(activation) - 1)
+    nxt = np.concatenate([frames[1:], frames[-1:] + (frames[-1:] - frames[-2:-1] if len(frames) > 1 else 0)])
+    mids = np.clip((frames + nxt) // 2, 0, len(activation) - 1)
+
+    def peak(idx: I64) -> F64:
+        return np.array([activation[max(0, i - 2) : i + 3].max(initial=0.0) for i in idx], dtype=np.float64)
+
+    on, off = peak(frames), peak(mids)
+    return np.asarray((on - off) / (on + off + 1e-9), dtype=np.float64)
+
+
+def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float) -> list[Section]:
+    out: list[Section] = []
+    step = SECTION_BARS * max(int(np.median(bpb)) if len(bpb) else 4, 1)
+    for lo in range(0, len(beats_s), step):
+        hi = min(lo + step, len(beats_s))
+        seg = beats_s[lo:hi]
+        ibi = np.diff(beats_s[lo : min(hi + 1, len(beats_s))])
+        values, counts = np.unique(bpb[lo:hi], return_counts=True)
+        out.append(
+            Section(
+                start_s=float(seg[0]) if lo else 0.0,
+                end_s=float(beats_s[hi]) if hi < len(beats_s) else duration_s,
+                tempo_bpm=60.0 / float(np.median(ibi)) if len(ibi) else 0.0,
+                beats_per_bar=int(values[np.argmax(counts)]),
+                confidence=float(np.clip(np.mean(conf[lo:hi]), 0.0, 1.0)),
+            )
+        )
+    return out
+
+
+def analyse_features(feats: RhythmFeatures) -> RhythmResult:
+    """The default backend on precomputed features."""
+    beats = track_beats(feats)
+    if len(beats.beats_s) < 4:
+        return RhythmResult.no_pulse(feats.duration_s)
+    salience = beat_salience(feats.activation, beats.beats_s)
+    if float(np.median(salience)) < MIN_SALIENCE:
+        return RhythmResult.no_pulse(feats.duration_s)
+    meter = decode_meter(downbeat_evidence(feats, beats.beats_s))
+    # A beat is as sure as the pulse under it and the bar structure around it.
+    conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
+    return RhythmResult(
+        tempo_bpm=beats.tempo_bpm,
+        beats_s=beats.beats_s,
+        beat_positions=meter.positions,
+        beats_per_bar=meter.beats_per_bar,
+        confidence=conf,
+        steady=True,
+        sections=_sections(beats.beats_s, meter.beats_per_bar, conf, feats.duration_s),
+    )
+
+
+def analyse_rhythm(mono: F32, sr: int) -> RhythmResult:
+    return analyse_features(rhythm_features(mono, sr))

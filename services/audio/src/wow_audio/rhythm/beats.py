@@ -1,0 +1,209 @@
+"""Tempo and beats: a comb-filtered tempogram picks the metrical level, a bar-pointer-style HMM tracks it.
+
+The beat model is the beat-period state space of Krebs, Böck and Widmer (ISMIR 2015), as madmom's DBN uses
+it: a state is (beat period τ in frames, position within the beat); the position advances one frame a frame,
+the period may change only at a beat, with a cost that grows with the relative tempo change; a state near
+the start of a beat expects onset activity. It is decoded with Viterbi in one pass (numba), written here
+from the published model.
+
+The period range is centred on the global tempo estimate, which settles the metrical level: a range over the
+whole 55–215 BPM span lets a tracker driven by raw spectral flux lock to the eighth notes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+import numpy.typing as npt
+
+from wow_audio.analysis.tempo import mean_tempogram
+from wow_audio.rhythm.features import FPS, HOP, SR_HZ, RhythmFeatures
+
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+MIN_BPM = 40.0
+MAX_BPM = 240.0
+PRIOR_BPM = 115.0
+PRIOR_OCTAVES = 1.3
+"""Log-normal prior on the beat tempo: centre and spread [octaves]."""
+RANGE = (0.72, 1.38)
+"""The decoded periods span this fraction of the global estimate (tempo changes of ±25–35 %)."""
+TRANSITION_LAMBDA = 100.0
+OBS_LAMBDA = 16
+"""A beat's first 1/OBS_LAMBDA of positions are its "beat" states."""
+CALIBRATION_S = -0.012
+"""Systematic offset of the chain, measured on clean renders and subtracted from every beat [s]."""
+
+
+@dataclass(frozen=True)
+class BeatTrack:
+    tempo_bpm: float
+    """Global tempo: the median beat rate [1/min]."""
+    beats_s: F64
+    """[s; track time]"""
+    strength: F64
+    """Activation at each beat [1; 0–1]."""
+    pulse_clarity: float
+    """How strongly the activation is periodic at the tracked period [1; 0–1]."""
+
+
+def global_acf(activation: F64) -> F64:
+    """Mean windowed autocorrelation (8 s windows, every 4th frame) of the activation, lags 0 … 8 s, unit
+    at lag 0: local windows follow tempo changes that one whole-track autocorrelation would smear."""
+    acf = mean_tempogram(activation.astype(np.float32), SR_HZ, HOP)[:, 0]
+    return acf / acf[0] if acf[0] > 0 else acf
+
+
+def tempo_candidates(acf: F64) -> tuple[F64, F64]:
+    """Comb score per beat period (frames): the ACF at the period and its multiples, under the tempo prior."""
+    lags = np.arange(int(FPS * 60 / MAX_BPM), int(FPS * 60 / MIN_BPM) + 1)
+    score = np.zeros(len(lags))
+    for k, weight in ((1, 1.0), (2, 0.5), (3, 0.33), (4, 0.25)):
+        idx = lags * k
+        ok = idx < len(acf)
+        score[ok] += weight * _peak_near(acf, idx[ok])
+    bpm = 60.0 * FPS / lags
+    prior = np.exp(-0.5 * (np.log2(bpm / PRIOR_BPM) / PRIOR_OCTAVES) ** 2)
+    return lags.astype(np.float64), score * prior
+
+
+def _peak_near(acf: F64, idx: npt.NDArray[np.intp]) -> F64:
+    """The ACF's maximum within ±1 frame of each lag (the true period falls between frames)."""
+    lo = np.clip(idx - 1, 0, len(acf) - 1)
+    hi = np.clip(idx + 1, 0, len(acf) - 1)
+    return np.maximum(np.maximum(acf[lo], acf[idx]), acf[hi])
+
+
+def estimate_period(activation: F64) -> tuple[float, float]:
+    """The global beat period [frames] and the pulse clarity (ACF at that period) [1]."""
+    acf = global_acf(activation)
+    lags, score = tempo_candidates(acf)
+    best = int(np.argmax(score))
+    lag = lags[best]
+    # Parabolic refinement of the period on the ACF itself.
+    i = int(lag)
+    if 1 <= i < len(acf) - 1:
+        a, b, c = acf[i - 1], acf[i], acf[i + 1]
+        denom = a - 2 * b + c
+        if denom < 0:
+            lag = i + 0.5 * (a - c) / denom
+    clarity = float(np.clip(_peak_near(acf, np.array([round(lag)]))[0], 0.0, 1.0))
+    return float(lag), clarity
+
+
+@numba.njit(cache=True)
+def _viterbi(  # noqa: PLR0912 - one compiled loop nest
+    log_beat: F64, log_nobeat: F64, periods: I64, log_trans: F64, obs_frac: int
+) -> I64:  # pragma: no cover - compiled
+    n_frames = log_beat.shape[0]
+    n_p = periods.shape[0]
+    first = np.zeros(n_p + 1, dtype=np.int64)
+    for j in range(n_p):
+        first[j + 1] = first[j] + periods[j]
+    n_states = first[n_p]
+    delta = np.zeros(n_states)
+    new = np.empty(n_states)
+    back_period = np.zeros((n_frames, n_p), dtype=np.int16)
+    for t in range(n_frames):
+        for j in range(n_p):
+            base = first[j]
+            tau = periods[j]
+            # Entering position 0 of period j from the last position of any period i.
+            best = -1e300
+            arg = 0
+            for i in range(n_p):
+                v = delta[first[i] + periods[i] - 1] + log_trans[i, j]
+                if v > best:
+                    best = v
+                    arg = i
+            back_period[t, j] = arg
+            beat_states = max(1, tau // obs_frac)
+            new[base] = best + log_beat[t]
+            for p in range(1, tau):
+                obs = log_beat[t] if p < beat_states else log_nobeat[t]
+                new[base + p] = delta[base + p - 1] + obs
+        for s in range(n_states):
+            delta[s] = new[s]
+    # Backtrack: the state at the last frame, then walk back position by position.
+    best = -1e300
+    state = 0
+    for s in range(n_states):
+        if delta[s] > best:
+            best = delta[s]
+            state = s
+    j = 0
+    for k in range(n_p):
+        if first[k] <= state < first[k + 1]:
+            j = k
+    pos = state - first[j]
+    beats = np.zeros(n_frames, dtype=np.int64)
+    count = 0
+    for t in range(n_frames - 1, -1, -1):
+        if pos == 0:
+            beats[count] = t
+            count += 1
+            j = back_period[t, j]
+            pos = periods[j] - 1
+        else:
+            pos -= 1
+    return beats[:count][::-1].copy()
+
+
+def _transitions(periods: F64) -> F64:
+    ratio = periods[None, :] / periods[:, None]
+    log_t = -TRANSITION_LAMBDA * np.abs(ratio - 1.0)
+    log_t -= np.log(np.exp(log_t).sum(axis=1, keepdims=True))
+    return np.asarray(log_t, dtype=np.float64)
+
+
+def decode_beats(activation: F64, period: float) -> I64:
+    """Beat frames of the most likely path through periods around the global one."""
+    lo = max(int(np.floor(period * RANGE[0])), 4)
+    hi = max(int(np.ceil(period * RANGE[1])), lo + 1)
+    periods = np.arange(lo, hi + 1, dtype=np.int64)
+    a = np.clip(activation, 1e-4, 1 - 1e-4)
+    log_beat = np.log(a)
+    log_nobeat = np.log((1.0 - a) / (OBS_LAMBDA - 1))
+    return _viterbi(log_beat, log_nobeat, periods, _transitions(periods.astype(np.float64)), OBS_LAMBDA)
+
+
+def refine(activation: F64, frames: I64) -> F64:
+    """Each beat moved to the local activation peak within ±30 ms, with sub-frame parabolic interpolation."""
+    out = np.empty(len(frames))
+    radius = 3
+    for k, f in enumerate(frames):
+        lo, hi = max(0, f - radius), min(len(activation), f + radius + 1)
+        seg = activation[lo:hi]
+        m = lo + int(np.argmax(seg)) if seg.max(initial=0.0) > 0 else int(f)
+        shift = 0.0
+        if 0 < m < len(activation) - 1:
+            a, b, c = activation[m - 1], activation[m], activation[m + 1]
+            denom = a - 2 * b + c
+            if denom < 0:
+                shift = 0.5 * (a - c) / denom
+        out[k] = m + shift
+    return out
+
+
+def track_beats(feats: RhythmFeatures) -> BeatTrack:
+    """Tempo and beats of one track."""
+    act = smooth(np.clip(feats.activation, 0.0, 1.0))
+    if feats.n_frames < 4 * FPS or float(act.max(initial=0.0)) <= 0:
+        return BeatTrack(0.0, np.zeros(0), np.zeros(0), 0.0)
+    period, clarity = estimate_period(act)
+    frames = decode_beats(act, period)
+    times = refine(act, frames) / FPS - CALIBRATION_S
+    keep = (times >= 0) & np.concatenate([[True], np.diff(times) > 0.5 * period / FPS])
+    times, frames = times[keep], frames[keep]
+    ibi = np.diff(times)
+    tempo = 60.0 / float(np.median(ibi)) if len(ibi) else 60.0 * FPS / period
+    return BeatTrack(tempo, times, act[frames], clarity)
+
+
+def smooth(x: F64, width: int = 3) -> F64:
+    if len(x) < width:
+        return x
+    kernel = np.hanning(width + 2)[1:-1]
+    return np.asarray(np.convolve(x, kernel / kernel.sum(), mode="same"), dtype=np.float64)

@@ -1,0 +1,133 @@
+"""Meter and downbeats: which beats start a bar, and how many beats a bar has, from beat-level evidence.
+
+Each beat gets a downbeat score from what changes at bar lines in most music: the harmony (chroma before
+and after the beat), the bass note, a bass onset and the accent. A hidden Markov model over (beats per bar,
+position in bar) then finds the bar structure that puts the high scores on the first beats; the bar length
+may change, at a cost, only at a bar line.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+import scipy.ndimage
+
+from wow_audio.rhythm.features import FPS, RhythmFeatures
+
+F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
+METERS = (2, 3, 4, 5, 6, 7)
+METER_PRIOR = {2: 0.8, 3: 1.0, 4: 1.2, 5: 0.2, 6: 0.3, 7: 0.15}
+"""Relative prior of each bar length [beats]; 4 is the most common, odd meters rare."""
+CHANGE_COST = 6.0
+"""Log cost of changing the bar length at a bar line."""
+WEIGHTS = {"harmony": 1.0, "bass_note": 0.7, "bass_onset": 0.6, "accent": 0.4}
+DOWNBEAT_BIAS = 0.0
+SPREAD_FLOOR = 0.02
+"""[1] on features that live in 0–1."""
+
+
+@dataclass(frozen=True)
+class MeterTrack:
+    positions: I64
+    """Each beat's position in its bar, 1 = downbeat [1]."""
+    beats_per_bar: I64
+    """The bar length each beat belongs to [beats]."""
+    confidence: F64
+    """Per beat, how much the chosen bar structure beats the best other one locally [1; 0–1]."""
+
+
+def _spans(beat_frames: I64, n: int) -> list[tuple[int, int]]:
+    edges = np.concatenate([beat_frames, [n]])
+    return [(int(a), max(int(b), int(a) + 1)) for a, b in itertools.pairwise(edges)]
+
+
+def _sync(x: npt.NDArray[np.float32], spans: list[tuple[int, int]]) -> F64:
+    return np.stack([x[:, a:b].mean(axis=1) for a, b in spans], axis=1).astype(np.float64)
+
+
+def _change(sync: F64) -> F64:
+    """1 − cosine similarity between the beat's span and the one before it (0 for the first beat)."""
+    unit = sync / np.maximum(np.linalg.norm(sync, axis=0, keepdims=True), 1e-9)
+    sim = np.sum(unit[:, 1:] * unit[:, :-1], axis=0)
+    return np.concatenate([[0.0], 1.0 - sim])
+
+
+def _peak_at(x: F64, frames: I64, radius: int = 3) -> F64:
+    return np.array([x[max(0, f - radius) : f + radius + 1].max(initial=0.0) for f in frames])
+
+
+def _z(x: F64) -> F64:
+    """Centred and scaled by its spread, with a floor: a feature that barely varies (the harmony of a drum
+    loop) stays near zero instead of having its noise blown up to the size of real evidence."""
+    return (x - float(np.mean(x))) / (float(np.std(x)) + SPREAD_FLOOR)
+
+
+def downbeat_evidence(feats: RhythmFeatures, beats_s: F64) -> F64:
+    """A score per beat: higher where a bar more likely starts [z units]."""
+    frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, feats.n_frames - 1)
+    spans = _spans(frames, feats.n_frames)
+    parts = {
+        "harmony": _change(_sync(feats.chroma, spans)),
+        "bass_note": _change(_sync(feats.bass_chroma, spans)),
+        "bass_onset": _peak_at(feats.bass, frames),
+        "accent": _peak_at(feats.activation, frames),
+    }
+    return np.asarray(sum(WEIGHTS[k] * _z(v) for k, v in parts.items()), dtype=np.float64)
+
+
+def decode_meter(evidence: F64) -> MeterTrack:
+    """The most likely bar structure over the beats (Viterbi over (bar length, position))."""
+    n = len(evidence)
+    if n == 0:
+        return MeterTrack(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
+    states = [(m, k) for m in METERS for k in range(m)]
+    index = {s: i for i, s in enumerate(states)}
+    n_s = len(states)
+    obs = np.zeros((n, n_s))
+    for i, (_m, k) in enumerate(states):
+        if k == 0:
+            obs[:, i] = evidence - DOWNBEAT_BIAS
+    delta = np.full(n_s, -1e9)
+    for m in METERS:
+        for k in range(m):  # the track may start anywhere in a bar
+            delta[index[(m, k)]] = np.log(METER_PRIOR[m] / sum(METER_PRIOR.values())) + obs[0, index[(m, k)]]
+    back = np.zeros((n, n_s), dtype=np.int64)
+    for t in range(1, n):
+        new = np.full(n_s, -1e18)
+        for i, (m, k) in enumerate(states):
+            if k > 0:
+                prev = index[(m, k - 1)]
+                new[i] = delta[prev]
+                back[t, i] = prev
+            else:
+                cands = [
+                    (delta[index[(mm, mm - 1)]] - (0.0 if mm == m else CHANGE_COST), index[(mm, mm - 1)])
+                    for mm in METERS
+                ]
+                best, arg = max(cands)
+                new[i] = best + np.log(METER_PRIOR[m] / sum(METER_PRIOR.values())) / 8
+                back[t, i] = arg
+        delta = new + obs[t]
+    path = np.zeros(n, dtype=np.int64)
+    path[-1] = int(np.argmax(delta))
+    for t in range(n - 1, 0, -1):
+        path[t - 1] = back[t, path[t]]
+    positions = np.array([states[s][1] + 1 for s in path], dtype=np.int64)
+    lengths = np.array([states[s][0] for s in path], dtype=np.int64)
+    return MeterTrack(positions, lengths, _confidence(evidence, positions))
+
+
+def _confidence(evidence: F64, positions: I64) -> F64:
+    """Local contrast between the evidence on downbeats and on other beats, squashed to [0, 1]."""
+    down = (positions == 1).astype(np.float64)
+
+    def local(x: F64) -> F64:
+        return np.asarray(scipy.ndimage.uniform_filter1d(x, size=16, mode="nearest"), dtype=np.float64)
+
+    on = local(evidence * down) / np.maximum(local(down), 1e-9)
+    off = local(evidence * (1 - down)) / np.maximum(local(1 - down), 1e-9)
+    return np.asarray(1.0 / (1.0 + np.exp(-(on - off) + 1.0)), dtype=np.float64)
