@@ -11,6 +11,7 @@ BENCHES = [
     "show_file",
     "planner",
     "audio",
+    "rhythm",
     "vessel_tick",
     "vessel_sim",
     "compile",

@@ -109,6 +109,7 @@ def table(rows: dict[str, list[dict[str, float]]]) -> None:
 
 
 def run(split: str = "all", only: list[str] | None = None, verbose: bool = False) -> None:
+    """Every backend on the evaluation set: one table for each split, then all tracks."""
     tracks = [t for t in build() if split in ("all", t.split)]
     print(f"rhythm: {len(tracks)} tracks ({split}), machine: {machine()}", flush=True)
     rows: dict[str, list[dict[str, float]]] = {}

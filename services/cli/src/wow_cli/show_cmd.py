@@ -39,7 +39,10 @@ def compile_cmd(
         project = Project.model_validate_json(project_file.read_bytes())
     except (OSError, ValidationError) as exc:
         raise _fail(f"{project_file}: {str(exc).splitlines()[0]}") from exc
-    context = _audio_context(audio, project.audio.offset_s if project.audio else 0.0) if audio else None
+    ref = project.audio
+    context = (
+        _audio_context(audio, ref.offset_s if ref else 0.0, ref.grid if ref else None) if audio else None
+    )
     try:
         result = Compiler().compile(project, context or AudioContext.silence())
     except AudioFeatureError as exc:
@@ -64,7 +67,7 @@ def compile_cmd(
         typer.echo(f"  ! {w}")
 
 
-def _audio_context(path: Path, offset_s: float):  # type: ignore[no-untyped-def]
+def _audio_context(path: Path, offset_s: float, grid: object = None):  # type: ignore[no-untyped-def]
     from wow_audio import documents
     from wow_audio.analysis.decode import AudioRejectedError, probe
     from wow_audio.analysis.pipeline import analyze, mono_from_file
@@ -76,7 +79,7 @@ def _audio_context(path: Path, offset_s: float):  # type: ignore[no-untyped-def]
     except (AudioRejectedError, OSError) as exc:
         raise _fail(f"{path}: {exc}") from exc
     audio_id = hashlib.sha256(path.read_bytes()).hexdigest()
-    return AudioContext.from_analysis(documents.analysis(audio_id, analyze(mono, sr)), offset_s)
+    return AudioContext.from_analysis(documents.analysis(audio_id, analyze(mono, sr)), offset_s, grid)  # type: ignore[arg-type]
 
 
 def _load(path: Path):  # type: ignore[no-untyped-def]

@@ -59,11 +59,12 @@ class PlannerService:
     # ---- audio -------------------------------------------------------------------------------------
     async def audio_for(self, project: Project, inline: AudioAnalysis | None) -> AudioContext:
         offset = project.audio.offset_s if project.audio else 0.0
+        grid = project.audio.grid if project.audio else None
         if inline is not None:
-            return AudioContext.from_analysis(inline, offset)
+            return AudioContext.from_analysis(inline, offset, grid)
         if project.audio is None:
             return AudioContext.silence()
-        return AudioContext.from_analysis(await self._fetch_analysis(project.audio.audio_id), offset)
+        return AudioContext.from_analysis(await self._fetch_analysis(project.audio.audio_id), offset, grid)
 
     async def _fetch_analysis(self, audio_id: str) -> AudioAnalysis:
         hit = self._audio.get(audio_id)

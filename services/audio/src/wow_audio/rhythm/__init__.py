@@ -119,5 +119,11 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     )
 
 
+MIN_TRACK_S = 4.0
+"""Shorter than this, a track has too few beats to tell a pulse from chance [s]."""
+
+
 def analyse_rhythm(mono: F32, sr: int) -> RhythmResult:
+    if len(mono) < MIN_TRACK_S * sr:
+        return RhythmResult.no_pulse(len(mono) / sr)
     return analyse_features(rhythm_features(mono, sr))

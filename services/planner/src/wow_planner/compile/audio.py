@@ -7,6 +7,7 @@ by the Nyquist-ish 8 kHz), and read by linear interpolation at any show time.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -14,6 +15,7 @@ import numpy.typing as npt
 from scipy.signal import find_peaks
 from wow_proto.audio import AudioAnalysis
 from wow_proto.clips import BANDS_HZ, FeatureSource, TriggerSource
+from wow_proto.grid import GridMap, grid_beats
 from wow_proto.show_codec import unpack
 
 F64 = npt.NDArray[np.float64]
@@ -43,7 +45,10 @@ class AudioContext:
         return cls(np.array([0.0, 1.0]), {})
 
     @classmethod
-    def from_analysis(cls, a: AudioAnalysis, offset_s: float = 0.0) -> AudioContext:
+    def from_analysis(
+        cls, a: AudioAnalysis, offset_s: float = 0.0, grid: GridMap | None = None
+    ) -> AudioContext:
+        """The analysis on show time; with the artist's grid, beats and downbeats come from the grid."""
         fs = a.features
         arrays = {k: np.asarray(unpack(v), dtype=np.float64) for k, v in fs.packed.items()}
         arrays |= {k: np.asarray(v, dtype=np.float64) for k, v in fs.arrays.items()}
@@ -60,14 +65,15 @@ class AudioContext:
         bands = {k.removeprefix("band_"): v for k, v in arrays.items()}
         env |= {k: np.clip(v, 0.0, 1.0) for k, v in bands.items() if k in BANDS_HZ}
         shift = float(offset_s)
+        beats, downbeats = _beats(a, grid)
         return cls(
             frame_t_s=times + shift,
             envelopes=env,
-            beats_s=np.asarray(a.beats.beats_s) + shift,
-            downbeats_s=np.asarray(a.beats.downbeats_s) + shift,
+            beats_s=beats + shift,
+            downbeats_s=downbeats + shift,
             onsets_s=np.asarray(a.onsets.onsets_s) + shift,
             sections_s=np.asarray(a.sections.sections_s) + shift,
-            fingerprint=f"{a.audio_id}@{shift:.6f}",
+            fingerprint=f"{a.audio_id}@{shift:.6f}" + (f"#{_grid_digest(grid)}" if grid else ""),
         )
 
     # ---- reading ------------------------------------------------------------------------------------
@@ -119,6 +125,21 @@ class AudioContext:
         distance = max(1, round(source.distance_s * rate)) if source.distance_s else None
         idx, _ = find_peaks(env, height=source.height, distance=distance, prominence=source.prominence)
         return np.asarray(self.frame_t_s[idx], dtype=np.float64)
+
+
+def _beats(a: AudioAnalysis, grid: GridMap | None) -> tuple[F64, F64]:
+    """Beat and downbeat times [s; track time]: the artist's grid when there is one, else the analysis'."""
+    if grid is None:
+        return np.asarray(a.beats.beats_s, dtype=np.float64), np.asarray(
+            a.beats.downbeats_s, dtype=np.float64
+        )
+    made = grid_beats(grid, a.duration_s)
+    beats = np.asarray(made.beats_s, dtype=np.float64)
+    return beats, beats[np.asarray(made.beat_positions) == 1]
+
+
+def _grid_digest(grid: GridMap) -> str:
+    return hashlib.sha256(grid.to_json_bytes()).hexdigest()[:16]
 
 
 def _unit_peak(x: F64) -> F64:

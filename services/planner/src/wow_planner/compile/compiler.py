@@ -32,6 +32,7 @@ from wow_proto.show import ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
 
 from wow_planner.compile import jet as jet_track
+from wow_planner.compile import lead
 from wow_planner.compile import light as light_track
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.envelope import envelope
@@ -130,7 +131,10 @@ class Compiler:
     def compile(self, project: Project, audio: AudioContext, *, incremental: bool = True) -> CompileResult:
         t0 = self.clock()
         r = self.render(project, audio, incremental=incremental)
-        show = self._assemble(project, audio, r.plan, r.lights, r.heights_m, r.valve)
+        lights, heights, valve = lead.advance_effects(
+            r.lights, r.heights_m, r.valve, _ids(project), project.fleet.effects, LIGHT_HZ, JET_HZ
+        )
+        show = self._assemble(project, audio, r.plan, lights, heights, valve)
         r.stats.elapsed_s = self.clock() - t0
         return CompileResult(show, r.report, r.plan, r.stats, r.warnings)
 

@@ -1,0 +1,73 @@
+"""Grids from a composer's MIDI tempo map and from a click track; maps that do not fit are refused."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import mido
+import numpy as np
+import pretty_midi
+import pytest
+from wow_audio.analysis.pipeline import mono_from_file
+from wow_audio.tempo_map import TempoMapError, grid_from_click, grid_from_midi
+from wow_proto.grid import grid_beats
+
+from tests.support.audio import write_click_track
+
+
+def _tempo_map(changes: list[tuple[int, float]], meters: list[tuple[int, int, int]], bars: int) -> bytes:
+    """A type-1 MIDI file with tempo and meter changes at bar-aligned ticks, and a last event at the end."""
+    tpq = 480
+    track = mido.MidiTrack()
+    events: list[tuple[int, mido.MetaMessage]] = []
+    events += [(tick, mido.MetaMessage("set_tempo", tempo=mido.bpm2tempo(bpm))) for tick, bpm in changes]
+    events += [(tick, mido.MetaMessage("time_signature", numerator=n, denominator=d)) for tick, n, d in meters]
+    end = bars * tpq * 4
+    events.append((end, mido.MetaMessage("marker", text="end")))
+    last = 0
+    for tick, msg in sorted(events, key=lambda e: e[0]):
+        track.append(msg.copy(time=tick - last))
+        last = tick
+    mf = mido.MidiFile(ticks_per_beat=tpq)
+    mf.tracks.append(track)
+    buf = io.BytesIO()
+    mf.save(file=buf)
+    return buf.getvalue()
+
+
+def test_a_midi_tempo_map_becomes_the_grid_pretty_midi_reads() -> None:
+    data = _tempo_map([(0, 100.0), (480 * 16, 140.0)], [(0, 4, 4), (480 * 24, 3, 4)], bars=40)
+    pm = pretty_midi.PrettyMIDI(io.BytesIO(data))
+    length = float(mido.MidiFile(file=io.BytesIO(data)).length)
+    g = grid_from_midi(data, audio_duration_s=length)
+    made = np.array(grid_beats(g, length).beats_s)
+    truth = pm.get_beats()
+    assert g.source == "midi"
+    n = min(len(made), len(truth))
+    assert np.allclose(made[:n], truth[:n], atol=1e-4)
+    downs = made[np.array(grid_beats(g, length).beat_positions) == 1]
+    # 4/4 bars of 2.4 s at 100 BPM, of 12/7 s at 140 BPM from bar 5, then 3/4 bars of 9/7 s from bar 7.
+    expected = [0.0, 2.4, 4.8, 7.2, 9.6, 9.6 + 12 / 7, 9.6 + 24 / 7, 9.6 + 24 / 7 + 9 / 7]
+    assert np.allclose(downs[: len(expected)], expected, atol=1e-4)
+
+
+def test_a_tempo_map_of_another_length_or_not_midi_is_refused_with_the_reason() -> None:
+    data = _tempo_map([(0, 120.0)], [(0, 4, 4)], bars=30)  # 60 s
+    with pytest.raises(TempoMapError, match=r"lasts 60.0 s but the audio 180.0 s") as err:
+        grid_from_midi(data, audio_duration_s=180.0)
+    assert err.value.reason == "length-mismatch"
+    with pytest.raises(TempoMapError) as err:
+        grid_from_midi(b"MThd not really", audio_duration_s=60.0)
+    assert err.value.reason == "not-midi"
+
+
+def test_a_click_track_becomes_a_grid(tmp_path: Path) -> None:
+    mono, sr = mono_from_file(write_click_track(tmp_path / "click.wav", duration_s=16.0))
+    g = grid_from_click(mono, sr)
+    beats = np.array(grid_beats(g, 16.0).beats_s)
+    assert g.source == "click"
+    phase = np.mod(beats - 0.5, 0.5)
+    assert np.all(np.minimum(phase, 0.5 - phase) < 0.03)
+    with pytest.raises(TempoMapError, match="no steady click"):
+        grid_from_click(np.zeros(sr * 8, np.float32), sr)
