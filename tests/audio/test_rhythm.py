@@ -14,7 +14,9 @@ from wow_audio.rhythm.backends import BACKENDS, UnknownBackendError, get_backend
 from tests.support.midi import band, render
 
 
-def _scores(piece_beats: np.ndarray, piece_downs: np.ndarray, beats: np.ndarray, downs: np.ndarray) -> tuple[float, float]:
+def _scores(
+    piece_beats: np.ndarray, piece_downs: np.ndarray, beats: np.ndarray, downs: np.ndarray
+) -> tuple[float, float]:
     trim = mir_eval.beat.trim_beats
     return (
         mir_eval.beat.f_measure(trim(piece_beats), trim(beats)),

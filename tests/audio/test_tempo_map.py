@@ -22,7 +22,9 @@ def _tempo_map(changes: list[tuple[int, float]], meters: list[tuple[int, int, in
     track = mido.MidiTrack()
     events: list[tuple[int, mido.MetaMessage]] = []
     events += [(tick, mido.MetaMessage("set_tempo", tempo=mido.bpm2tempo(bpm))) for tick, bpm in changes]
-    events += [(tick, mido.MetaMessage("time_signature", numerator=n, denominator=d)) for tick, n, d in meters]
+    events += [
+        (tick, mido.MetaMessage("time_signature", numerator=n, denominator=d)) for tick, n, d in meters
+    ]
     end = bars * tpq * 4
     events.append((end, mido.MetaMessage("marker", text="end")))
     last = 0

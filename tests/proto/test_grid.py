@@ -32,7 +32,9 @@ def test_one_anchor_nudges_the_grid_and_two_warp_between_them() -> None:
     nudged = grid_beats(g.model_copy(update={"anchors": [GridAnchor(beat=0, t_s=1.02)]}), 5.0)
     assert np.allclose(np.diff(nudged.beats_s), 0.5) and nudged.beats_s[2] == pytest.approx(1.02)
     warped = g.model_copy(
-        update={"anchors": [GridAnchor(beat=0, t_s=1.0), GridAnchor(beat=4, t_s=3.2), GridAnchor(beat=8, t_s=5.0)]}
+        update={
+            "anchors": [GridAnchor(beat=0, t_s=1.0), GridAnchor(beat=4, t_s=3.2), GridAnchor(beat=8, t_s=5.0)]
+        }
     )
     w = np.array(grid_beats(warped, 6.0).beats_s)
     first = int(np.flatnonzero(np.isclose(w, 1.0))[0])

@@ -22,7 +22,9 @@ class Piece:
     beats_per_bar: int
 
 
-def band(path: Path, *, bpm: float, beats_per_bar: int, bars: int, first_s: float = 0.4, seed: int = 0) -> Piece:
+def band(
+    path: Path, *, bpm: float, beats_per_bar: int, bars: int, first_s: float = 0.4, seed: int = 0
+) -> Piece:
     """Bass on each bar, chords on the other beats, a melody in eighths, kick/snare/hat: a dance band."""
     rng = np.random.default_rng(seed)
     beat = 60.0 / bpm
@@ -58,7 +60,9 @@ def render(midi: Path, wav: Path, sr: int = 44_100) -> Path:
     fluidsynth = shutil.which("fluidsynth")
     soundfont = next((s for s in SOUNDFONTS if Path(s).exists()), None)
     if fluidsynth is None or soundfont is None:
-        raise RuntimeError("fluidsynth and a GM soundfont are needed (deploy/scripts/system-deps.sh installs them)")
+        raise RuntimeError(
+            "fluidsynth and a GM soundfont are needed (deploy/scripts/system-deps.sh installs them)"
+        )
     subprocess.run(
         [fluidsynth, "-ni", "-q", "-g", "0.6", "-r", str(sr), "-F", str(wav), soundfont, str(midi)],
         check=True,

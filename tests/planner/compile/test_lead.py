@@ -68,7 +68,7 @@ def test_advance_keeps_command_times_in_order() -> None:
     h = np.array([0, 0, 6, 6, 0.5, 0.5, 6, 6, 0, 0], dtype=np.float64)
     lead = jet_lead_s(EffectTiming().jet, h, EffectTiming())
     cmd, _valve = advance_jet(h, h > 0, 10.0, lead)
-    assert np.all(np.isfinite(cmd)) and 0.0 <= cmd.min() and cmd.max() <= 6.0
+    assert np.all(np.isfinite(cmd)) and cmd.min() >= 0.0 and cmd.max() <= 6.0
 
 
 def test_beat_triggers_follow_the_artists_grid() -> None:
