@@ -41,12 +41,14 @@ def plain_librosa(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndar
     return float(np.atleast_1d(tempo)[0]), beats, beats[::4], 4
 
 
-def seed_pipeline(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
-    """The analysis before this work: librosa's beats, bar phase from accents, 4/4 assumed."""
+def full_pipeline(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
+    """The whole analysis the audio service runs (every feature, the default rhythm backend): its time is
+    what "no more than 2x the analysis time" is measured on."""
     from wow_audio.analysis.pipeline import analyze
 
     f = analyze(mono, sr)
-    return f.tempo_bpm, f.beats_s, f.downbeats_s, 4
+    bpb = int(np.bincount(f.beats_per_bar).argmax()) if len(f.beats_per_bar) else 0
+    return f.tempo_bpm, f.beats_s, f.downbeats_s, bpb
 
 
 def wow_default(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
@@ -56,11 +58,15 @@ def wow_default(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarra
     return r.tempo_bpm, r.beats_s, r.downbeats_s, r.main_beats_per_bar
 
 
-BACKENDS: dict[str, Backend] = {"librosa": plain_librosa, "seed": seed_pipeline, "wow": wow_default}
+BACKENDS: dict[str, Backend] = {"librosa": plain_librosa, "wow": wow_default, "pipeline": full_pipeline}
 
 
 def score(track: Track, est: Estimate) -> dict[str, float]:
+    import warnings
+
     import mir_eval
+
+    warnings.filterwarnings("ignore", message="Estimated beats are empty")
 
     ref = mir_eval.beat.trim_beats(np.asarray(track.beats_s))
     beats = mir_eval.beat.trim_beats(np.asarray(est.beats_s))

@@ -102,20 +102,27 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     beats = track_beats(feats)
     if len(beats.beats_s) < 4:
         return RhythmResult.no_pulse(feats.duration_s)
-    salience = beat_salience(feats.activation, beats.beats_s)
+    times = beats.beats_s
+    salience = beat_salience(feats.activation, times)
     if float(np.median(salience)) < MIN_SALIENCE:
-        return RhythmResult.no_pulse(feats.duration_s)
-    meter = decode_meter(downbeat_evidence(feats, beats.beats_s))
+        # As strong half-way between the beats as on them: the tracker took every other beat.
+        doubled = np.sort(np.concatenate([times, (times[1:] + times[:-1]) / 2]))
+        salience = beat_salience(feats.activation, doubled)
+        if float(np.median(salience)) < MIN_SALIENCE:
+            return RhythmResult.no_pulse(feats.duration_s)
+        times = doubled
+    tempo = 60.0 / float(np.median(np.diff(times)))
+    meter = decode_meter(downbeat_evidence(feats, times))
     # A beat is as sure as the pulse under it and the bar structure around it.
     conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
     return RhythmResult(
-        tempo_bpm=beats.tempo_bpm,
-        beats_s=beats.beats_s,
+        tempo_bpm=tempo,
+        beats_s=times,
         beat_positions=meter.positions,
         beats_per_bar=meter.beats_per_bar,
         confidence=conf,
         steady=True,
-        sections=_sections(beats.beats_s, meter.beats_per_bar, conf, feats.duration_s),
+        sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s),
     )
 
 
