@@ -41,6 +41,39 @@ def plain_librosa(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndar
     return float(np.atleast_1d(tempo)[0]), beats, beats[::4], 4
 
 
+def seed_rhythm(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
+    """The whole analysis as it was before this tracker (its rhythm step kept here as the reference):
+    librosa's lean global tempo and beat_track on the shared onset envelope, the bar phase from accents,
+    4/4 assumed. Its time is the "current analysis time" the issue's 2x budget is measured against."""
+    import librosa
+    from wow_audio.analysis import pipeline
+
+    seed = pipeline.analyze(mono, sr, backend="none")
+    env = seed.onset_envelope
+    tempo = global_tempo(env, sr, pipeline.HOP)
+    _, frames = librosa.beat.beat_track(onset_envelope=env, sr=sr, hop_length=pipeline.HOP, bpm=tempo)
+    beats = librosa.frames_to_time(frames, sr=sr, hop_length=pipeline.HOP)
+    phase = seed_downbeat_phase(frames, env, seed.bands["bass"], seed.bands["sub_bass"])
+    positions = (np.arange(len(frames)) - phase) % 4 + 1
+    return tempo, beats, beats[positions == 1], 4
+
+
+def seed_downbeat_phase(frames: np.ndarray, env: np.ndarray, bass: np.ndarray, sub: np.ndarray) -> int:
+    if len(frames) < 4:
+        return 0
+    onset = env / max(float(env.max(initial=0.0)), 1e-12)
+    accent = onset[frames] + bass[frames] + sub[frames]
+    return int(np.argmax([float(np.mean(accent[p::4])) for p in range(4)]))
+
+
+def global_tempo(env: np.ndarray, sr: int, hop: int) -> float:
+    import librosa
+    from wow_audio.analysis.tempo import mean_tempogram
+
+    tg = mean_tempogram(env, sr, hop)
+    return float(librosa.feature.tempo(onset_envelope=env, sr=sr, hop_length=hop, tg=tg, aggregate=None)[0])
+
+
 def full_pipeline(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
     """The whole analysis the audio service runs (every feature, the default rhythm backend): its time is
     what "no more than 2x the analysis time" is measured on."""
@@ -58,7 +91,12 @@ def wow_default(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarra
     return r.tempo_bpm, r.beats_s, r.downbeats_s, r.main_beats_per_bar
 
 
-BACKENDS: dict[str, Backend] = {"librosa": plain_librosa, "wow": wow_default, "pipeline": full_pipeline}
+BACKENDS: dict[str, Backend] = {
+    "librosa": plain_librosa,
+    "seed": seed_rhythm,
+    "wow": wow_default,
+    "pipeline": full_pipeline,
+}
 
 
 def score(track: Track, est: Estimate) -> dict[str, float]:
@@ -86,6 +124,7 @@ def score(track: Track, est: Estimate) -> dict[str, float]:
         "tempo_ok": float(abs(est.tempo_bpm / track.tempo_bpm - 1.0) <= 0.04) if track.tempo_bpm else 0.0,
         "meter_ok": float(est.beats_per_bar == track.main_beats_per_bar),
         "offset_ms": 1000 * float(np.mean(offsets)) if offsets else float("nan"),
+        "abs_off_ms": 1000 * abs(float(np.mean(offsets))) if offsets else float("nan"),
         "elapsed_s": est.elapsed_s,
         "est_bpm": est.tempo_bpm,
         "est_meter": float(est.beats_per_bar),
@@ -103,7 +142,17 @@ def run_backend(fn: Backend, track: Track) -> Estimate:
 
 
 def table(rows: dict[str, list[dict[str, float]]]) -> None:
-    keys = ["beat_f", "cmlt", "amlt", "down_f", "tempo_ok", "meter_ok", "offset_ms", "elapsed_s"]
+    keys = [
+        "beat_f",
+        "cmlt",
+        "amlt",
+        "down_f",
+        "tempo_ok",
+        "meter_ok",
+        "offset_ms",
+        "abs_off_ms",
+        "elapsed_s",
+    ]
     hidden = {"est_bpm", "est_meter"}
     del hidden
     print(f"{'backend':10s} " + " ".join(f"{k:>9s}" for k in keys) + "   tracks")

@@ -230,12 +230,14 @@ def write_midi(
     for _name, part, program in parts:
         inst = pretty_midi.Instrument(program=max(program, 0), is_drum=program < 0)
         notes = list(part.flatten().notes)
+        todo = []
         for rep, n in ((r, n) for r in range(reps) for n in notes):
             q0 = float(n.offset) + rep * period_q
-            if q0 >= max_q:
-                continue
-            q1 = min(q0 + max(float(n.quarterLength), 0.1), max_q + 1.0)
-            t0, t1 = curve.seconds(np.array([q0, q1]))
+            if q0 < max_q:
+                todo.append((q0, min(q0 + max(float(n.quarterLength), 0.1), max_q + 1.0), n))
+        # One pass through the tempo curve for every note (it integrates the curve on a fine grid).
+        secs = curve.seconds(np.array([[q0, q1] for q0, q1, _ in todo]).reshape(-1)).reshape(-1, 2)
+        for (t0, t1), (_q0, _q1, n) in zip(secs, todo, strict=True):
             jitter = rng.gauss(0.0, 0.006)
             vel = int(np.clip((n.volume.velocity or 80) + rng.randint(-8, 8), 30, 127))
             for p in n.pitches:

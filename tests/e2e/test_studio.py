@@ -215,6 +215,68 @@ def test_4_undo_restores_the_shape_and_the_preview(page: Page) -> None:
     assert shape_kind(page) == "circle"
 
 
+def beat_times(page: Page) -> list[float]:
+    return [float(t) for t in js(page, "window.__wow.studio.beatTimes()")]
+
+
+def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page) -> None:
+    page.get_by_test_id("grid-toggle").click()
+    assert page.get_by_test_id("grid-bar").is_visible()
+    assert "analysis" in (page.get_by_test_id("grid-info").text_content() or "")
+    analysed = beat_times(page)
+    assert len(analysed) > 20
+    # Bar 1 where the artist hears it: between two analysed beats.
+    bar1 = analysed[4] + 0.2
+    js(page, f"window.__wow.studio.seekTo({bar1})")
+    page.get_by_test_id("grid-bar1").click()
+    grid = doc(page)["audio"]["grid"]
+    assert grid["source"] == "manual"
+    beats = beat_times(page)
+    assert min(abs(b - bar1) for b in beats) < 1e-3
+    # Nudge: every beat 10 ms later.
+    page.get_by_test_id("grid-nudge-right").click()
+    nudged = beat_times(page)
+    assert min(abs(b - (bar1 + 0.01)) for b in nudged) < 1e-3
+    # From the bar at the playhead on: 100 BPM in 3.
+    js(page, f"window.__wow.studio.seekTo({bar1 + 4.2})")
+    page.get_by_test_id("grid-bpm").fill("100")
+    page.get_by_test_id("grid-meter").fill("3")
+    page.get_by_test_id("grid-change").click()
+    later = [b for b in beat_times(page) if b > bar1 + 6]
+    assert np.allclose(np.diff(later[:6]), 0.6, atol=1e-3)
+    assert "3/bar" in (page.get_by_test_id("grid-info").text_content() or "")
+    # Snapping reads the grid: its beats are snap targets.
+    targets = js(page, "window.__wow.studio.rhythmTimes()")
+    assert min(abs(t - later[2]) for t in targets) < 1e-6
+    # Drag one beat marker in the audio lane: it moves, and one undo puts it back.
+    for _ in range(3):
+        page.get_by_test_id("zoom-in").click()
+    js(page, f"window.__wow.studio.seekTo({later[3]})")
+    box = page.get_by_test_id("timeline").bounding_box()
+    assert box is not None
+    x0 = box["x"] + js(page, f"window.__wow.studio.pointAt('motion', {later[3]}).x")
+    dx = 0.12 * float(js(page, "window.__wow.studio.pxPerS()"))
+    y = box["y"] + 26 + 30  # the waveform lane under the ruler
+    page.mouse.move(x0, y)
+    page.mouse.down()
+    page.mouse.move(x0 + dx / 2, y)
+    page.mouse.move(x0 + dx, y)
+    page.mouse.up()
+    dragged = beat_times(page)
+    assert min(abs(b - (later[3] + 0.12)) for b in dragged) < 0.02
+    assert doc(page)["audio"]["grid"]["anchors"]
+    page.get_by_test_id("timeline").focus()
+    page.keyboard.press("Control+z")
+    assert min(abs(b - later[3]) for b in beat_times(page)) < 1e-3
+    # The grid is saved with the project and survives a re-analysis; reset brings the analysis back.
+    saved = saved_project(page)
+    assert saved["audio"]["grid"]["segments"][-1]["beats_per_bar"] == 3
+    page.get_by_test_id("grid-reset").click()
+    assert doc(page)["audio"].get("grid") is None
+    assert np.allclose(beat_times(page)[:10], analysed[:10])
+    page.get_by_test_id("grid-toggle").click()
+
+
 def test_5_validation_highlights_the_violation(page: Page) -> None:
     clip = motion_clips(page)[0]
     x = page.locator("[data-testid=clip-panel] input[data-field='x_m']")

@@ -80,3 +80,11 @@ def test_beat_triggers_follow_the_artists_grid() -> None:
     assert ctx.downbeats_s.tolist() == pytest.approx([2.25 + 3 * k for k in range((n + 2) // 3)])
     plain = AudioContext.from_analysis(analysis, offset_s=2.0)
     assert plain.fingerprint != ctx.fingerprint  # a grid edit re-renders what reads beats
+
+
+def test_the_preview_shows_the_column_at_height_on_the_beat() -> None:
+    p = project(2, 20.0, jet=[clip("j", BEAT_S, 3.0, {"mode": "on", "height_m": 4.0})])
+    heights, valve = Compiler().render(p, AUDIO).seen_jets()
+    k = round(BEAT_S * JET_HZ)
+    assert heights[k, 0] == pytest.approx(4.0, abs=0.05) and valve[k, 0]
+    assert heights[k - 12, 0] < 0.5  # not up long before the beat either

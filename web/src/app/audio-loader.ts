@@ -7,6 +7,12 @@ import type { AudioReference, WaveLevel } from "../timeline/audio-ref";
 
 const LANES = ["band_bass", "band_midrange", "band_presence"];
 
+/** Bar numbers from positions: bar 1 is the first beat at position 1; a pickup is bar 0. */
+export function barNumbers(positions: readonly number[]): number[] {
+  let bar = 0;
+  return positions.map((p) => (p === 1 ? ++bar : bar));
+}
+
 export async function loadAudioReference(audioId: string): Promise<AudioReference> {
   const path = { audio_id: audioId };
   const [first, beats, onsets, sections] = await Promise.all([
@@ -25,6 +31,11 @@ export async function loadAudioReference(audioId: string): Promise<AudioReferenc
     levels,
     beatsS: beats.beats_s,
     barsS: beats.downbeats_s,
+    positions: beats.beat_positions,
+    beatsPerBar: beats.beats_per_bar?.length === beats.beats_s.length ? beats.beats_per_bar : beats.beats_s.map(() => 4),
+    bars: barNumbers(beats.beat_positions),
+    steady: beats.steady ?? true,
+    tempoBpm: beats.tempo_bpm,
     onsetsS: onsets.onsets_s,
     sectionsS: sections.sections_s,
     bands: [],

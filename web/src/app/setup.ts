@@ -78,6 +78,7 @@ function editableFleet(): JSONSchema {
   delete props["area"];
   delete props["origin"];
   delete props["vessel"];
+  delete props["effects"]; // actuator calibration: set at the dock, not while drawing the area
   return { ...s, properties: props };
 }
 

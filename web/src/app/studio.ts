@@ -21,6 +21,7 @@ import { confirmAction, toast } from "../ui/dialog";
 import { $, clear, h, setText } from "../ui/dom";
 import { Viewport } from "../view/viewport";
 import { loadAudioReference } from "./audio-loader";
+import { GridBar, effectiveReference } from "./grid-bar";
 import { LivePanel } from "./live";
 import { ClipPanel } from "./panel";
 import { PreviewLoader, type PreviewResult } from "./preview-loader";
@@ -62,7 +63,11 @@ export class Studio {
   private readonly audioEl = new Audio();
   private readonly root: HTMLElement;
   private fleetKey = "";
+  /** The analysis as served; what the timeline draws is it with the artist's grid applied. */
+  private analysisRef: AudioReference | null = null;
   private audioRef: AudioReference | null = null;
+  private readonly gridBar: GridBar;
+  private drawnGrid: unknown = undefined;
   private violationSpans: { t0: number; t1: number; vessels: number[] }[] = [];
   private readonly clockEl: HTMLElement;
   private drawn: { t: number; preview: PreviewBuffer | null; report: ValidationReport | null } = { t: NaN, preview: null, report: null };
@@ -84,6 +89,13 @@ export class Studio {
     this.root = this.layout(host);
     this.clockEl = $("[data-testid=clock]", this.root);
     this.viewport = new Viewport($(".viewport-host", this.root));
+    this.gridBar = new GridBar({
+      doc: () => this.doc,
+      analysis: () => this.analysisRef,
+      edit: (d, label, key) => this.edit(d, label, key),
+      playheadS: () => this.transport.playheadS,
+    });
+    $(".timeline-host", this.root).before(this.gridBar.el);
     this.timeline = new Timeline(this.timelineHost(), $(".timeline-host", this.root));
     this.panel = new ClipPanel(this.root, (d, label) => this.edit(d, label), () => this.doc);
     this.loader = new PreviewLoader(
@@ -139,6 +151,7 @@ export class Studio {
       btn("−", "zoom-out", () => this.timeline.zoom(1 / 1.5), "Zoom out (−)"),
       btn("+", "zoom-in", () => this.timeline.zoom(1.5), "Zoom in (+)"),
       btn("Bands", "bands", () => this.timeline.toggleBands(), "Band energy lanes"),
+      btn("Grid", "grid-toggle", () => this.toggleGrid(), "Correct the beat grid (G)"),
       btn("Top view", "top-view", () => this.viewport.frame(this.doc.fleet.area?.points ?? [], true)),
       btn("3D view", "orbit-view", () => this.viewport.frame(this.doc.fleet.area?.points ?? [], false)),
       h("span", { class: "sep" }),
@@ -174,6 +187,8 @@ export class Studio {
       select: (ids) => this.select(ids),
       seek: (t) => this.seek(t),
       newId: () => crypto.randomUUID(),
+      gridEditing: () => this.gridBar.editing,
+      dragBeat: (from, to, key) => this.gridBar.drag(from, to, key),
     };
   }
 
@@ -208,6 +223,7 @@ export class Studio {
     this.viewport.setArea(doc.fleet.area?.points ?? [], doc.fleet.limits?.area_margin_m ?? 1);
     this.loader.request(doc);
     this.panel.show(this.selection);
+    this.applyGrid();
     this.timeline.invalidate();
     $("[data-testid=project-name]", this.root).textContent = doc.name;
   }
@@ -221,6 +237,7 @@ export class Studio {
   private seek(t: number): void {
     this.transport.seek(t);
     this.timeline.invalidate();
+    if (this.gridBar.editing) this.gridBar.refresh();
   }
 
   // ---- preview and validation ------------------------------------------------------------------------
@@ -337,11 +354,29 @@ export class Studio {
     this.audioEl.preload = "auto";
     this.transport.setAudio(this.audioEl, ref.offset_s ?? 0);
     try {
-      this.audioRef = await loadAudioReference(ref.audio_id);
-      this.timeline.setAudio(this.audioRef);
+      this.analysisRef = await loadAudioReference(ref.audio_id);
+      this.drawnGrid = undefined;
+      this.applyGrid();
+      if (!this.analysisRef.steady) this.setStatus("no steady pulse in this track: set a beat grid (Grid)", true);
     } catch (e) {
       this.setStatus(`audio analysis not available yet: ${String(e)}`, true);
     }
+  }
+
+  /** The timeline's beats follow the artist's grid; recomputed only when the grid itself changed. */
+  private applyGrid(): void {
+    const grid = this.doc.audio?.grid ?? null;
+    if (grid === this.drawnGrid && this.audioRef) return;
+    this.drawnGrid = grid;
+    this.audioRef = effectiveReference(this.doc, this.analysisRef);
+    if (this.audioRef) this.timeline.setAudio(this.audioRef);
+    if (this.gridBar.editing) this.gridBar.refresh();
+  }
+
+  private toggleGrid(): void {
+    const on = this.gridBar.toggle();
+    $("[data-testid=grid-toggle]", this.root).classList.toggle("on", on);
+    this.timeline.invalidate();
   }
 
   // ---- transport helpers ------------------------------------------------------------------------------
@@ -404,6 +439,8 @@ export class Studio {
     if (k === "f") return handled(), this.timeline.zoomToFit();
     if (k === "l") return handled(), this.toggleLoop();
     if (k === "m") return handled(), this.addMarker();
+    if (k === "g") return handled(), this.toggleGrid();
+    if (k === "t" && this.gridBar.editing) return handled(), this.gridBar.tap(performance.now());
     if (e.key === "Escape") return this.select([]);
   };
 

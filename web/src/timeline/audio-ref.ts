@@ -14,6 +14,14 @@ export interface AudioReference {
   levels: WaveLevel[];
   beatsS: number[];
   barsS: number[];
+  /** Each beat's position in its bar (1 = downbeat) and its bar's length, as analysed (or as gridded). */
+  positions: number[];
+  beatsPerBar: number[];
+  /** Bar number of each beat (1 = first full bar); empty when the analysis' bars are not counted. */
+  bars: number[];
+  /** False when the analysis found no steady pulse (no beats: the artist sets a grid by hand). */
+  steady: boolean;
+  tempoBpm: number;
   onsetsS: number[];
   sectionsS: number[];
   /** Normalised band energy lanes, sampled at `bandRateHz`. */
@@ -22,7 +30,7 @@ export interface AudioReference {
 }
 
 export function emptyReference(): AudioReference {
-  return { levels: [], beatsS: [], barsS: [], onsetsS: [], sectionsS: [], bands: [], bandRateHz: 1 };
+  return { levels: [], beatsS: [], barsS: [], positions: [], beatsPerBar: [], bars: [], steady: false, tempoBpm: 0, onsetsS: [], sectionsS: [], bands: [], bandRateHz: 1 };
 }
 
 export function pickLevel(levels: readonly WaveLevel[], pxPerS: number): WaveLevel | null {

@@ -52,11 +52,16 @@ export interface TimelineHost {
   select(ids: string[]): void;
   seek(tS: number): void;
   newId(): string;
+  /** True while the artist edits the beat grid: then a beat line in the audio lane can be dragged. */
+  gridEditing(): boolean;
+  /** The beat at fromS dragged to toS [s; show time]; one gesture is one undo step (same key). */
+  dragBeat(fromS: number, toS: number, key: string): void;
 }
 
 type Gesture =
   | { kind: "none" }
   | { kind: "scrub" }
+  | { kind: "beat"; fromS: number; key: string }
   | { kind: "move"; base: Project; ids: Set<string>; grabS: number; key: string; anchor: AnyClip }
   | { kind: "resize"; base: Project; id: string; edge: "start" | "end"; key: string }
   | { kind: "marquee"; x0: number; y0: number; x1: number; y1: number; additive: boolean };
@@ -236,6 +241,22 @@ export class Timeline {
   }
 
   // ---- gestures --------------------------------------------------------------------------------------
+  /** The beat line [s; show time] within 6 px of a point in the audio lane, while the grid is edited. */
+  private beatNear(x: number, y: number): number | null {
+    if (!this.host.gridEditing() || !this.audio || y < RULER_PX || y > RULER_PX + WAVE_PX) return null;
+    const offset = this.host.doc().audio?.offset_s ?? 0;
+    let best: number | null = null;
+    let bestPx = 6;
+    for (const b of this.audio.beatsS) {
+      const d = Math.abs(this.xOf(b + offset) - x);
+      if (d <= bestPx) {
+        bestPx = d;
+        best = b + offset;
+      }
+    }
+    return best;
+  }
+
   private down(e: PointerEvent): void {
     this.canvas.focus();
     const { x, y } = this.local(e);
@@ -245,6 +266,11 @@ export class Timeline {
     if (y < RULER_PX) {
       this.gesture = { kind: "scrub" };
       this.host.seek(Math.max(0, Math.min(tS, this.host.doc().duration_s)));
+      return;
+    }
+    const beat = this.beatNear(x, y);
+    if (beat !== null) {
+      this.gesture = { kind: "beat", fromS: beat, key: `g${++this.gestureCount}` };
       return;
     }
     const hit = this.hit(x, y);
@@ -274,11 +300,13 @@ export class Timeline {
     const g = this.gesture;
     if (g.kind === "none") {
       const hit = this.hit(x, y);
-      this.canvas.style.cursor = y < RULER_PX && x > HEADER_PX ? "text" : hit?.edge ? "ew-resize" : hit ? "grab" : "default";
+      const beat = this.beatNear(x, y) !== null;
+      this.canvas.style.cursor = beat ? "col-resize" : y < RULER_PX && x > HEADER_PX ? "text" : hit?.edge ? "ew-resize" : hit ? "grab" : "default";
       return;
     }
     const tS = pxToTime(this.scale, x - HEADER_PX);
     if (g.kind === "scrub") this.host.seek(Math.max(0, Math.min(tS, this.host.doc().duration_s)));
+    else if (g.kind === "beat") this.host.dragBeat(g.fromS, tS, g.key);
     else if (g.kind === "move") this.dragMove(g, tS, e.altKey);
     else if (g.kind === "resize") this.dragResize(g, tS, e.altKey);
     else {
@@ -306,7 +334,7 @@ export class Timeline {
     this.gesture = { kind: "none" };
     this.snapHint = null;
     if (this.canvas.hasPointerCapture(e.pointerId)) this.canvas.releasePointerCapture(e.pointerId);
-    if (g.kind === "move" || g.kind === "resize") this.host.sealEdit();
+    if (g.kind === "move" || g.kind === "resize" || g.kind === "beat") this.host.sealEdit();
     if (g.kind === "marquee") this.finishMarquee(g);
     this.invalidate();
   }

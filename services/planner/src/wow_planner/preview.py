@@ -52,10 +52,11 @@ def sample_window(req: PreviewRequest, r: Rendered) -> Window:
     head = np.stack([np.interp(t, r.plan.t_s, r.plan.heading_rad[i]) for i in chosen], axis=1)
     li = np.clip(np.round(t * LIGHT_HZ).astype(int), 0, len(r.lights) - 1)
     ji = np.clip(np.round(t * JET_HZ).astype(int), 0, len(r.heights_m) - 1)
+    heights, valve = r.seen_jets()
     lit = r.lights[li] if len(chosen) == n else r.lights[li][:, chosen]
     # Integer rounding of colour × intensity / 255: a product of two bytes is never exactly half-way.
     rgb = ((lit[..., :3].astype(np.uint16) * lit[..., 3:4] + 127) // 255).astype(np.uint8)
-    jet = np.where(r.valve[ji][:, chosen], r.heights_m[ji][:, chosen], 0.0)
+    jet = np.where(valve[ji][:, chosen], heights[ji][:, chosen], 0.0)
     all_ids = vessel_ids(n)
     return Window(t, [all_ids[i] for i in chosen], pos, head.reshape(len(t), len(chosen)), rgb, jet)
 

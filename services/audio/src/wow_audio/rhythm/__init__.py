@@ -6,11 +6,13 @@ librosa and numba. `backends.py` lists the others and their licences.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
+from wow_audio.rhythm import model
 from wow_audio.rhythm.beats import track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
@@ -21,6 +23,8 @@ I64 = npt.NDArray[np.int64]
 MIN_SALIENCE = 0.09
 """Below this beat salience (activation on the beats against half-way between them) the track has no steady
 pulse: noise, pads and ambient textures score about 0.05, the quietest scored music 0.12."""
+NET_WEIGHT = 0.5
+"""Share of the network's downbeat log-odds in the bar evidence; the rest is the harmony and bass evidence."""
 SECTION_BARS = 8
 """Confidence and tempo are reported for sections of about this many bars."""
 
@@ -98,8 +102,13 @@ def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float) -> list[Sect
 
 
 def analyse_features(feats: RhythmFeatures) -> RhythmResult:
-    """The default backend on precomputed features."""
-    beats = track_beats(feats)
+    """The default backend on precomputed features: the network's activations when its weights are
+    installed, else the spectral-flux activation and hand-made downbeat evidence."""
+    net = model.available() and feats.log_bands is not None
+    if net:
+        beat_act, down_act = model.activations(feats.log_bands)  # type: ignore[arg-type]
+        feats = dataclasses.replace(feats, activation=beat_act.astype(np.float64))
+    beats = track_beats(feats, 0.0) if net else track_beats(feats)
     if len(beats.beats_s) < 4:
         return RhythmResult.no_pulse(feats.duration_s)
     times = beats.beats_s
@@ -112,7 +121,10 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
             return RhythmResult.no_pulse(feats.duration_s)
         times = doubled
     tempo = 60.0 / float(np.median(np.diff(times)))
-    meter = decode_meter(downbeat_evidence(feats, times))
+    evidence = downbeat_evidence(feats, times)
+    if net:
+        evidence = NET_WEIGHT * _network_evidence(down_act, times) + (1 - NET_WEIGHT) * evidence
+    meter = decode_meter(evidence)
     # A beat is as sure as the pulse under it and the bar structure around it.
     conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
     return RhythmResult(
@@ -124,6 +136,17 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         steady=True,
         sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s),
     )
+
+
+def _network_evidence(down_act: F32, beats_s: F64) -> F64:
+    """Log-odds that each beat is a downbeat, from the network's activation near it."""
+    frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(down_act) - 1)
+    p = np.array([down_act[max(0, f - 2) : f + 3].max(initial=0.0) for f in frames], dtype=np.float64)
+    p = np.clip(p, 1e-3, 1 - 1e-3)
+    odds = np.log(p / (1 - p))
+    # Relative to the track's own level, as the other evidence is: where the network calls every beat a
+    # downbeat (a click track, music unlike what it learned from), it says nothing about the bar.
+    return np.asarray(odds - np.median(odds), dtype=np.float64)
 
 
 MIN_TRACK_S = 4.0

@@ -1,8 +1,10 @@
 """Rhythm backends: the trackers an analysis can use, each with its licence stated where it is chosen.
 
-- ``wow`` (default): this package's tracker (SuperFlux-style activation, comb tempogram, beat-period HMM,
-  meter HMM over harmony and bass evidence). MIT, like the project; no model weights.
+- ``wow`` (default): this package's tracker (a small TCN trained here on public-domain renders, or the
+  SuperFlux-style activation without it; comb tempogram, beat-period HMM, meter HMM over the network's
+  downbeat odds and harmony and bass evidence). MIT, like the project, weights included.
 - ``librosa``: ``librosa.beat.beat_track`` with 4/4 bars from the first beat; ISC. The baseline.
+- ``none``: no tracking, for songs whose grid comes from a MIDI tempo map or the artist.
 
 madmom's RNN + DBN tracker scores higher on recorded music, but its model weights are CC BY-NC-SA 4.0 (no
 commercial use) and its PyPI release does not build on Python 3.11; it is not offered until an install that

@@ -34,7 +34,8 @@ TRANSITION_LAMBDA = 100.0
 OBS_LAMBDA = 16
 """A beat's first 1/OBS_LAMBDA of positions are its "beat" states."""
 CALIBRATION_S = -0.012
-"""Systematic offset of the chain, measured on clean renders and subtracted from every beat [s]."""
+"""Systematic offset of the spectral-flux chain, measured on clean renders and subtracted from every beat
+[s]; the network is trained on the true beat frames and needs none."""
 
 
 @dataclass(frozen=True)
@@ -187,15 +188,27 @@ def refine(activation: F64, frames: I64) -> F64:
     return out
 
 
-def track_beats(feats: RhythmFeatures) -> BeatTrack:
-    """Tempo and beats of one track."""
+def _spaced(times: F64, min_gap_s: float) -> npt.NDArray[np.bool_]:
+    """Which beats to keep so that every kept beat is at least min_gap_s after the one kept before it (a
+    refined beat can land on its neighbour's peak)."""
+    keep = np.zeros(len(times), dtype=np.bool_)
+    last = -np.inf
+    for i, t in enumerate(times):
+        if t >= 0 and t - last >= min_gap_s:
+            keep[i] = True
+            last = t
+    return keep
+
+
+def track_beats(feats: RhythmFeatures, calibration_s: float = CALIBRATION_S) -> BeatTrack:
+    """Tempo and beats of one track; calibration_s is the activation's systematic lead or lag [s]."""
     act = smooth(np.clip(feats.activation, 0.0, 1.0))
     if feats.n_frames < 4 * FPS or float(act.max(initial=0.0)) <= 0:
         return BeatTrack(0.0, np.zeros(0), np.zeros(0), 0.0)
     period, clarity = estimate_period(act)
     frames = decode_beats(act, period)
-    times = refine(act, frames) / FPS - CALIBRATION_S
-    keep = (times >= 0) & np.concatenate([[True], np.diff(times) > 0.5 * period / FPS])
+    times = refine(act, frames) / FPS - calibration_s
+    keep = _spaced(times, 0.5 * period / FPS)
     times, frames = times[keep], frames[keep]
     ibi = np.diff(times)
     tempo = 60.0 / float(np.median(ibi)) if len(ibi) else 60.0 * FPS / period

@@ -42,6 +42,8 @@ class RhythmFeatures:
     loudness: F64
     """Frame energy [dB]."""
     duration_s: float
+    log_bands: F32 | None = None
+    """Log semitone bands × frames (the network's input) [1]."""
 
     @property
     def n_frames(self) -> int:
@@ -89,24 +91,41 @@ def _unit_max(x: F32) -> F32:
     return np.asarray(out, dtype=np.float32)
 
 
+def resample(mono: F32, sr: int) -> F32:
+    """The signal at the rhythm rate (24 kHz)."""
+    return np.asarray(
+        librosa.resample(mono.astype(np.float32), orig_sr=sr, target_sr=SR_HZ, res_type="soxr_hq")
+    )
+
+
+def magnitude(y: F32) -> F32:
+    spec = librosa.stft(y, n_fft=N_FFT, hop_length=HOP, window="hann", center=True)
+    return np.asarray(np.abs(spec), dtype=np.float32)
+
+
+def log_bands(y: F32, mag: F32 | None = None) -> F32:
+    """Log-compressed semitone bands (27.5 Hz – 10 kHz) × frames of a 24 kHz signal: the network's input."""
+    spec = magnitude(y) if mag is None else mag
+    return np.asarray(np.log1p(100.0 * (_semitone_filterbank(SR_HZ, N_FFT) @ spec)), dtype=np.float32)
+
+
 def rhythm_features(mono: F32, sr: int) -> RhythmFeatures:
     """All rhythm features of a mono track at any native rate."""
-    y = librosa.resample(mono.astype(np.float32), orig_sr=sr, target_sr=SR_HZ, res_type="soxr_hq")
-    mag = np.abs(librosa.stft(y, n_fft=N_FFT, hop_length=HOP, window="hann", center=True)).astype(np.float32)
-    bank = _semitone_filterbank(SR_HZ, N_FFT)
-    bands = bank @ mag
-    log_bands = np.log1p(100.0 * bands).astype(np.float32)
-    freqs = 27.5 * 2.0 ** (np.arange(bands.shape[0]) / 12.0)
+    y = resample(mono, sr)
+    mag = magnitude(y)
+    log_b = log_bands(y, mag)
+    freqs = 27.5 * 2.0 ** (np.arange(log_b.shape[0]) / 12.0)
     low = freqs < BASS_HZ
     power = mag * mag
     chroma_basis = _chroma_basis()
     bass_bins = librosa.fft_frequencies(sr=SR_HZ, n_fft=N_FFT) < 250.0
     loudness = 10.0 * np.log10(np.maximum(power.sum(axis=0, dtype=np.float64), 1e-12))
     return RhythmFeatures(
-        activation=_scale(_flux(log_bands)),
-        bass=_scale(_flux(log_bands[low])),
+        activation=_scale(_flux(log_b)),
+        bass=_scale(_flux(log_b[low])),
         chroma=_unit_max(chroma_basis @ power),
         bass_chroma=_unit_max(chroma_basis[:, bass_bins] @ power[bass_bins]),
         loudness=loudness,
         duration_s=len(mono) / sr,
+        log_bands=log_b,
     )

@@ -93,6 +93,16 @@ class Rendered:
     stats: CompileStats
     warnings: list[str] = field(default_factory=list)
 
+    _seen: tuple[F64, npt.NDArray[np.bool_]] | None = None
+
+    def seen_jets(self) -> tuple[F64, npt.NDArray[np.bool_]]:
+        """The columns as the audience sees them: each at its height on its clip's first beat (the show
+        sends the pump that much earlier, see compile.lead), not still rising. Computed once per render:
+        every preview window of it reads the same."""
+        if self._seen is None:
+            self._seen = lead.anticipate_slew(self.heights_m, self.valve, JET_HZ)
+        return self._seen
+
 
 @dataclass
 class CompileResult:

@@ -76,6 +76,21 @@ def advance_jet(
     return np.asarray(cmd_h, dtype=np.float64), cmd_v
 
 
+def anticipate_slew(
+    heights_m: F64, valve: npt.NDArray[np.bool_], rate_hz: float
+) -> tuple[F64, npt.NDArray[np.bool_]]:
+    """The rendered (T, n) jets moved early by their pump ramp only: what the audience sees when the show
+    also leads by the water's rise, so a column stands at its height on the beat."""
+    out_h = np.empty_like(heights_m)
+    out_v = np.empty_like(valve)
+    window = max(1, round(LOOKAHEAD_S * rate_hz))
+    for i in range(heights_m.shape[1]):
+        col = heights_m[:, i]
+        ahead = scipy.ndimage.maximum_filter1d(col, size=window, origin=-(window // 2), mode="nearest")
+        out_h[:, i], out_v[:, i] = advance_jet(col, valve[:, i], rate_hz, ahead / JET_SLEW_MPS)
+    return out_h, out_v
+
+
 def advance_effects(
     lights: npt.NDArray[np.uint8],
     heights_m: F64,

@@ -1,0 +1,315 @@
+"""Training data and training of the default tracker's beat/downbeat network (wow_audio/rhythm/model.npz).
+
+`uv run --with torch==2.13.0 python -m bench.rhythm_train [--pieces N] [--epochs E]` renders N excerpts
+(music21's corpus: Ryan's Mammoth Collection fiddle tunes and Bach chorales, public-domain music, never a
+piece of the evaluation set in bench/rhythm_set.py), arranged in varied band styles (drum, bass and chord
+patterns per meter, or none), at random tempi and tempo curves, with two General MIDI soundfonts, and trains
+a small temporal convolutional network on the tracker's own log-semitone spectrogram to predict beats and
+downbeats. The weights are saved as plain numpy arrays; the service runs them with numpy (no torch).
+Reproducible: every random choice is seeded.
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import random
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+from bench.rhythm_set import (
+    CACHE,
+    SOUNDFONTS,
+    TempoCurve,
+    _measures,
+    _repeat,
+    curve_end_q,
+    pieces,
+    rebar,
+    render,
+    score_grid,
+    write_midi,
+)
+
+TRAIN_CACHE = CACHE.parent / "rhythm-train"
+MODEL_PATH = Path(__file__).resolve().parent.parent / "services/audio/src/wow_audio/rhythm/model.npz"
+MAX_SECONDS = 30.0
+
+
+# ---- varied arrangements -----------------------------------------------------------------------------
+def styled_arrangement(score, rng: random.Random):  # type: ignore[no-untyped-def]
+    """The tune with a band in one of several styles: which beats the bass, chords and drums mark varies."""
+    import music21 as m21
+
+    melody = score.parts[0] if score.parts else score
+    drums = rng.choice(["none", "none", "basic", "rock", "offbeat", "march"])
+    bass_style = rng.choice(["one", "one-mid", "every", "none"])
+    chord_style = rng.choice(["oompah", "every", "offbeat", "pad", "arpeggio", "none"])
+    bass, chords, kit = m21.stream.Part(), m21.stream.Part(), m21.stream.Part()
+    notes = list(melody.flatten().notes)
+    for offset, pad, bar_q, ts in _measures(score):
+        inside = [n for n in notes if offset - 1e-6 <= float(n.offset) < offset + bar_q - 1e-6]
+        if not inside or pad > 0:
+            continue
+        pitches = sorted({p.midi for n in inside for p in n.pitches})
+        root = pitches[0] % 12
+        triad = sorted({60 + (p % 12) for p in pitches[:3]})
+        beat_q = float(ts.beatDuration.quarterLength)
+        n_beats = int(ts.beatCount)
+        sub = 3 if abs(beat_q - 1.5) < 1e-6 else 2
+        tick = beat_q / sub
+        for k in range(n_beats):
+            at = offset + k * beat_q
+            if (
+                bass_style == "every"
+                or (k == 0 and bass_style != "none")
+                or (bass_style == "one-mid" and k == n_beats // 2 and n_beats > 2)
+            ):
+                _note(
+                    bass,
+                    at,
+                    36 + root + (7 if k and bass_style == "every" and k % 2 else 0),
+                    beat_q * 0.8,
+                    96,
+                )
+            if (chord_style == "oompah" and k > 0) or chord_style == "every":
+                _chord(chords, at, triad, beat_q * 0.55, 58)
+            elif chord_style == "offbeat":
+                _chord(chords, at + tick * (sub - 1), triad, tick * 0.8, 60)
+            elif chord_style == "pad" and k == 0:
+                _chord(chords, at, triad, bar_q * 0.95, 45)
+            elif chord_style == "arpeggio":
+                for j in range(sub):
+                    _note(chords, at + j * tick, triad[(k * sub + j) % len(triad)], tick * 0.9, 50)
+            _drums(kit, drums, k, n_beats, at, sub, tick)
+    parts = [("melody", melody, rng.choice([73, 40, 22, 0, 71, 56, 65, 80, 24, 11]))]
+    if bass_style != "none":
+        parts.append(("bass", bass, rng.choice([32, 33, 34, 35, 38, 43])))
+    if chord_style != "none":
+        parts.append(("chords", chords, rng.choice([0, 4, 5, 16, 24, 48, 88, 46])))
+    if drums != "none":
+        parts.append(("drums", kit, -1))
+    return parts
+
+
+def _note(part, at: float, pitch: int, length: float, velocity: int) -> None:  # type: ignore[no-untyped-def]
+    import music21 as m21
+
+    n = m21.note.Note(pitch, quarterLength=max(length, 0.05))
+    n.volume.velocity = velocity
+    part.insert(at, n)
+
+
+def _chord(part, at: float, pitches: list[int], length: float, velocity: int) -> None:  # type: ignore[no-untyped-def]
+    import music21 as m21
+
+    c = m21.chord.Chord(pitches, quarterLength=max(length, 0.05))
+    c.volume.velocity = velocity
+    part.insert(at, c)
+
+
+def _drums(kit, style: str, k: int, n_beats: int, at: float, sub: int, tick: float) -> None:  # type: ignore[no-untyped-def]
+    if style == "none":
+        return
+    if style == "basic":
+        _note(kit, at, 36 if k == 0 else (38 if k % 2 else 42), 0.2, 110 if k == 0 else 80)
+    elif style == "rock":
+        _note(kit, at, 36 if k % 2 == 0 else 38, 0.2, 105)
+        for j in range(sub):
+            _note(kit, at + j * tick, 42, 0.1, 70 if j else 85)
+    elif style == "offbeat":
+        if k == 0:
+            _note(kit, at, 36, 0.2, 110)
+        _note(kit, at + tick * (sub - 1), 46, 0.1, 75)
+    elif style == "march":
+        if k == 0:
+            _note(kit, at, 36, 0.2, 110)
+        for j in range(sub):
+            _note(kit, at + j * tick, 38, 0.1, 90 if j == 0 else 55)
+
+
+# ---- one training excerpt -----------------------------------------------------------------------------
+def _pool() -> list[str]:
+    from music21 import corpus
+
+    held = {p.source for p in pieces()}
+    root = Path(corpus.__file__).parent
+    tunes = sorted(f"ryansMammoth/{p.name}" for p in (root / "ryansMammoth").glob("*.abc"))
+    chorales = sorted(f"bach/{p.name}" for p in (root / "bach").glob("bwv*.mxl"))
+    return [s for s in tunes + chorales if s not in held]
+
+
+def build_example(source: str, index: int) -> str | None:
+    """Render one excerpt and store its spectrogram and targets; returns the npz path (None if unusable)."""
+    import music21 as m21
+    from wow_audio.rhythm.features import FPS, log_bands, resample
+
+    key = hashlib.sha256(f"train1:{source}:{index}".encode()).hexdigest()[:12]
+    out = TRAIN_CACHE / f"{key}.npz"
+    if out.exists():
+        return str(out)
+    rng = random.Random(key)
+    try:
+        score = m21.corpus.parse(source)
+        if source.startswith("ryansMammoth") and rng.random() < 0.3:
+            score = rebar(score, rng.choice([3, 3, 5, 7]))
+        beats_q, downs_q, counts, _meter, period_q = score_grid(score)
+    except Exception:
+        return None
+    if len(beats_q) < 8 or period_q <= 0:
+        return None
+    reps = 8
+    beats_q = [b + r * period_q for r in range(reps) for b in beats_q]
+    downs_q, _counts = _repeat(downs_q, counts, period_q, reps)
+    first = score.recurse().getElementsByClass(m21.meter.TimeSignature).first()
+    beat_q = float(first.beatDuration.quarterLength) if first else 1.0
+    bpm = rng.uniform(45, 135) if beat_q > 1.2 else rng.uniform(55, 215)
+    kind = rng.choices(["steady", "ramp", "step"], [0.6, 0.25, 0.15])[0]
+    curve = TempoCurve(bpm * beat_q, kind, rng.uniform(0.82, 1.18) if kind != "steady" else 1.0)
+    end_q = curve_end_q(curve, beats_q, MAX_SECONDS)
+    curve = TempoCurve(curve.quarter_bpm, curve.kind, curve.ratio, span_q=max(end_q, 1.0))
+    parts = (
+        styled_arrangement(score, rng)
+        if source.startswith("ryansMammoth")
+        else [
+            (f"p{i}", p, rng.choice([0, 40, 41, 42, 52, 19, 24, 71, 68])) for i, p in enumerate(score.parts)
+        ]
+    )
+    TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
+    midi, wav = TRAIN_CACHE / f"{key}.mid", TRAIN_CACHE / f"{key}.wav"
+    write_midi(parts, curve, midi, rng, end_q, period_q)
+    render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
+    import soundfile as sf
+
+    y, sr = sf.read(str(wav), dtype="float32", always_2d=True)
+    wav.unlink()
+    midi.unlink()
+    spec = log_bands(resample(y.mean(axis=1), int(sr)))
+    n = spec.shape[1]
+    beats = curve.seconds(np.array([q for q in beats_q if q <= end_q]))
+    downs = curve.seconds(np.array([q for q in downs_q if q <= end_q]))
+    target = np.zeros((2, n), np.float32)
+    for row, times in ((0, beats), (1, downs)):
+        f = np.round(times * FPS).astype(int)
+        f = f[(f >= 0) & (f < n)]
+        target[row, f] = 1.0
+    np.savez_compressed(out, spec=spec.astype(np.float16), target=target)
+    return str(out)
+
+
+def build_set(count: int, workers: int = 2) -> list[str]:
+    pool = _pool()
+    rng = random.Random(7)
+    chosen = [rng.choice(pool) for _ in range(count)]
+    with ProcessPoolExecutor(workers) as ex:
+        paths = list(ex.map(build_example, chosen, range(count), chunksize=4))
+    return [p for p in paths if p]
+
+
+# ---- training (torch, offline) --------------------------------------------------------------------------
+def train(paths: list[str], epochs: int, seed: int = 0) -> dict[str, np.ndarray]:
+    import importlib.util
+
+    import torch
+    from torch import nn
+
+    # The model's shape, read from its module by path: this step runs where torch is, not the service's deps.
+    spec = importlib.util.spec_from_file_location("model", MODEL_PATH.with_name("model.py"))
+    assert spec is not None
+    assert spec.loader is not None
+    shape = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(shape)
+    CHANNELS, DILATIONS, KERNEL = shape.CHANNELS, shape.DILATIONS, shape.KERNEL  # noqa: N806
+
+    torch.manual_seed(seed)
+    torch.set_num_threads(2)
+    data = []
+    for p in paths:
+        z = np.load(p)
+        data.append((torch.from_numpy(z["spec"].astype(np.float32)), torch.from_numpy(z["target"])))
+    n_in = data[0][0].shape[0]
+
+    class Block(nn.Module):
+        def __init__(self, d: int) -> None:
+            super().__init__()
+            self.conv = nn.Conv1d(CHANNELS, CHANNELS, KERNEL, dilation=d, padding=d * (KERNEL - 1) // 2)
+            self.drop = nn.Dropout(0.1)
+
+        def forward(self, x: torch.Tensor) -> torch.Tensor:
+            return x + self.drop(nn.functional.elu(self.conv(x)))
+
+    class Net(nn.Module):
+        def __init__(self) -> None:
+            super().__init__()
+            self.inp = nn.Conv1d(n_in, CHANNELS, 3, padding=1)
+            self.blocks = nn.ModuleList([Block(d) for d in DILATIONS])
+            self.out = nn.Conv1d(CHANNELS, 2, 1)
+
+        def forward(self, x: torch.Tensor) -> torch.Tensor:
+            h = nn.functional.elu(self.inp(x))
+            for b in self.blocks:
+                h = b(h)
+            return self.out(h)
+
+    net = Net()
+    opt = torch.optim.Adam(net.parameters(), lr=2e-3)
+    sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, epochs)
+    crop = 1500
+    widen = torch.tensor([[[0.5, 1.0, 0.5]]])
+    for epoch in range(epochs):
+        order = torch.randperm(len(data))
+        total = 0.0
+        for start in range(0, len(order), 8):
+            xs, ys = [], []
+            for i in order[start : start + 8].tolist():
+                spec, tgt = data[i]
+                if spec.shape[1] <= crop:
+                    continue
+                s = int(torch.randint(0, spec.shape[1] - crop, (1,)))
+                gain = float(torch.empty(1).uniform_(-0.3, 0.3))
+                xs.append(spec[:, s : s + crop] + gain)
+                ys.append(tgt[:, s : s + crop])
+            if not xs:
+                continue
+            x, y = torch.stack(xs), torch.stack(ys)
+            # Targets widened to the neighbouring frames (at half weight), as beat networks are trained.
+            soft = torch.clamp(nn.functional.conv1d(y.reshape(-1, 1, crop), widen, padding=1), 0, 1).reshape(
+                y.shape
+            )
+            logits = net(x)
+            weight = 1.0 + 8.0 * soft
+            loss = nn.functional.binary_cross_entropy_with_logits(logits, soft, weight=weight)
+            opt.zero_grad()
+            loss.backward()
+            opt.step()
+            total += float(loss) * len(xs)
+        sched.step()
+        print(f"epoch {epoch + 1}/{epochs}: loss {total / len(data):.4f}", flush=True)
+    net.eval()
+    weights = {k: v.detach().numpy().astype(np.float32) for k, v in net.state_dict().items()}
+    return weights
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--pieces", type=int, default=600)
+    ap.add_argument("--epochs", type=int, default=40)
+    ap.add_argument("--build-only", action="store_true")
+    ap.add_argument("--train-only", action="store_true", help="train on the excerpts already built")
+    ap.add_argument("--out", type=Path, default=MODEL_PATH)
+    a = ap.parse_args()
+    paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz")) if a.train_only else build_set(a.pieces)
+    print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
+    if a.build_only:
+        return
+    weights = train(paths, a.epochs)
+    meta = {"pieces": len(paths), "epochs": a.epochs, "source": "music21 corpus: ryansMammoth, bach chorales"}
+    np.savez(a.out, meta=np.array(json.dumps(meta)), **weights)
+    print(f"saved {a.out} ({a.out.stat().st_size} bytes)")
+
+
+if __name__ == "__main__":
+    main()

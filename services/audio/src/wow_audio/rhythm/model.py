@@ -1,0 +1,67 @@
+"""The tracker's beat and downbeat network, run with numpy: a small temporal convolutional network.
+
+Input: the log-semitone spectrogram (102 bands × frames at 100 fps). A 3-tap convolution to CHANNELS
+channels, then one residual block per dilation (a KERNEL-tap dilated convolution and an ELU), then a 1 × 1
+convolution to two logits per frame: beat and downbeat. The receptive field is about ±20 s, enough to hear
+bars and phrases, which is what tells a beat from an off-beat.
+
+The weights (`model.npz`, ~0.1 MB) are this project's own, trained by `bench/rhythm_train.py` on
+public-domain music rendered from music21's corpus; they are MIT like the rest of the project.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+F32 = npt.NDArray[np.float32]
+CHANNELS = 24
+KERNEL = 5
+DILATIONS = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512)
+MODEL_PATH = Path(__file__).with_name("model.npz")
+
+
+class ModelMissingError(RuntimeError):
+    """The network's weights are not installed with the package."""
+
+
+@functools.cache
+def _weights() -> dict[str, F32]:
+    if not MODEL_PATH.exists():
+        raise ModelMissingError(f"{MODEL_PATH} is missing; train it with `python -m bench.rhythm_train`")
+    with np.load(MODEL_PATH) as z:
+        return {k: z[k].astype(np.float32) for k in z.files if k != "meta"}
+
+
+def available() -> bool:
+    return MODEL_PATH.exists()
+
+
+def _conv(x: F32, w: F32, b: F32, dilation: int = 1) -> F32:
+    """'Same' 1-D convolution of x (C_in, T) with w (C_out, C_in, K), as torch's Conv1d computes it."""
+    c_out, _c_in, k = w.shape
+    pad = dilation * (k - 1) // 2
+    xp = np.pad(x, ((0, 0), (pad, pad)))
+    t = x.shape[1]
+    out = np.broadcast_to(b[:, None], (c_out, t)).copy()
+    for j in range(k):
+        out += w[:, :, j] @ xp[:, j * dilation : j * dilation + t]
+    return out
+
+
+def _elu(x: F32) -> F32:
+    return np.where(x > 0, x, np.expm1(np.minimum(x, 0))).astype(np.float32)
+
+
+def activations(log_bands: F32) -> tuple[F32, F32]:
+    """Beat and downbeat probabilities per frame [1; 0–1]."""
+    w = _weights()
+    h = _elu(_conv(log_bands.astype(np.float32), w["inp.weight"], w["inp.bias"]))
+    for i, d in enumerate(DILATIONS):
+        h = h + _elu(_conv(h, w[f"blocks.{i}.conv.weight"], w[f"blocks.{i}.conv.bias"], d))
+    logits = _conv(h, w["out.weight"], w["out.bias"])
+    prob = 1.0 / (1.0 + np.exp(-logits))
+    return prob[0].astype(np.float32), prob[1].astype(np.float32)

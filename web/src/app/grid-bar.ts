@@ -1,0 +1,195 @@
+/** The beat-grid bar: what a DAW offers to correct a song's grid (bar 1 here, nudge, tempo and meter from a
+ *  bar on, tap tempo, a dragged beat, a MIDI tempo map or a click track), stored as the project's GridMap. */
+
+import { api, ok } from "../api/client";
+import type { Project } from "../model/doc";
+import type { AudioReference } from "../timeline/audio-ref";
+import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../timeline/grid";
+import { toast } from "../ui/dialog";
+import { h } from "../ui/dom";
+
+export interface GridHost {
+  doc(): Project;
+  analysis(): AudioReference | null;
+  edit(doc: Project, label: string, key?: string): void;
+  /** The playhead [s; show time]. */
+  playheadS(): number;
+}
+
+export const NUDGE_S = 0.01;
+
+export function withGrid(doc: Project, grid: GridMap | null): Project {
+  if (!doc.audio) return doc;
+  return { ...doc, audio: { ...doc.audio, grid } };
+}
+
+/** The reference the timeline draws and snaps to: the analysis, with the artist's grid in place of its beats. */
+export function effectiveReference(doc: Project, analysis: AudioReference | null): AudioReference | null {
+  const grid = doc.audio?.grid;
+  if (!analysis || !grid) return analysis;
+  const duration = doc.audio?.duration_s ?? doc.duration_s;
+  const made = gridBeats(grid, duration);
+  const bpb = made.positions.map((_, i) => {
+    let k = i;
+    while (k > 0 && made.positions[k] !== 1) k--;
+    let n = k;
+    while (n + 1 < made.positions.length && made.positions[n + 1] !== 1) n++;
+    return n - k + 1;
+  });
+  return {
+    ...analysis,
+    beatsS: made.beatsS,
+    barsS: made.beatsS.filter((_, i) => made.positions[i] === 1),
+    positions: made.positions,
+    beatsPerBar: bpb,
+    bars: made.bars,
+    steady: true,
+    tempoBpm: grid.segments[0]!.tempo_bpm,
+  };
+}
+
+export class GridBar {
+  readonly el: HTMLElement;
+  private taps: number[] = [];
+  editing = false;
+
+  constructor(private readonly host: GridHost) {
+    const btn = (label: string, testid: string, onClick: () => void, title: string): HTMLButtonElement => {
+      const b = h("button", { "data-testid": testid, text: label, title });
+      b.onclick = onClick;
+      return b;
+    };
+    const midi = h("input", { type: "file", accept: ".mid,.midi,audio/midi", hidden: true, "data-testid": "grid-midi-file" }) as HTMLInputElement;
+    midi.onchange = () => void this.importFile(midi, "midi");
+    const click = h("input", { type: "file", accept: "audio/*", hidden: true, "data-testid": "grid-click-file" }) as HTMLInputElement;
+    click.onchange = () => void this.importFile(click, "click");
+    const bpm = h("input", { type: "number", min: "20", max: "400", step: "0.1", "data-testid": "grid-bpm", title: "Tempo [BPM]" }) as HTMLInputElement;
+    const meter = h("input", { type: "number", min: "1", max: "16", step: "1", "data-testid": "grid-meter", title: "Beats per bar" }) as HTMLInputElement;
+    this.el = h(
+      "div",
+      { class: "grid-bar", "data-testid": "grid-bar", hidden: true },
+      h("strong", { text: "Grid" }),
+      h("span", { class: "grid-info", "data-testid": "grid-info" }),
+      btn("Bar 1 here", "grid-bar1", () => this.barOneHere(), "Put the first downbeat at the playhead"),
+      btn("◀ 10 ms", "grid-nudge-left", () => this.nudge(-NUDGE_S), "Move the whole grid earlier"),
+      btn("10 ms ▶", "grid-nudge-right", () => this.nudge(NUDGE_S), "Move the whole grid later"),
+      bpm,
+      h("span", { text: "BPM" }),
+      meter,
+      h("span", { text: "/bar" }),
+      btn("From this bar", "grid-change", () => this.changeHere(Number(bpm.value), Number(meter.value)), "New tempo and meter from the bar at the playhead"),
+      btn("Tap (T)", "grid-tap", () => this.tap(performance.now()), "Tap the beat: the tempo of the bar at the playhead follows"),
+      btn("MIDI tempo map…", "grid-midi", () => midi.click(), "Import the tempo map your DAW exports"),
+      btn("Click track…", "grid-click", () => click.click(), "Take the grid from a click track of this song"),
+      btn("Reset to analysis", "grid-reset", () => this.reset(), "Drop your grid and use the analysis again"),
+      midi,
+      click,
+    );
+    this.bpmInput = bpm;
+    this.meterInput = meter;
+  }
+
+  private readonly bpmInput: HTMLInputElement;
+  private readonly meterInput: HTMLInputElement;
+
+  toggle(): boolean {
+    this.editing = !this.editing;
+    this.el.hidden = !this.editing;
+    this.refresh();
+    return this.editing;
+  }
+
+  /** The info line and the inputs follow the grid at the playhead. */
+  refresh(): void {
+    const ref = effectiveReference(this.host.doc(), this.host.analysis());
+    const info = this.el.querySelector(".grid-info") as HTMLElement;
+    const grid = this.host.doc().audio?.grid;
+    const source = grid ? `your grid (${grid.source})` : ref?.steady === false ? "no steady pulse found: set a grid" : "analysis";
+    const at = this.trackTime();
+    const here = ref ? barBeatAt({ beatsS: ref.beatsS, positions: ref.positions, bars: ref.bars, index: [] }, at) : null;
+    const k = ref ? ref.beatsS.findIndex((t) => t > at) - 1 : -1;
+    const local = ref && k >= 0 && k + 1 < ref.beatsS.length ? 60 / (ref.beatsS[k + 1]! - ref.beatsS[k]!) : ref?.tempoBpm ?? 0;
+    const bpb = ref && k >= 0 ? ref.beatsPerBar[k] ?? 4 : 4;
+    info.textContent = `${source} · ${here ? `bar ${here.bar} beat ${here.beat}` : "before bar 1"} · ${local.toFixed(1)} BPM · ${bpb}/bar`;
+    if (document.activeElement !== this.bpmInput) this.bpmInput.value = local ? local.toFixed(1) : "120";
+    if (document.activeElement !== this.meterInput) this.meterInput.value = String(bpb);
+  }
+
+  private trackTime(): number {
+    return this.host.playheadS() - (this.host.doc().audio?.offset_s ?? 0);
+  }
+
+  private duration(): number {
+    const doc = this.host.doc();
+    return doc.audio?.duration_s ?? doc.duration_s;
+  }
+
+  /** The grid being corrected: the artist's, or one made from the analysis (or a plain 120 BPM 4/4). */
+  private current(): GridMap {
+    const doc = this.host.doc();
+    if (doc.audio?.grid) return doc.audio.grid;
+    const a = this.host.analysis();
+    if (a && a.steady && a.beatsS.length >= 2) return gridFromBeats(a.beatsS, a.positions, a.beatsPerBar);
+    return steadyGrid(Math.max(0, this.trackTime()), 120, 4);
+  }
+
+  private apply(grid: GridMap | null, label: string, key?: string): void {
+    const doc = this.host.doc();
+    if (!doc.audio) return toast("Add the song's audio first");
+    this.host.edit(withGrid(doc, grid), label, key);
+    this.refresh();
+  }
+
+  barOneHere(): void {
+    this.apply(setFirstDownbeat(this.current(), this.duration(), this.trackTime()), "set bar 1");
+  }
+
+  nudge(dtS: number): void {
+    this.apply(nudge(this.current(), dtS), "nudge grid", "grid-nudge");
+  }
+
+  changeHere(bpm: number, beatsPerBar: number): void {
+    if (!(bpm >= 20 && bpm <= 400) || !(beatsPerBar >= 1 && beatsPerBar <= 16)) return toast("Tempo 20–400 BPM, 1–16 beats a bar");
+    this.apply(changeFromBar(this.current(), this.duration(), this.trackTime(), bpm, Math.round(beatsPerBar)), "tempo and meter from a bar");
+  }
+
+  tap(nowMs: number): void {
+    if (this.taps.length && nowMs - this.taps.at(-1)! > 2000) this.taps = [];
+    this.taps.push(nowMs);
+    const bpm = tapTempo(this.taps);
+    if (bpm === null) return toast(`tap ${4 - this.taps.length} more`);
+    this.bpmInput.value = bpm.toFixed(1);
+    this.changeHere(bpm, Number(this.meterInput.value) || 4);
+  }
+
+  /** A beat marker dragged in the audio lane [s; show time]. */
+  drag(fromS: number, toS: number, key: string): void {
+    const off = this.host.doc().audio?.offset_s ?? 0;
+    this.apply(dragBeat(this.current(), this.duration(), fromS - off, toS - off), "drag beat", key);
+  }
+
+  reset(): void {
+    this.apply(null, "reset grid to analysis");
+  }
+
+  private async importFile(input: HTMLInputElement, kind: "midi" | "click"): Promise<void> {
+    const file = input.files?.[0];
+    input.value = "";
+    const audio = this.host.doc().audio;
+    if (!file || !audio) return;
+    const path = { audio_id: audio.audio_id };
+    const url = kind === "midi" ? "/v1/audio/{audio_id}/grid/midi" : "/v1/audio/{audio_id}/grid/click";
+    try {
+      const res = await api.audio.POST(url, {
+        params: { path, query: {} },
+        body: (await file.arrayBuffer()) as never,
+        bodySerializer: (b: unknown) => b as ArrayBuffer,
+        headers: { "Content-Type": "application/octet-stream" },
+      });
+      this.apply(ok(res), kind === "midi" ? "import MIDI tempo map" : "import click track");
+      toast(kind === "midi" ? "Tempo map imported" : "Grid taken from the click track");
+    } catch (e) {
+      toast(`Refused: ${String(e)}`);
+    }
+  }
+}

@@ -1,0 +1,68 @@
+import { describe, expect, it } from "vitest";
+import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
+
+const close = (a: number[], b: number[], tol = 1e-6): void => {
+  expect(a.length).toBe(b.length);
+  a.forEach((x, i) => expect(Math.abs(x - b[i]!)).toBeLessThan(tol));
+};
+
+describe("the beat grid", () => {
+  const twoSegments: GridMap = {
+    source: "manual",
+    segments: [
+      { start_s: 1.0, tempo_bpm: 120, beats_per_bar: 4, beat_unit: 4, subdivision: 2 },
+      { start_s: 9.0, tempo_bpm: 90, beats_per_bar: 3, beat_unit: 4, subdivision: 2 },
+    ],
+    anchors: [],
+  };
+
+  it("makes the same beats as proto's grid: a pickup, then a tempo and meter change from a bar", () => {
+    const b = gridBeats(twoSegments, 14);
+    expect(b.beatsS[0]).toBeCloseTo(0);
+    expect(b.positions.slice(0, 3)).toEqual([3, 4, 1]);
+    const downs = b.beatsS.filter((_, i) => b.positions[i] === 1);
+    close(downs, [1, 3, 5, 7, 9, 11, 13]);
+    expect(b.bars[b.beatsS.findIndex((t) => Math.abs(t - 9) < 1e-9)]).toBe(5);
+  });
+
+  it("nudges, moves bar 1 and changes tempo and meter from the bar at a time", () => {
+    const g = steadyGrid(1.0, 120, 4);
+    expect(gridBeats(nudge(g, 0.01), 4).beatsS.filter((t) => t > 0.9)[0]).toBeCloseTo(1.01);
+    const moved = setFirstDownbeat(g, 10, 2.25);
+    const m = gridBeats(moved, 10);
+    expect(m.beatsS[m.positions.indexOf(1)]).toBeCloseTo(0.25); // the grid is periodic: bar 1 moved, pickup follows
+    expect(m.beatsS.some((t) => Math.abs(t - 2.25) < 1e-9)).toBe(true);
+    const changed = changeFromBar(g, 20, 5.2, 90, 3);
+    const c = gridBeats(changed, 20);
+    close(c.beatsS.filter((t) => t >= 5 && t < 9.1), [5, 5 + 2 / 3, 5 + 4 / 3, 7, 7 + 2 / 3, 7 + 4 / 3, 9]);
+    expect(c.positions[c.beatsS.findIndex((t) => Math.abs(t - 7) < 1e-9)]).toBe(1);
+  });
+
+  it("a dragged beat warps its neighbours and leaves the grid a bar away", () => {
+    const g = steadyGrid(0.5, 120, 4);
+    const d = gridBeats(dragBeat(g, 10, 2.5, 2.6), 10);
+    const at = (t: number): boolean => d.beatsS.some((x) => Math.abs(x - t) < 1e-6);
+    expect(at(2.6)).toBe(true);
+    expect(at(0.5)).toBe(true); // four beats before: pinned
+    expect(at(4.5)).toBe(true); // four beats after: pinned
+    expect(at(2.5)).toBe(false);
+  });
+
+  it("round-trips tracked beats", () => {
+    const beats = [0.3, 0.8, 1.31, 1.8, 2.32, 2.8, 3.29, 3.8];
+    const pos = [3, 1, 2, 3, 1, 2, 3, 1];
+    const g = gridFromBeats(beats, pos, beats.map(() => 3));
+    const made = gridBeats(g, 3.8 + 1e-9);
+    const inside = made.beatsS.map((t, i) => [t, i] as const).filter(([t]) => t >= 0.3 - 1e-9);
+    close(inside.map(([t]) => t), beats, 1e-6);
+    expect(inside.map(([, i]) => made.positions[i])).toEqual(pos);
+  });
+
+  it("taps a tempo and tells bar and beat", () => {
+    expect(tapTempo([0, 500])).toBeNull();
+    expect(tapTempo([0, 500, 1000, 1510, 2000])).toBeCloseTo(120, 0);
+    const made = gridBeats(steadyGrid(1, 120, 4), 10);
+    expect(barBeatAt(made, 3.1)).toEqual({ bar: 2, beat: 1 });
+    expect(barBeatAt(made, 0.2)).toEqual({ bar: 0, beat: 3 }); // the pickup before bar 1
+  });
+});
