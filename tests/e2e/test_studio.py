@@ -144,8 +144,11 @@ def test_2_double_click_adds_a_motion_clip_then_drag_and_resize(page: Page) -> N
     beat = min(beats, key=lambda b: abs(b - 3.5))
     near = beat + 4 / js(page, "window.__wow.studio.pxPerS()")  # 4 px after the beat: inside the snap radius
     p = js(page, f"window.__wow.studio.pointAt('motion', {near})")
+    # A dblclick reports whole pixels: click on one, and expect the snap from where it lands.
+    x = float(round(p["x"]))
+    near += (x - p["x"]) / js(page, "window.__wow.studio.pxPerS()")
     count = previews(page)
-    page.mouse.dblclick(p["x"], p["y"])
+    page.mouse.dblclick(x, p["y"])
     wait_preview_after(page, count)
     clips = motion_clips(page)
     assert len(clips) == 1 and clips[0]["type"] == "motion"
@@ -220,6 +223,8 @@ def beat_times(page: Page) -> list[float]:
 
 
 def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page) -> None:
+    page.get_by_test_id("timeline").focus()
+    page.keyboard.press("Escape")  # no clip selected: the floating clip panel is closed
     page.get_by_test_id("grid-toggle").click()
     assert page.get_by_test_id("grid-bar").is_visible()
     assert "analysis" in (page.get_by_test_id("grid-info").text_content() or "")
@@ -275,6 +280,9 @@ def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page)
     assert doc(page)["audio"].get("grid") is None
     assert np.allclose(beat_times(page)[:10], analysed[:10])
     page.get_by_test_id("grid-toggle").click()
+    rect = js(page, f"window.__wow.studio.clipRect('{motion_clips(page)[0]['id']}').toJSON()")
+    page.mouse.click(rect["x"] + rect["width"] / 2, rect["y"] + rect["height"] / 2)  # select the clip again
+    assert page.get_by_test_id("clip-panel").is_visible()
 
 
 def test_5_validation_highlights_the_violation(page: Page) -> None:
