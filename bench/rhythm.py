@@ -3,7 +3,9 @@
 `uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|all] [--only NAME]`) renders
 the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure (70 ms),
 CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed beat offset on matched beats, and the
-analysis time. Scores follow mir_eval's conventions (the first 5 s are trimmed from beats and downbeats).
+analysis time. Scores follow mir_eval's conventions (the first 5 s are trimmed from beats and downbeats);
+tempo within 4 % compares the median local tempo over time (see `_tempo_ok`), meter the most common bar
+length.
 """
 
 from __future__ import annotations
@@ -91,11 +93,30 @@ def wow_default(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarra
     return r.tempo_bpm, r.beats_s, r.downbeats_s, r.main_beats_per_bar
 
 
+def madmom_extra(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
+    """madmom's RNN + DBN downbeat tracker (the `madmom` extra; weights CC BY-NC-SA 4.0, non-commercial)."""
+    from wow_audio.rhythm.backends import get_backend
+
+    r = get_backend("madmom").run(mono.astype(np.float32), sr)
+    return r.tempo_bpm, r.beats_s, r.downbeats_s, r.main_beats_per_bar
+
+
+def madmom_installed() -> bool:
+    from wow_audio.rhythm.backends import BackendUnavailableError, _import_madmom
+
+    try:
+        _import_madmom()
+    except BackendUnavailableError:
+        return False
+    return True
+
+
 BACKENDS: dict[str, Backend] = {
     "librosa": plain_librosa,
     "seed": seed_rhythm,
     "wow": wow_default,
     "pipeline": full_pipeline,
+    "madmom": madmom_extra,
 }
 
 
@@ -121,7 +142,7 @@ def score(track: Track, est: Estimate) -> dict[str, float]:
         "cmlt": cmlt,
         "amlt": amlt,
         "down_f": fd,
-        "tempo_ok": float(abs(est.tempo_bpm / track.tempo_bpm - 1.0) <= 0.04) if track.tempo_bpm else 0.0,
+        "tempo_ok": _tempo_ok(np.asarray(track.beats_s), np.asarray(est.beats_s)),
         "meter_ok": float(est.beats_per_bar == track.main_beats_per_bar),
         "offset_ms": 1000 * float(np.mean(offsets)) if offsets else float("nan"),
         "abs_off_ms": 1000 * abs(float(np.mean(offsets))) if offsets else float("nan"),
@@ -129,6 +150,27 @@ def score(track: Track, est: Estimate) -> dict[str, float]:
         "est_bpm": est.tempo_bpm,
         "est_meter": float(est.beats_per_bar),
     }
+
+
+def _time_tempo(beats: np.ndarray, at: np.ndarray) -> np.ndarray:
+    """The local tempo (60 / the inter-beat interval that spans each time) at times `at` [1/min]."""
+    ibi = np.diff(beats)
+    k = np.clip(np.searchsorted(beats, at, side="right") - 1, 0, len(ibi) - 1)
+    return 60.0 / ibi[k]
+
+
+def _tempo_ok(ref: np.ndarray, est: np.ndarray) -> float:
+    """Tempo within 4 %: the median over time (every 0.1 s from 5 s on, mir_eval's trim) of the local
+    tempo, estimate against truth. Over time rather than over beats, so a track that changes tempo is
+    weighed by how long it plays at each tempo, not by how many beats fall in each part."""
+    if len(ref) < 3 or len(est) < 3:
+        return 0.0
+    at = np.arange(5.0, float(ref[-1]), 0.1)
+    if len(at) == 0:
+        return 0.0
+    truth = float(np.median(_time_tempo(ref, at)))
+    ours = float(np.median(_time_tempo(est, at)))
+    return float(abs(ours / truth - 1.0) <= 0.04)
 
 
 def run_backend(fn: Backend, track: Track) -> Estimate:
@@ -170,6 +212,9 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
     rows: dict[str, list[dict[str, float]]] = {}
     for name, fn in BACKENDS.items():
         if only and name not in only:
+            continue
+        if name == "madmom" and not madmom_installed():
+            print("madmom: not installed (uv sync --all-packages --extra madmom); row left out", flush=True)
             continue
         rows[name] = []
         for t in tracks:

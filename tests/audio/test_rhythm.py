@@ -68,3 +68,16 @@ def test_backends_state_their_licence_and_unknown_ones_are_refused() -> None:
     assert "ISC" in BACKENDS["librosa"].licence
     with pytest.raises(UnknownBackendError, match="choose one of"):
         get_backend("madmom-nc")
+
+
+def test_without_the_network_the_flux_chain_still_tracks(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from wow_audio.rhythm import model
+
+    monkeypatch.setattr(model, "available", lambda: False)
+    piece = band(tmp_path / "song.mid", bpm=120.0, beats_per_bar=4, bars=14)
+    mono, sr = mono_from_file(render(piece.midi, tmp_path / "song.wav"))
+    r = analyse_rhythm(mono, sr)
+    beat_f, down_f = _scores(piece.beats_s, piece.downbeats_s, r.beats_s, r.downbeats_s)
+    assert beat_f >= 0.9 and down_f >= 0.8 and r.main_beats_per_bar == 4

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from wow_audio.rhythm import model
-from wow_audio.rhythm.beats import track_beats
+from wow_audio.rhythm.beats import NETWORK_PRIOR_OCTAVES, track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
 
@@ -108,7 +108,7 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     if net:
         beat_act, down_act = model.activations(feats.log_bands)  # type: ignore[arg-type]
         feats = dataclasses.replace(feats, activation=beat_act.astype(np.float64))
-    beats = track_beats(feats, 0.0) if net else track_beats(feats)
+    beats = track_beats(feats, 0.0, NETWORK_PRIOR_OCTAVES) if net else track_beats(feats)
     if len(beats.beats_s) < 4:
         return RhythmResult.no_pulse(feats.duration_s)
     times = beats.beats_s

@@ -94,8 +94,12 @@ def _madmom(mono: F32, sr: int) -> RhythmResult:
     from madmom.audio.signal import Signal
     from madmom.features.downbeats import DBNDownBeatTrackingProcessor, RNNDownBeatProcessor
 
+    import librosa
+
     duration = len(mono) / sr
-    act = RNNDownBeatProcessor()(Signal(mono.astype(np.float32), sample_rate=sr, num_channels=1))
+    # madmom's models expect 44.1 kHz and would resample anything else through an ffmpeg process.
+    y = librosa.resample(mono.astype(np.float32), orig_sr=sr, target_sr=44100, res_type="soxr_hq")
+    act = RNNDownBeatProcessor()(Signal(y, sample_rate=44100, num_channels=1))
     found = DBNDownBeatTrackingProcessor(beats_per_bar=[2, 3, 4, 5, 6, 7], fps=100)(act)
     if len(found) < 4:
         return RhythmResult.no_pulse(duration)

@@ -27,7 +27,9 @@ MIN_BPM = 40.0
 MAX_BPM = 240.0
 PRIOR_BPM = 115.0
 PRIOR_OCTAVES = 1.3
-"""Log-normal prior on the beat tempo: centre and spread [octaves]."""
+"""Log-normal prior on the beat tempo of the spectral-flux activation: centre and spread [octaves]."""
+NETWORK_PRIOR_OCTAVES = 4.0
+"""The same for the network's activation: nearly flat (measured on the dev split, bench/rhythm.py)."""
 RANGE = (0.72, 1.38)
 """The decoded periods span this fraction of the global estimate (tempo changes of ±25–35 %)."""
 TRANSITION_LAMBDA = 100.0
@@ -57,7 +59,7 @@ def global_acf(activation: F64) -> F64:
     return acf / acf[0] if acf[0] > 0 else acf
 
 
-def tempo_candidates(acf: F64) -> tuple[F64, F64]:
+def tempo_candidates(acf: F64, prior_octaves: float = PRIOR_OCTAVES) -> tuple[F64, F64]:
     """Comb score per beat period (frames): the ACF at the period and its multiples, under the tempo prior."""
     lags = np.arange(int(FPS * 60 / MAX_BPM), int(FPS * 60 / MIN_BPM) + 1)
     score = np.zeros(len(lags))
@@ -66,7 +68,7 @@ def tempo_candidates(acf: F64) -> tuple[F64, F64]:
         ok = idx < len(acf)
         score[ok] += weight * _peak_near(acf, idx[ok])
     bpm = 60.0 * FPS / lags
-    prior = np.exp(-0.5 * (np.log2(bpm / PRIOR_BPM) / PRIOR_OCTAVES) ** 2)
+    prior = np.exp(-0.5 * (np.log2(bpm / PRIOR_BPM) / prior_octaves) ** 2)
     return lags.astype(np.float64), score * prior
 
 
@@ -77,10 +79,10 @@ def _peak_near(acf: F64, idx: npt.NDArray[np.intp]) -> F64:
     return np.maximum(np.maximum(acf[lo], acf[idx]), acf[hi])
 
 
-def estimate_period(activation: F64) -> tuple[float, float]:
+def estimate_period(activation: F64, prior_octaves: float = PRIOR_OCTAVES) -> tuple[float, float]:
     """The global beat period [frames] and the pulse clarity (ACF at that period) [1]."""
     acf = global_acf(activation)
-    lags, score = tempo_candidates(acf)
+    lags, score = tempo_candidates(acf, prior_octaves)
     best = int(np.argmax(score))
     lag = lags[best]
     # Parabolic refinement of the period on the ACF itself.
@@ -200,12 +202,16 @@ def _spaced(times: F64, min_gap_s: float) -> npt.NDArray[np.bool_]:
     return keep
 
 
-def track_beats(feats: RhythmFeatures, calibration_s: float = CALIBRATION_S) -> BeatTrack:
-    """Tempo and beats of one track; calibration_s is the activation's systematic lead or lag [s]."""
+def track_beats(
+    feats: RhythmFeatures, calibration_s: float = CALIBRATION_S, prior_octaves: float = PRIOR_OCTAVES
+) -> BeatTrack:
+    """Tempo and beats of one track; calibration_s is the activation's systematic lead or lag [s], and
+    prior_octaves the spread of the tempo prior (the network's activation already marks the notated beat,
+    so it needs almost none)."""
     act = smooth(np.clip(feats.activation, 0.0, 1.0))
     if feats.n_frames < 4 * FPS or float(act.max(initial=0.0)) <= 0:
         return BeatTrack(0.0, np.zeros(0), np.zeros(0), 0.0)
-    period, clarity = estimate_period(act)
+    period, clarity = estimate_period(act, prior_octaves)
     frames = decode_beats(act, period)
     times = refine(act, frames) / FPS - calibration_s
     keep = _spaced(times, 0.5 * period / FPS)
