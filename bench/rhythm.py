@@ -206,10 +206,11 @@ def table(rows: dict[str, list[dict[str, float]]]) -> None:
 
 
 def run(split: str = "all", only: list[str] | None = None, verbose: bool = False) -> None:
-    """Every backend on the evaluation set: one table for each split, then all tracks."""
+    """Every backend on the evaluation set; with split "all", one table each for dev, test and all tracks
+    from the same runs."""
     tracks = [t for t in build() if split in ("all", t.split)]
     print(f"rhythm: {len(tracks)} tracks ({split}), machine: {machine()}", flush=True)
-    rows: dict[str, list[dict[str, float]]] = {}
+    rows: dict[str, list[tuple[str, dict[str, float]]]] = {}
     for name, fn in BACKENDS.items():
         if only and name not in only:
             continue
@@ -219,7 +220,7 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
         rows[name] = []
         for t in tracks:
             s = score(t, run_backend(fn, t))
-            rows[name].append(s)
+            rows[name].append((t.split, s))
             if verbose:
                 print(
                     f"  {name:8s} {t.split:4s} {t.meter:5s} {t.tempo_bpm:6.1f} "
@@ -227,7 +228,9 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
                     + f"  {t.name}",
                     flush=True,
                 )
-    table(rows)
+    for part in ("dev", "test", "all") if split == "all" else (split,):
+        print(f"-- {part} --")
+        table({k: [s for sp, s in v if part in ("all", sp)] for k, v in rows.items()})
 
 
 if __name__ == "__main__":

@@ -81,3 +81,40 @@ def test_without_the_network_the_flux_chain_still_tracks(
     r = analyse_rhythm(mono, sr)
     beat_f, down_f = _scores(piece.beats_s, piece.downbeats_s, r.beats_s, r.downbeats_s)
     assert beat_f >= 0.9 and down_f >= 0.8 and r.main_beats_per_bar == 4
+
+
+def test_a_silent_stretch_keeps_the_grid_either_side_and_is_less_sure(tmp_path: Path) -> None:
+    piece = band(tmp_path / "song.mid", bpm=120.0, beats_per_bar=4, bars=16)
+    mono, sr = mono_from_file(render(piece.midi, tmp_path / "song.wav"))
+    cut = (np.arange(len(mono)) >= 12 * sr) & (np.arange(len(mono)) < 20 * sr)
+    mono = np.where(cut, 0.0, mono).astype(np.float32)  # 8 s of silence, two bars either side kept
+    r = analyse_rhythm(mono, sr)
+    heard = (piece.beats_s < 11.5) | (piece.beats_s > 20.5)
+    beat_f, _ = _scores(
+        piece.beats_s[heard],
+        piece.downbeats_s,
+        r.beats_s[(r.beats_s < 11.5) | (r.beats_s > 20.5)],
+        r.downbeats_s,
+    )
+    assert beat_f >= 0.9
+    inside = (r.beats_s > 13.0) & (r.beats_s < 19.0)
+    assert r.steady and inside.any()
+    # Each beat's confidence follows the pulse under it: lower across the silence than where music plays.
+    assert float(np.median(r.confidence[inside])) < float(np.median(r.confidence[~inside]))
+
+
+def test_the_madmom_extra_runs_when_installed_and_says_how_to_install_it_when_not() -> None:
+    from wow_audio.rhythm.backends import BackendUnavailableError, _import_madmom
+
+    backend = get_backend("madmom")
+    assert "non-commercial" in backend.licence
+    signal = np.zeros(22_050 * 6, np.float32)
+    signal[:: 22_050 // 2] = 1.0  # clicks at 120 BPM
+    try:
+        _import_madmom()
+    except BackendUnavailableError:
+        with pytest.raises(BackendUnavailableError, match=r"--extra madmom.*non-commercial"):
+            backend.run(signal, 22_050)
+        return
+    r = backend.run(signal, 22_050)
+    assert r.tempo_bpm == pytest.approx(120.0, rel=0.05)

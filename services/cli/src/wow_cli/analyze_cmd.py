@@ -18,7 +18,12 @@ def _round(values: object, digits: int = 4) -> list[float]:
 def analyze(
     file: Annotated[Path, typer.Argument(help="wav, flac, ogg or mp3", exists=False)],
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object and nothing else")] = False,
-    backend: Annotated[str, typer.Option(help="Rhythm tracker: wow (default, MIT) or librosa (ISC)")] = "wow",
+    backend: Annotated[
+        str,
+        typer.Option(
+            help="Rhythm tracker: wow (default, MIT), librosa (ISC), none, madmom (extra; NC weights)"
+        ),
+    ] = "wow",
 ) -> None:
     """Analyse a track: tempo, beats, bars, onsets and sections."""
     from wow_audio.analysis.decode import AudioRejectedError, probe
@@ -30,7 +35,7 @@ def analyze(
         typer.echo(f"error: {file} is not a file", err=True)
         raise typer.Exit(2)
     from wow_audio.documents import rhythm_sections
-    from wow_audio.rhythm.backends import UnknownBackendError, get_backend
+    from wow_audio.rhythm.backends import BackendUnavailableError, UnknownBackendError, get_backend
 
     try:
         chosen = get_backend(backend)
@@ -46,6 +51,9 @@ def analyze(
         feats = run_pipeline(mono, sr, backend=chosen.name)
     except AudioRejectedError as exc:
         typer.echo(f"error: {exc} ({exc.reason})", err=True)
+        raise typer.Exit(2) from exc
+    except BackendUnavailableError as exc:
+        typer.echo(f"error: {exc}", err=True)
         raise typer.Exit(2) from exc
     summary = AnalyzeSummary(
         duration_s=round(feats.duration_s, 4),

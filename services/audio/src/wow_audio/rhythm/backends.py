@@ -91,10 +91,9 @@ def _import_madmom() -> object:
 
 def _madmom(mono: F32, sr: int) -> RhythmResult:
     _import_madmom()
+    import librosa
     from madmom.audio.signal import Signal
     from madmom.features.downbeats import DBNDownBeatTrackingProcessor, RNNDownBeatProcessor
-
-    import librosa
 
     duration = len(mono) / sr
     # madmom's models expect 44.1 kHz and would resample anything else through an ffmpeg process.
