@@ -233,10 +233,48 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
         table({k: [s for sp, s in v if part in ("all", sp)] for k, v in rows.items()})
 
 
+def timing(repeats: int = 5, n_tracks: int = 8) -> None:
+    """Analysis time, the whole pipeline with the new tracker against it with the seed's rhythm step:
+    the same tracks, one warm-up each, then `repeats` rounds run interleaved; the median round and its
+    min-max, and their ratio (the issue's budget: at most 2x)."""
+    import soundfile as sf
+
+    tracks = build()[:n_tracks]
+    audio = []
+    for t in tracks:
+        y, sr = sf.read(t.audio, dtype="float32", always_2d=True)
+        audio.append((y.mean(axis=1), int(sr)))
+    sides = {"seed": seed_rhythm, "pipeline": full_pipeline}
+    for fn in sides.values():
+        for y, sr in audio:
+            fn(y, sr)
+    rounds: dict[str, list[float]] = {k: [] for k in sides}
+    for _ in range(repeats):
+        for name, fn in sides.items():
+            t0 = time.perf_counter()
+            for y, sr in audio:
+                fn(y, sr)
+            rounds[name].append(time.perf_counter() - t0)
+    total_s = sum(len(y) / sr for y, sr in audio)
+    for name, r in rounds.items():
+        print(
+            f"time {name:9s} median {statistics.median(r):.3f} s (min {min(r):.3f}, max {max(r):.3f}) "
+            f"for {total_s:.0f} s of audio in {len(audio)} tracks",
+            flush=True,
+        )
+    ratio = statistics.median(rounds["pipeline"]) / statistics.median(rounds["seed"])
+    print(f"time ratio pipeline / seed: {ratio:.2f}x (budget 2x)", flush=True)
+
+
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
     p.add_argument("--split", default="all", choices=["dev", "test", "all"])
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
+    p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")
     a = p.parse_args()
-    run(a.split, a.only, a.verbose)
+    if a.timing:
+        timing()
+    else:
+        run(a.split, a.only, a.verbose)
+        timing()

@@ -200,6 +200,51 @@ def build_example(source: str, index: int) -> str | None:
     return str(out)
 
 
+CLASSICAL_DIRS = (
+    "beethoven",
+    "haydn",
+    "mozart",
+    "schubert",
+    "schumann_robert",
+    "schumann_clara",
+    "chopin",
+    "corelli",
+    "handel",
+    "joplin",
+    "cpebach",
+    "beach",
+    "weber",
+    "verdi",
+    "monteverdi",
+)
+
+
+def _classical_pool() -> list[str]:
+    """Scores with their own parts (quartets, piano, songs, madrigals), none of the evaluation set's."""
+    from music21 import corpus
+
+    held = {p.source for p in pieces()}
+    root = Path(corpus.__file__).parent
+    found = []
+    for d in CLASSICAL_DIRS:
+        for f in sorted((root / d).rglob("*")):
+            if f.suffix in (".mxl", ".xml", ".krn", ".musicxml"):
+                rel = f.relative_to(root).as_posix()
+                if rel not in held:
+                    found.append(rel)
+    return found
+
+
+def build_classical(count: int, workers: int = 2) -> list[str]:
+    """Excerpts of the classical pool at random tempi (several per work, from different starts)."""
+    pool = _classical_pool()
+    rng = random.Random(11)
+    chosen = [rng.choice(pool) for _ in range(count)]
+    with ProcessPoolExecutor(workers) as ex:
+        paths = list(ex.map(build_example, chosen, range(100_000, 100_000 + count), chunksize=2))
+    return [p for p in paths if p]
+
+
 def build_set(count: int, workers: int = 2) -> list[str]:
     pool = _pool()
     rng = random.Random(7)
@@ -300,13 +345,21 @@ def main() -> None:
     ap.add_argument("--build-only", action="store_true")
     ap.add_argument("--train-only", action="store_true", help="train on the excerpts already built")
     ap.add_argument("--out", type=Path, default=MODEL_PATH)
+    ap.add_argument("--classical", type=int, default=300, help="excerpts of classical scores to add")
     a = ap.parse_args()
-    paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz")) if a.train_only else build_set(a.pieces)
+    if a.train_only:
+        paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz"))
+    else:
+        paths = build_set(a.pieces) + build_classical(a.classical)
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
     if a.build_only:
         return
     weights = train(paths, a.epochs)
-    meta = {"pieces": len(paths), "epochs": a.epochs, "source": "music21 corpus: ryansMammoth, bach chorales"}
+    meta = {
+        "pieces": len(paths),
+        "epochs": a.epochs,
+        "source": "music21 corpus: ryansMammoth, bach chorales, classical scores outside the evaluation set",
+    }
     np.savez(a.out, meta=np.array(json.dumps(meta)), **weights)
     print(f"saved {a.out} ({a.out.stat().st_size} bytes)")
 

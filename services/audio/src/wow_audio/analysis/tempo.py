@@ -20,7 +20,7 @@ COLUMNS_PER_CHUNK = 2048
 AC_SIZE_S = 8.0
 
 
-def mean_tempogram(onset_env: F32, sr: int, hop: int) -> npt.NDArray[np.float64]:
+def mean_tempogram(onset_env: F32, sr: int, hop: int, stride: int = STRIDE) -> npt.NDArray[np.float64]:
     """Mean of the per-frame, max-normalised windowed autocorrelation (win × 1), as librosa defines it."""
     win = int(librosa.time_to_frames(AC_SIZE_S, sr=sr, hop_length=hop))
     n = onset_env.shape[-1]
@@ -29,7 +29,7 @@ def mean_tempogram(onset_env: F32, sr: int, hop: int) -> npt.NDArray[np.float64]
     n_fft = scipy.fft.next_fast_len(2 * win - 1, real=True)
     total = np.zeros(win, dtype=np.float64)
     count = 0
-    starts = np.arange(0, n, STRIDE)
+    starts = np.arange(0, n, stride)
     for first in range(0, len(starts), COLUMNS_PER_CHUNK):
         cols = starts[first : first + COLUMNS_PER_CHUNK]
         frames = padded[cols[:, None] + np.arange(win)[None, :]] * window[None, :]

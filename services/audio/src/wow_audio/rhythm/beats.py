@@ -33,6 +33,11 @@ NETWORK_PRIOR_OCTAVES = 4.0
 RANGE = (0.72, 1.38)
 """The decoded periods span this fraction of the global estimate (tempo changes of ±25–35 %)."""
 TRANSITION_LAMBDA = 100.0
+ACF_STRIDE = 8
+"""Every this many frames (80 ms) a windowed autocorrelation joins the mean: it changes slowly."""
+MAX_CHANGE = 0.12
+"""Largest tempo change from one beat to the next the decoder considers (its cost, λ·0.12 = 12 nats, is
+more than any beat's evidence can repay) [1]."""
 OBS_LAMBDA = 16
 """A beat's first 1/OBS_LAMBDA of positions are its "beat" states."""
 CALIBRATION_S = -0.012
@@ -53,9 +58,9 @@ class BeatTrack:
 
 
 def global_acf(activation: F64) -> F64:
-    """Mean windowed autocorrelation (8 s windows, every 4th frame) of the activation, lags 0 … 8 s, unit
+    """Mean windowed autocorrelation (8 s windows, every ACF_STRIDE-th frame) of the activation, lags 0 … 8 s, unit
     at lag 0: local windows follow tempo changes that one whole-track autocorrelation would smear."""
-    acf = mean_tempogram(activation.astype(np.float32), SR_HZ, HOP)[:, 0]
+    acf = mean_tempogram(activation.astype(np.float32), SR_HZ, HOP, stride=ACF_STRIDE)[:, 0]
     return acf / acf[0] if acf[0] > 0 else acf
 
 
@@ -98,7 +103,7 @@ def estimate_period(activation: F64, prior_octaves: float = PRIOR_OCTAVES) -> tu
 
 @numba.njit(cache=True)
 def _viterbi(  # noqa: PLR0912 - one compiled loop nest
-    log_beat: F64, log_nobeat: F64, periods: I64, log_trans: F64, obs_frac: int
+    log_beat: F64, log_nobeat: F64, periods: I64, log_trans: F64, obs_frac: int, reach: int
 ) -> I64:  # pragma: no cover - compiled
     n_frames = log_beat.shape[0]
     n_p = periods.shape[0]
@@ -115,8 +120,9 @@ def _viterbi(  # noqa: PLR0912 - one compiled loop nest
             tau = periods[j]
             # Entering position 0 of period j from the last position of any period i.
             best = -1e300
-            arg = 0
-            for i in range(n_p):
+            arg = j
+            # Only periods within MAX_CHANGE of this one: farther jumps cost more than any path can gain.
+            for i in range(max(0, j - reach), min(n_p, j + reach + 1)):
                 v = delta[first[i] + periods[i] - 1] + log_trans[i, j]
                 if v > best:
                     best = v
@@ -169,7 +175,8 @@ def decode_beats(activation: F64, period: float) -> I64:
     a = np.clip(activation, 1e-4, 1 - 1e-4)
     log_beat = np.log(a)
     log_nobeat = np.log((1.0 - a) / (OBS_LAMBDA - 1))
-    return _viterbi(log_beat, log_nobeat, periods, _transitions(periods.astype(np.float64)), OBS_LAMBDA)
+    reach = max(1, int(np.ceil(MAX_CHANGE * hi)))
+    return _viterbi(log_beat, log_nobeat, periods, _transitions(periods.astype(np.float64)), OBS_LAMBDA, reach)
 
 
 def refine(activation: F64, frames: I64) -> F64:

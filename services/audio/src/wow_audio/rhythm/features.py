@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import librosa
 import numpy as np
 import numpy.typing as npt
+import scipy.fft
 import scipy.ndimage
 
 F32 = npt.NDArray[np.float32]
@@ -82,6 +83,11 @@ def _scale(x: F64) -> F64:
 
 
 @functools.cache
+def _window() -> F32:
+    return np.asarray(librosa.filters.get_window("hann", N_FFT, fftbins=True), dtype=np.float32)
+
+
+@functools.cache
 def _chroma_basis() -> F32:
     return librosa.filters.chroma(sr=SR_HZ, n_fft=N_FFT, tuning=0.0).astype(np.float32)
 
@@ -98,9 +104,22 @@ def resample(mono: F32, sr: int) -> F32:
     )
 
 
-def magnitude(y: F32) -> F32:
-    spec = librosa.stft(y, n_fft=N_FFT, hop_length=HOP, window="hann", center=True)
-    return np.asarray(np.abs(spec), dtype=np.float32)
+CHUNK_FRAMES = 4096
+"""Frames per STFT chunk: a 30-minute track never holds its whole spectrogram (~0.7 GB) in memory."""
+
+
+def magnitude(y: F32, first: int = 0, count: int | None = None, padded: F32 | None = None) -> F32:
+    """|STFT| (bins × frames) of frames first … first + count, the frames librosa.stft(center=True) makes,
+    in float32 on every core. `padded` is y centred (N_FFT/2 zeros each side), when the caller has it."""
+    total = 1 + len(y) // HOP
+    count = total - first if count is None else min(count, total - first)
+    if padded is None:
+        padded = np.pad(y.astype(np.float32), N_FFT // 2, mode="constant")
+    seg = padded[first * HOP : (first + count - 1) * HOP + N_FFT]
+    # Frame-major, so each FFT runs over contiguous memory; the result is handed back bins × frames as a view.
+    frames = librosa.util.frame(seg, frame_length=N_FFT, hop_length=HOP, axis=0)
+    spec = scipy.fft.rfft(frames * _window(), axis=1, workers=-1)
+    return np.asarray(np.abs(spec), dtype=np.float32).T
 
 
 def log_bands(y: F32, mag: F32 | None = None) -> F32:
@@ -110,22 +129,30 @@ def log_bands(y: F32, mag: F32 | None = None) -> F32:
 
 
 def rhythm_features(mono: F32, sr: int) -> RhythmFeatures:
-    """All rhythm features of a mono track at any native rate."""
+    """All rhythm features of a mono track at any native rate, the spectrogram a chunk at a time."""
     y = resample(mono, sr)
-    mag = magnitude(y)
-    log_b = log_bands(y, mag)
-    freqs = 27.5 * 2.0 ** (np.arange(log_b.shape[0]) / 12.0)
-    low = freqs < BASS_HZ
-    power = mag * mag
+    bank = _semitone_filterbank(SR_HZ, N_FFT)
     chroma_basis = _chroma_basis()
     bass_bins = librosa.fft_frequencies(sr=SR_HZ, n_fft=N_FFT) < 250.0
-    loudness = 10.0 * np.log10(np.maximum(power.sum(axis=0, dtype=np.float64), 1e-12))
+    parts: dict[str, list[npt.NDArray[np.generic]]] = {"log": [], "chroma": [], "bass": [], "loud": []}
+    total = 1 + len(y) // HOP
+    padded = np.pad(y.astype(np.float32), N_FFT // 2, mode="constant")
+    for first in range(0, total, CHUNK_FRAMES):
+        mag = magnitude(y, first, CHUNK_FRAMES, padded)
+        power = mag * mag
+        parts["log"].append(np.log1p(100.0 * (bank @ mag)).astype(np.float32))
+        parts["chroma"].append(chroma_basis @ power)
+        parts["bass"].append(chroma_basis[:, bass_bins] @ power[bass_bins])
+        parts["loud"].append(10.0 * np.log10(np.maximum(power.sum(axis=0, dtype=np.float64), 1e-12)))
+    log_b = np.concatenate(parts["log"], axis=1)
+    freqs = 27.5 * 2.0 ** (np.arange(log_b.shape[0]) / 12.0)
+    low = freqs < BASS_HZ
     return RhythmFeatures(
         activation=_scale(_flux(log_b)),
         bass=_scale(_flux(log_b[low])),
-        chroma=_unit_max(chroma_basis @ power),
-        bass_chroma=_unit_max(chroma_basis[:, bass_bins] @ power[bass_bins]),
-        loudness=loudness,
+        chroma=_unit_max(np.concatenate(parts["chroma"], axis=1).astype(np.float32)),
+        bass_chroma=_unit_max(np.concatenate(parts["bass"], axis=1).astype(np.float32)),
+        loudness=np.concatenate(parts["loud"]).astype(np.float64),
         duration_s=len(mono) / sr,
         log_bands=log_b,
     )
