@@ -58,8 +58,8 @@ class BeatTrack:
 
 
 def global_acf(activation: F64) -> F64:
-    """Mean windowed autocorrelation (8 s windows, every ACF_STRIDE-th frame) of the activation, lags 0 … 8 s, unit
-    at lag 0: local windows follow tempo changes that one whole-track autocorrelation would smear."""
+    """Mean windowed autocorrelation (8 s windows, every ACF_STRIDE-th frame) of the activation, lags
+    0 … 8 s, unit at lag 0: local windows follow tempo changes that one whole-track autocorrelation smears."""
     acf = mean_tempogram(activation.astype(np.float32), SR_HZ, HOP, stride=ACF_STRIDE)[:, 0]
     return acf / acf[0] if acf[0] > 0 else acf
 
@@ -176,7 +176,8 @@ def decode_beats(activation: F64, period: float) -> I64:
     log_beat = np.log(a)
     log_nobeat = np.log((1.0 - a) / (OBS_LAMBDA - 1))
     reach = max(1, int(np.ceil(MAX_CHANGE * hi)))
-    return _viterbi(log_beat, log_nobeat, periods, _transitions(periods.astype(np.float64)), OBS_LAMBDA, reach)
+    log_trans = _transitions(periods.astype(np.float64))
+    return _viterbi(log_beat, log_nobeat, periods, log_trans, OBS_LAMBDA, reach)
 
 
 def refine(activation: F64, frames: I64) -> F64:
