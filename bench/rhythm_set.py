@@ -155,6 +155,16 @@ def score_grid(score) -> tuple[list[float], list[float], list[int], str, float]:
 
 
 # ---- arrangement of melody-only tunes -------------------------------------------------------------------
+def bar_pitches(score):  # type: ignore[no-untyped-def]
+    """(offset, length, time signature, sorted MIDI pitches) of each full bar of the melody that has notes."""
+    melody = score.parts[0] if score.parts else score
+    notes = list(melody.flatten().notes)
+    for offset, pad, bar_q, ts in _measures(score):
+        inside = [n for n in notes if offset - 1e-6 <= float(n.offset) < offset + bar_q - 1e-6]
+        if inside and pad <= 0:
+            yield offset, bar_q, ts, sorted({p.midi for n in inside for p in n.pitches})
+
+
 def band_arrangement(score, rng: random.Random, drums: bool):  # type: ignore[no-untyped-def]
     """Melody plus a bass note on each bar, the bar's notes as chords on its other beats, and maybe drums."""
     import music21 as m21
@@ -163,12 +173,7 @@ def band_arrangement(score, rng: random.Random, drums: bool):  # type: ignore[no
     bass = m21.stream.Part()
     chords = m21.stream.Part()
     kit = m21.stream.Part()
-    all_notes = list(melody.flatten().notes)
-    for offset, pad, bar_q, ts in _measures(score):
-        notes = [n for n in all_notes if offset - 1e-6 <= float(n.offset) < offset + bar_q - 1e-6]
-        if not notes or pad > 0:
-            continue
-        pitches = sorted({p.midi for n in notes for p in n.pitches})
+    for offset, _bar_q, ts, pitches in bar_pitches(score):
         root = pitches[0] % 12
         beat_q = float(ts.beatDuration.quarterLength)
         n_beats = int(ts.beatCount)

@@ -24,8 +24,8 @@ from bench.rhythm_set import (
     CACHE,
     SOUNDFONTS,
     TempoCurve,
-    _measures,
     _repeat,
+    bar_pitches,
     curve_end_q,
     pieces,
     rebar,
@@ -49,12 +49,7 @@ def styled_arrangement(score, rng: random.Random):  # type: ignore[no-untyped-de
     bass_style = rng.choice(["one", "one-mid", "every", "none"])
     chord_style = rng.choice(["oompah", "every", "offbeat", "pad", "arpeggio", "none"])
     bass, chords, kit = m21.stream.Part(), m21.stream.Part(), m21.stream.Part()
-    notes = list(melody.flatten().notes)
-    for offset, pad, bar_q, ts in _measures(score):
-        inside = [n for n in notes if offset - 1e-6 <= float(n.offset) < offset + bar_q - 1e-6]
-        if not inside or pad > 0:
-            continue
-        pitches = sorted({p.midi for n in inside for p in n.pitches})
+    for offset, bar_q, ts, pitches in bar_pitches(score):
         root = pitches[0] % 12
         triad = sorted({60 + (p % 12) for p in pitches[:3]})
         beat_q = float(ts.beatDuration.quarterLength)
