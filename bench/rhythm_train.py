@@ -1,12 +1,13 @@
 """Training data and training of the default tracker's beat/downbeat network (wow_audio/rhythm/model.npz).
 
-`uv run --with torch==2.13.0 python -m bench.rhythm_train [--pieces N] [--epochs E]` renders N excerpts
+`python -m bench.rhythm_train --pieces 1100 --build-only` (in the project's env) renders N excerpts
 (music21's corpus: Ryan's Mammoth Collection fiddle tunes and Bach chorales, public-domain music, never a
 piece of the evaluation set in bench/rhythm_set.py), arranged in varied band styles (drum, bass and chord
 patterns per meter, or none), at random tempi and tempo curves, with two General MIDI soundfonts, and trains
 a small temporal convolutional network on the tracker's own log-semitone spectrogram to predict beats and
-downbeats. The weights are saved as plain numpy arrays; the service runs them with numpy (no torch).
-Reproducible: every random choice is seeded.
+downbeats; `--train-only --epochs 40`, run where torch is (docs/rhythm.md), trains on what was built. The
+weights are saved as plain numpy arrays; the service runs them with numpy (no torch). The shipped
+model.npz: 1,100 excerpts, 40 epochs. Reproducible: every random choice is seeded.
 """
 
 from __future__ import annotations
@@ -340,7 +341,9 @@ def main() -> None:
     ap.add_argument("--build-only", action="store_true")
     ap.add_argument("--train-only", action="store_true", help="train on the excerpts already built")
     ap.add_argument("--out", type=Path, default=MODEL_PATH)
-    ap.add_argument("--classical", type=int, default=300, help="excerpts of classical scores to add")
+    # Measured: 300 classical excerpts on top of the 1,100 made the dev split worse (beat F 0.87 -> 0.78),
+    # so the shipped weights are trained without them; the option stays for the next data experiment.
+    ap.add_argument("--classical", type=int, default=0, help="excerpts of classical scores to add")
     a = ap.parse_args()
     if a.train_only:
         paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz"))
