@@ -23,6 +23,9 @@ I64 = npt.NDArray[np.int64]
 MIN_SALIENCE = 0.09
 """Below this beat salience (activation on the beats against half-way between them) the track has no steady
 pulse: noise, pads and ambient textures score about 0.05, the quietest scored music 0.12."""
+NET_MIN_BEAT_LEVEL = 0.32
+"""With the network, a track has a pulse when its beat activation on the tracked beats reaches this
+(median): white noise gives 0.23, a pad 0.01, the quietest scored music 0.41."""
 NET_WEIGHT = 0.5
 """Share of the network's downbeat log-odds in the bar evidence; the rest is the harmony and bass evidence."""
 SECTION_BARS = 8
@@ -112,14 +115,17 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     if len(beats.beats_s) < 4:
         return RhythmResult.no_pulse(feats.duration_s)
     times = beats.beats_s
+    if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
+        return RhythmResult.no_pulse(feats.duration_s)
     salience = beat_salience(feats.activation, times)
     if float(np.median(salience)) < MIN_SALIENCE:
         # As strong half-way between the beats as on them: the tracker took every other beat.
         doubled = np.sort(np.concatenate([times, (times[1:] + times[:-1]) / 2]))
-        salience = beat_salience(feats.activation, doubled)
-        if float(np.median(salience)) < MIN_SALIENCE:
+        doubled_salience = beat_salience(feats.activation, doubled)
+        if float(np.median(doubled_salience)) >= MIN_SALIENCE:
+            times, salience = doubled, doubled_salience
+        elif not net:
             return RhythmResult.no_pulse(feats.duration_s)
-        times = doubled
     tempo = 60.0 / float(np.median(np.diff(times)))
     evidence = downbeat_evidence(feats, times)
     if net:
@@ -136,6 +142,11 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         steady=True,
         sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s),
     )
+
+
+def _peaks(activation: F64, beats_s: F64) -> F64:
+    frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(activation) - 1)
+    return np.array([activation[max(0, f - 2) : f + 3].max(initial=0.0) for f in frames], dtype=np.float64)
 
 
 def _network_evidence(down_act: F32, beats_s: F64) -> F64:
