@@ -11,6 +11,8 @@ import { h } from "../ui/dom";
 export interface GridHost {
   doc(): Project;
   analysis(): AudioReference | null;
+  /** What the timeline draws now: the analysis with the artist's grid applied (computed once per edit). */
+  reference(): AudioReference | null;
   edit(doc: Project, label: string, key?: string): void;
   /** The playhead [s; show time]. */
   playheadS(): number;
@@ -101,7 +103,7 @@ export class GridBar {
 
   /** The info line and the inputs follow the grid at the playhead. */
   refresh(): void {
-    const ref = effectiveReference(this.host.doc(), this.host.analysis());
+    const ref = this.host.reference();
     const info = this.el.querySelector(".grid-info") as HTMLElement;
     const grid = this.host.doc().audio?.grid;
     const source = grid ? `your grid (${grid.source})` : ref?.steady === false ? "no steady pulse found: set a grid" : "analysis";

@@ -92,6 +92,7 @@ export class Studio {
     this.gridBar = new GridBar({
       doc: () => this.doc,
       analysis: () => this.analysisRef,
+      reference: () => this.audioRef,
       edit: (d, label, key) => this.edit(d, label, key),
       playheadS: () => this.transport.playheadS,
     });

@@ -77,10 +77,7 @@ def beat_salience(activation: F64, beats_s: F64) -> F64:
     nxt = np.concatenate([frames[1:], frames[-1:] + (frames[-1:] - frames[-2:-1] if len(frames) > 1 else 0)])
     mids = np.clip((frames + nxt) // 2, 0, len(activation) - 1)
 
-    def peak(idx: I64) -> F64:
-        return np.array([activation[max(0, i - 2) : i + 3].max(initial=0.0) for i in idx], dtype=np.float64)
-
-    on, off = peak(frames), peak(mids)
+    on, off = _peaks_at(activation, frames), _peaks_at(activation, mids)
     return np.asarray((on - off) / (on + off + 1e-9), dtype=np.float64)
 
 
@@ -144,16 +141,19 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     )
 
 
-def _peaks(activation: F64, beats_s: F64) -> F64:
-    frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(activation) - 1)
+def _peaks_at(activation: F64 | F32, frames: I64) -> F64:
+    """The activation's maximum within ±2 frames (±20 ms) of each frame."""
     return np.array([activation[max(0, f - 2) : f + 3].max(initial=0.0) for f in frames], dtype=np.float64)
+
+
+def _peaks(activation: F64 | F32, beats_s: F64) -> F64:
+    """The activation's maximum within ±20 ms of each beat."""
+    return _peaks_at(activation, np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(activation) - 1))
 
 
 def _network_evidence(down_act: F32, beats_s: F64) -> F64:
     """Log-odds that each beat is a downbeat, from the network's activation near it."""
-    frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(down_act) - 1)
-    p = np.array([down_act[max(0, f - 2) : f + 3].max(initial=0.0) for f in frames], dtype=np.float64)
-    p = np.clip(p, 1e-3, 1 - 1e-3)
+    p = np.clip(_peaks(down_act, beats_s), 1e-3, 1 - 1e-3)
     odds = np.log(p / (1 - p))
     # Relative to the track's own level, as the other evidence is: where the network calls every beat a
     # downbeat (a click track, music unlike what it learned from), it says nothing about the bar.
