@@ -25,7 +25,6 @@ METER_PRIOR = {2: 0.8, 3: 1.0, 4: 1.2, 5: 0.2, 6: 0.3, 7: 0.15}
 CHANGE_COST = 6.0
 """Log cost of changing the bar length at a bar line."""
 WEIGHTS = {"harmony": 1.0, "bass_note": 0.7, "bass_onset": 0.6, "accent": 0.4}
-DOWNBEAT_BIAS = 0.0
 SPREAD_FLOOR = 0.02
 """[1] on features that live in 0–1."""
 
@@ -90,7 +89,7 @@ def decode_meter(evidence: F64) -> MeterTrack:
     obs = np.zeros((n, n_s))
     for i, (_m, k) in enumerate(states):
         if k == 0:
-            obs[:, i] = evidence - DOWNBEAT_BIAS
+            obs[:, i] = evidence  # log-odds of a downbeat: 0 is as likely as not
     delta = np.full(n_s, -1e9)
     for m in METERS:
         for k in range(m):  # the track may start anywhere in a bar
