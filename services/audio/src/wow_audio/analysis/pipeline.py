@@ -10,6 +10,7 @@ spectrogram in RAM.
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -201,12 +202,21 @@ def analyze(
     backend: str = "wow",
 ) -> Features:
     """Every feature of a mono track at its native rate."""
+    from wow_audio.analysis.structure import rhythm, sections
+    from wow_audio.rhythm.backends import get_backend
+
     report = progress or (lambda _stage, _f: None)
     acc = _Accumulator()
-    report("spectrum", 0.05)
-    _spectral_pass(mono, sr, acc, spec_sink)
-    report("frames", 0.45)
-    _time_pass(mono, acc)
+    chosen = get_backend(backend)
+    # The rhythm backend needs only the signal: it runs beside the spectral pass (both spend their time in
+    # numpy, scipy and numba, which release the GIL), so a 2-core machine does both at once.
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rhythm") as pool:
+        pending = pool.submit(chosen.run, mono, sr)
+        report("spectrum", 0.05)
+        _spectral_pass(mono, sr, acc, spec_sink)
+        report("frames", 0.45)
+        _time_pass(mono, acc)
+        rhythm_result = pending.result()
     mel_db = librosa.power_to_db(np.concatenate(acc.mel, axis=1))
     onset_env = librosa.onset.onset_strength(S=mel_db, sr=sr, hop_length=HOP)
     n = onset_env.shape[0]
@@ -222,9 +232,7 @@ def analyze(
         bands={k: _unit(np.concatenate(v)[:n]) for k, v in acc.band_sums.items()},
     )
     report("rhythm", 0.6)
-    from wow_audio.analysis.structure import rhythm, sections
-
-    rhythm(feats, onset_env, mono, backend)
+    rhythm(feats, onset_env, rhythm_result, chosen.name)
     report("structure", 0.85)
     mfcc = librosa.feature.mfcc(S=mel_db, n_mfcc=13)
     feats.sections_s = sections(np.concatenate(acc.chroma, axis=1), mfcc, feats)

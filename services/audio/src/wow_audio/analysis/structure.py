@@ -8,7 +8,7 @@ import numpy.typing as npt
 from scipy.signal import find_peaks
 
 from wow_audio.analysis.pipeline import HOP, Features
-from wow_audio.rhythm.backends import DEFAULT_BACKEND, get_backend
+from wow_audio.rhythm import RhythmResult
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -16,11 +16,9 @@ SECTION_SPAN_S = 20.0
 """About one section per this many seconds, between 2 and 12 sections."""
 
 
-def rhythm(feats: Features, onset_env: F32, mono: F32, backend: str = DEFAULT_BACKEND) -> None:
-    """Fill tempo, beats, bars, meter, onsets and energy peaks (in place)."""
+def rhythm(feats: Features, onset_env: F32, r: RhythmResult, backend_name: str) -> None:
+    """Fill tempo, beats, bars, meter (from the backend's result), onsets and energy peaks (in place)."""
     sr = feats.sample_rate_hz
-    chosen = get_backend(backend)
-    r = chosen.run(mono, sr)
     feats.tempo_bpm = r.tempo_bpm
     feats.beats_s = r.beats_s
     feats.beat_positions = r.beat_positions
@@ -29,7 +27,7 @@ def rhythm(feats: Features, onset_env: F32, mono: F32, backend: str = DEFAULT_BA
     feats.downbeats_s = r.downbeats_s
     feats.rhythm_steady = r.steady
     feats.rhythm_sections = r.sections
-    feats.rhythm_backend = chosen.name
+    feats.rhythm_backend = backend_name
     onset_frames = librosa.onset.onset_detect(onset_envelope=onset_env, sr=sr, hop_length=HOP)
     feats.onsets_s = librosa.frames_to_time(onset_frames, sr=sr, hop_length=HOP)
     env = feats.onset_envelope

@@ -130,11 +130,14 @@ def _viterbi(  # noqa: PLR0912 - one compiled loop nest
             back_period[t, j] = arg
             beat_states = max(1, tau // obs_frac)
             new[base] = best + log_beat[t]
-            for p in range(1, tau):
-                obs = log_beat[t] if p < beat_states else log_nobeat[t]
-                new[base + p] = delta[base + p - 1] + obs
-        for s in range(n_states):
-            delta[s] = new[s]
+            # Two branch-free loops (beat, then no-beat positions) so the compiler can vectorise the shift.
+            lb = log_beat[t]
+            lnb = log_nobeat[t]
+            for p in range(1, beat_states):
+                new[base + p] = delta[base + p - 1] + lb
+            for p in range(max(1, beat_states), tau):
+                new[base + p] = delta[base + p - 1] + lnb
+        delta, new = new, delta
     # Backtrack: the state at the last frame, then walk back position by position.
     best = -1e300
     state = 0

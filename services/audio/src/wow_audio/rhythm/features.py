@@ -92,6 +92,12 @@ def _chroma_basis() -> F32:
     return librosa.filters.chroma(sr=SR_HZ, n_fft=N_FFT, tuning=0.0).astype(np.float32)
 
 
+@functools.cache
+def _n_bass_bins() -> int:
+    """FFT bins below 250 Hz (the lowest ones, so a slice rather than a mask)."""
+    return int(np.count_nonzero(librosa.fft_frequencies(sr=SR_HZ, n_fft=N_FFT) < 250.0))
+
+
 def _unit_max(x: F32) -> F32:
     out = x / np.maximum(x.max(axis=0, keepdims=True), np.float32(1e-12))
     return np.asarray(out, dtype=np.float32)
@@ -133,7 +139,8 @@ def rhythm_features(mono: F32, sr: int) -> RhythmFeatures:
     y = resample(mono, sr)
     bank = _semitone_filterbank(SR_HZ, N_FFT)
     chroma_basis = _chroma_basis()
-    bass_bins = librosa.fft_frequencies(sr=SR_HZ, n_fft=N_FFT) < 250.0
+    n_bass = _n_bass_bins()
+    bass_basis = np.ascontiguousarray(chroma_basis[:, :n_bass])
     parts: dict[str, list[npt.NDArray[np.generic]]] = {"log": [], "chroma": [], "bass": [], "loud": []}
     total = 1 + len(y) // HOP
     padded = np.pad(y.astype(np.float32), N_FFT // 2, mode="constant")
@@ -142,8 +149,9 @@ def rhythm_features(mono: F32, sr: int) -> RhythmFeatures:
         power = mag * mag
         parts["log"].append(np.log1p(100.0 * (bank @ mag)).astype(np.float32))
         parts["chroma"].append(chroma_basis @ power)
-        parts["bass"].append(chroma_basis[:, bass_bins] @ power[bass_bins])
-        parts["loud"].append(10.0 * np.log10(np.maximum(power.sum(axis=0, dtype=np.float64), 1e-12)))
+        parts["bass"].append(bass_basis @ power[:n_bass])
+        # float32 pairwise summation: ample for a level in dB, and no float64 copy of the spectrogram.
+        parts["loud"].append(10.0 * np.log10(np.maximum(power.sum(axis=0), np.float32(1e-12))))
     log_b = np.concatenate(parts["log"], axis=1)
     freqs = 27.5 * 2.0 ** (np.arange(log_b.shape[0]) / 12.0)
     low = freqs < BASS_HZ

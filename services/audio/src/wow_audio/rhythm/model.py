@@ -53,7 +53,14 @@ def _conv(x: F32, w: F32, b: F32, dilation: int = 1) -> F32:
 
 
 def _elu(x: F32) -> F32:
-    return np.where(x > 0, x, np.expm1(np.minimum(x, 0))).astype(np.float32)
+    """ELU(x) = max(x, 0) + exp(min(x, 0)) − 1, in x's own buffer (x is a temporary). exp, not expm1:
+    numpy vectorises float32 exp and not expm1, and the absolute error (~1e-7) is far below the weights'."""
+    neg = np.minimum(x, np.float32(0.0))
+    np.exp(neg, out=neg)
+    neg -= np.float32(1.0)
+    np.maximum(x, np.float32(0.0), out=x)
+    x += neg
+    return x
 
 
 def activations(log_bands: F32) -> tuple[F32, F32]:
@@ -61,7 +68,7 @@ def activations(log_bands: F32) -> tuple[F32, F32]:
     w = _weights()
     h = _elu(_conv(log_bands.astype(np.float32), w["inp.weight"], w["inp.bias"]))
     for i, d in enumerate(DILATIONS):
-        h = h + _elu(_conv(h, w[f"blocks.{i}.conv.weight"], w[f"blocks.{i}.conv.bias"], d))
+        h += _elu(_conv(h, w[f"blocks.{i}.conv.weight"], w[f"blocks.{i}.conv.bias"], d))
     logits = _conv(h, w["out.weight"], w["out.bias"])
     prob = 1.0 / (1.0 + np.exp(-logits))
     return prob[0].astype(np.float32), prob[1].astype(np.float32)
