@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import threading
+import time
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -11,6 +12,7 @@ from fastapi.testclient import TestClient
 from wow_operator.app import create_app
 from wow_operator.settings import OperatorSettings
 from wow_proto.telemetry import VesselFault
+from wow_proto.timebase import gps_from_unix
 from wow_vessel.link import LinkConfig, VesselLink
 
 from tests.support.shows import line_show
@@ -40,7 +42,7 @@ def test_darken_a_vessel_with_one_click_and_audit_it(
 ) -> None:
     # A client id of its own: the shared broker may still hold an earlier run's session for vessel-01.
     link = VesselLink(LinkConfig(mqtt_url, "vessel-01", client_id=f"vessel-01-{unique}"))
-    solo = Solo(line_show(duration_s=10.0), link=link)
+    solo = Solo(line_show(duration_s=10.0), link=link, gps_epoch_s=float(gps_from_unix(time.time())))
     solo.runtime.sensors.set_speed(1.0)  # type: ignore[attr-defined]
     link.start()
     assert link.wait_connected(10)

@@ -13,7 +13,7 @@ from wow_proto.vessel import REFERENCE_VESSEL as V
 from wow_vessel.agent.core import AgentConfig, VesselAgent
 from wow_vessel.link import VesselLink
 from wow_vessel.runtime import AgentRuntime
-from wow_vessel.sim.backend import SitlFleet, SitlSource
+from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlFleet, SitlSource
 from wow_vessel.sim.commander import Commander
 from wow_vessel.sim.scenario import load_scenario
 
@@ -30,10 +30,12 @@ class Solo:
         home: tuple[float, float] = (-3.0, -8.0),
         link: VesselLink | None = None,
         seed: int = 4,
+        gps_epoch_s: float = SIM_GPS_EPOCH_S,
     ) -> None:
+        """gps_epoch_s: the boat's GPS clock at sim zero; a test against the real operator passes GPS now."""
         self.raw = show_raw
         self.show = Show(decode_show(show_raw))
-        self.fleet = SitlFleet(load_scenario(scenario), V, [start], seed=seed)
+        self.fleet = SitlFleet(load_scenario(scenario), V, [start], seed=seed, gps_epoch_s=gps_epoch_s)
         self.backend = self.fleet.backends[0]
         cfg = AgentConfig(vessel_id="vessel-01", home_x_m=home[0], home_y_m=home[1])
         self.agent = VesselAgent(cfg, V, KEY)

@@ -158,6 +158,18 @@ class Command(WowModel):
         return self.model_copy(update={"signature": None}).to_json_bytes()
 
 
+SEQ_PER_S = 1000
+"""Command seqs count at least milliseconds of GPS time: seq >= issued_at · SEQ_PER_S [1/s]."""
+
+
+def next_seq(last: int, now_gps_s: float) -> int:
+    """The seq after `last` at GPS time now: one more, or the GPS time in ms if that is larger.
+
+    Anchored to time, seqs from every issuer of a fleet keep growing across restarts and lost counters, and
+    a vessel can refuse one that claims to be far in the future (it would lock every later command out)."""
+    return max(last + 1, int(now_gps_s * SEQ_PER_S))
+
+
 def sign_command(command: Command, key: bytes) -> Command:
     mac = hmac.new(key, command.signing_bytes(), hashlib.sha256).hexdigest()
     return command.model_copy(update={"signature": mac})

@@ -23,6 +23,7 @@ from wow_proto.timebase import gps_from_unix
 from wow_proto.vessel import REFERENCE_VESSEL
 
 from wow_vessel.agent.core import AgentConfig, VesselAgent
+from wow_vessel.agent.gate import REPLAY_FILE, FileReplayStore
 from wow_vessel.config import DEFAULT_CONFIG, AgentFile
 from wow_vessel.hardware import HardwareUnavailableError, PiBackend
 from wow_vessel.link import LinkConfig, VesselLink
@@ -100,6 +101,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         AgentConfig(vessel_id=conf.vessel_id, home_x_m=conf.home_x_m, home_y_m=conf.home_y_m),
         REFERENCE_VESSEL,
         key.encode(),
+        FileReplayStore(conf.state_dir() / REPLAY_FILE),
     )
     if conf.backend == "pi":
         try:

@@ -27,6 +27,10 @@ class AgentFile(BaseModel):
     home_x_m: float = Field(default=0.0, description="Home point east [m; local ENU]")
     home_y_m: float = Field(default=0.0, description="Home point north [m; local ENU]")
 
+    def state_dir(self) -> Path:
+        """The agent's own storage: beside the show directory (the replay window lives here)."""
+        return self.show_dir.parent
+
     @classmethod
     def load(cls, path: Path) -> AgentFile:
         return cls.model_validate(tomllib.loads(path.read_text()))

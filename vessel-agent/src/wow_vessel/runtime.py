@@ -73,6 +73,7 @@ class AgentRuntime:
         self._last_status: tuple[object, ...] | None = None
         self._fetched: list[_Fetched] = []
         self._lock = threading.Lock()
+        self.agent.gate.mark_start(backend.clock().gps_s)
 
     # ---- the loop ----------------------------------------------------------------------------------
     def step(self) -> None:

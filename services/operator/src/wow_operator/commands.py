@@ -1,6 +1,7 @@
 """Signed commands out, acks in, every step audited.
 
-Each command gets the next seq from Redis (INCR, so a restart never reuses one), a fresh nonce and an
+Each command gets the next seq from Redis (one counter, never below GPS time in ms, so a restart never
+reuses one and a vessel can refuse a seq from the future), a fresh nonce and an
 expiry on GPS time, and is signed with the fleet key before it goes out. Acks are matched by nonce and
 kept with their command; issue and acks both land in a capped Redis stream, the audit.
 """
@@ -17,7 +18,7 @@ from typing import Any
 from wow_kit.context import ServiceContext
 from wow_kit.problems import ProblemError
 from wow_proto import topics
-from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarget, sign_command
+from wow_proto.commands import Ack, AckResult, Command, CommandKind, CommandTarget, next_seq, sign_command
 from wow_proto.operator import AuditEntry, CommandRecord, CommandRequest
 from wow_proto.timebase import gps_from_unix
 from wow_proto.topics import TopicKind
@@ -25,6 +26,13 @@ from wow_proto.topics import TopicKind
 from wow_operator.settings import OperatorSettings
 
 RECORD_TTL_S = 7 * 24 * 3600
+_NEXT_SEQ_LUA = """
+local floor = tonumber(ARGV[1])
+local cur = tonumber(redis.call('GET', KEYS[1]) or '0')
+local nxt = math.max(cur, floor) + 1
+redis.call('SET', KEYS[1], string.format('%d', nxt))
+return nxt
+"""
 
 
 class CommandDesk:
@@ -47,7 +55,7 @@ class CommandDesk:
             Command(
                 target=target,
                 kind=CommandKind(req.args.kind),
-                seq=int(await redis.incr(self._k("seq"))),
+                seq=await self._next_seq(now),
                 issued_at_gps_s=now,
                 expires_at_gps_s=now + req.lifetime_s,
                 nonce=secrets.token_hex(16),
@@ -63,6 +71,13 @@ class CommandDesk:
         topic = topics.cmd(req.vessel_id) if req.vessel_id else topics.fleet_cmd()
         mqtt.publish(topic, cmd)
         return cmd
+
+    async def _next_seq(self, now_gps_s: float) -> int:
+        """One counter for every operator process: the next seq, never below GPS time in ms (next_seq),
+        so a lost Redis or a second operator still numbers past what every vessel has seen."""
+        floor = next_seq(0, now_gps_s) - 1
+        raw = await self.ctx.require_redis().eval(_NEXT_SEQ_LUA, 1, self._k("seq"), floor)
+        return int(raw)
 
     async def on_ack(self, topic: str, ack: Ack) -> None:
         where = topics.parse_topic(topic)

@@ -31,7 +31,7 @@ from wow_proto.telemetry import ClockStatus, VesselFault, VesselMode
 from wow_proto.timebase import GpsSeconds, ShowSeconds, show_time
 from wow_proto.vessel import VesselConstants
 
-from wow_vessel.agent.gate import CommandGate
+from wow_vessel.agent.gate import CommandGate, ReplayStore
 from wow_vessel.agent.geofence import outside_by_m
 from wow_vessel.agent.modes import transition
 from wow_vessel.agent.navigator import Navigator
@@ -124,9 +124,12 @@ def _transit(start: F64, goal: tuple[float, float, float], t0_s: float, t1_s: fl
 
 
 class VesselAgent:
-    def __init__(self, cfg: AgentConfig, vessel: VesselConstants, key: bytes) -> None:
+    def __init__(
+        self, cfg: AgentConfig, vessel: VesselConstants, key: bytes, replay: ReplayStore | None = None
+    ) -> None:
+        """replay: where the command gate keeps its replay window across restarts (None: memory only)."""
         self.cfg, self.vessel = cfg, vessel
-        self.gate = CommandGate(cfg.vessel_id, key)
+        self.gate = CommandGate(cfg.vessel_id, key, replay)
         self.nav = Navigator(heading_rad=cfg.heading_rad)
         self.mpc = Mpc(vessel, cfg.mpc)
         self.wave = WaveCompensator(self.mpc.model, self.mpc.b_alloc, vessel.thruster_lag_s, cfg.wave)

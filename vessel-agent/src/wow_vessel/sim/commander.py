@@ -5,7 +5,7 @@ from __future__ import annotations
 import secrets
 from dataclasses import dataclass
 
-from wow_proto.commands import Command, CommandArgs, CommandKind, CommandTarget, sign_command
+from wow_proto.commands import Command, CommandArgs, CommandKind, CommandTarget, next_seq, sign_command
 from wow_proto.timebase import GpsSeconds
 
 COMMAND_LIFETIME_S = 5.0
@@ -18,9 +18,12 @@ class Commander:
     seq: int = 0
     lifetime_s: float = COMMAND_LIFETIME_S
 
-    def make(self, args: CommandArgs, now: GpsSeconds, vessel_id: str | None = None) -> Command:
-        """A fresh, signed command for one vessel, or for the fleet when vessel_id is None."""
-        self.seq += 1
+    def make(
+        self, args: CommandArgs, now: GpsSeconds, vessel_id: str | None = None, *, seq: int | None = None
+    ) -> Command:
+        """A fresh, signed command for one vessel, or for the fleet when vessel_id is None; numbered as the
+        operator numbers them (``next_seq``) unless a test names the seq."""
+        self.seq = next_seq(self.seq, now) if seq is None else seq
         target = CommandTarget.vessel(vessel_id) if vessel_id else CommandTarget.fleet()
         cmd = Command(
             target=target,
