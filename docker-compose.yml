@@ -18,17 +18,22 @@ services:
   mosquitto:
     image: eclipse-mosquitto:2
     restart: unless-stopped
+    # The image runs the broker as its own unprivileged user "mosquitto".
+    # 1883: the shore listener, on the compose network only. 1884: the fleet listener, the one boats reach
+    # (put TLS in front of it in the field; see docs/security.md).
     ports:
-      - "1883:1883"
+      - "1884:1884"
     volumes:
       - ./deploy/mosquitto/mosquitto.conf:/mosquitto/config/mosquitto.conf:ro
-      - ./deploy/mosquitto/acl:/mosquitto/config/acl:ro
-      - ./deploy/mosquitto/passwd:/mosquitto/config/passwd:ro
+      - ./deploy/mosquitto/acl-shore:/mosquitto/config/acl-shore:ro
+      - ./deploy/mosquitto/acl-fleet:/mosquitto/config/acl-fleet:ro
+      - ./deploy/mosquitto/passwd-shore:/mosquitto/config/passwd-shore:ro
+      - ./deploy/mosquitto/passwd-fleet:/mosquitto/config/passwd-fleet:ro
       - mosquitto-data:/mosquitto/data
     environment:
       WOW_MQTT_SHORE_PASSWORD: ${WOW_MQTT_SHORE_PASSWORD:-}
     healthcheck:
-      test: ["CMD-SHELL", "mosquitto_sub -h localhost -u wow-shore -P \"$$WOW_MQTT_SHORE_PASSWORD\" -t '$$SYS/broker/uptime' -C 1 -W 3"]
+      test: ["CMD-SHELL", "mosquitto_sub -h localhost -p 1883 -u wow-shore -P \"$$WOW_MQTT_SHORE_PASSWORD\" -t '$$SYS/broker/uptime' -C 1 -W 3"]
       interval: 5s
       timeout: 5s
       retries: 12
@@ -36,11 +41,18 @@ services:
   redis:
     image: redis:7-alpine
     restart: unless-stopped
-    command: ["redis-server", "--appendonly", "yes", "--appendfsync", "everysec", "--dir", "/data"]
+    # The password goes into a config file inside the container, not onto redis-server's command line.
+    entrypoint: ["sh", "-c"]
+    command:
+      - >-
+        umask 077 && printf 'requirepass %s\n' "$$WOW_REDIS_PASSWORD" > /tmp/redis.conf &&
+        exec redis-server /tmp/redis.conf --appendonly yes --appendfsync everysec --dir /data
+    environment:
+      WOW_REDIS_PASSWORD: ${WOW_REDIS_PASSWORD:-}
     volumes:
       - redis-data:/data
     healthcheck:
-      test: ["CMD", "redis-cli", "ping"]
+      test: ["CMD-SHELL", "REDISCLI_AUTH=\"$$WOW_REDIS_PASSWORD\" redis-cli ping | grep -q PONG"]
       interval: 5s
       timeout: 3s
       retries: 12
@@ -58,7 +70,7 @@ services:
       WOW_AUDIO_MQTT_URL: mqtt://mosquitto:1883
       WOW_AUDIO_MQTT_USERNAME: wow-shore
       WOW_AUDIO_MQTT_PASSWORD: ${WOW_MQTT_SHORE_PASSWORD:-}
-      WOW_AUDIO_REDIS_URL: redis://redis:6379/0
+      WOW_AUDIO_REDIS_URL: redis://:${WOW_REDIS_PASSWORD:-}@redis:6379/0
       WOW_AUDIO_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_AUDIO_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_AUDIO_DATA_DIR: /data/audio
@@ -81,7 +93,7 @@ services:
       WOW_PLANNER_MQTT_URL: mqtt://mosquitto:1883
       WOW_PLANNER_MQTT_USERNAME: wow-shore
       WOW_PLANNER_MQTT_PASSWORD: ${WOW_MQTT_SHORE_PASSWORD:-}
-      WOW_PLANNER_REDIS_URL: redis://redis:6379/0
+      WOW_PLANNER_REDIS_URL: redis://:${WOW_REDIS_PASSWORD:-}@redis:6379/0
       WOW_PLANNER_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_PLANNER_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_PLANNER_DATA_DIR: /data/planner
@@ -106,7 +118,7 @@ services:
       WOW_SHOWSTORE_MQTT_URL: mqtt://mosquitto:1883
       WOW_SHOWSTORE_MQTT_USERNAME: wow-shore
       WOW_SHOWSTORE_MQTT_PASSWORD: ${WOW_MQTT_SHORE_PASSWORD:-}
-      WOW_SHOWSTORE_REDIS_URL: redis://redis:6379/0
+      WOW_SHOWSTORE_REDIS_URL: redis://:${WOW_REDIS_PASSWORD:-}@redis:6379/0
       WOW_SHOWSTORE_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_SHOWSTORE_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_SHOWSTORE_DATA_DIR: /data/showstore
@@ -129,7 +141,7 @@ services:
       WOW_TELEMETRY_MQTT_URL: mqtt://mosquitto:1883
       WOW_TELEMETRY_MQTT_USERNAME: wow-shore
       WOW_TELEMETRY_MQTT_PASSWORD: ${WOW_MQTT_SHORE_PASSWORD:-}
-      WOW_TELEMETRY_REDIS_URL: redis://redis:6379/0
+      WOW_TELEMETRY_REDIS_URL: redis://:${WOW_REDIS_PASSWORD:-}@redis:6379/0
       WOW_TELEMETRY_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_TELEMETRY_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_TELEMETRY_DATA_DIR: /data/telemetry
@@ -153,7 +165,7 @@ services:
       WOW_OPERATOR_MQTT_URL: mqtt://mosquitto:1883
       WOW_OPERATOR_MQTT_USERNAME: wow-shore
       WOW_OPERATOR_MQTT_PASSWORD: ${WOW_MQTT_SHORE_PASSWORD:-}
-      WOW_OPERATOR_REDIS_URL: redis://redis:6379/0
+      WOW_OPERATOR_REDIS_URL: redis://:${WOW_REDIS_PASSWORD:-}@redis:6379/0
       WOW_OPERATOR_API_TOKEN: ${WOW_API_TOKEN:-}
       WOW_OPERATOR_SIGNING_KEY: ${WOW_SIGNING_KEY:-}
       WOW_OPERATOR_DATA_DIR: /data/operator

@@ -54,9 +54,8 @@ def _vessels_online(data_dir: Path, count: int, timeout_s: float = 30.0) -> set[
     from tests.support.mqtt import TestClient as MqttClient
 
     creds = json.loads((data_dir / "credentials.json").read_text())
-    conf = (data_dir / "mqtt" / "mosquitto.conf").read_text()
-    port = int(next(line.split()[1] for line in conf.splitlines() if line.startswith("listener")))
-    client = MqttClient(f"mqtt://operator:{creds['operator_password']}@127.0.0.1:{port}")
+    shore = json.loads((data_dir / "stack.json").read_text())["urls"]["mqtt"].split("://", 1)[1]
+    client = MqttClient(f"mqtt://operator:{creds['operator_password']}@{shore}")
     online: set[str] = set()
     try:
         client.subscribe("wow/v1/vessels/+/status")
@@ -109,6 +108,7 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
         status, body = _get(f"http://127.0.0.1:{port}/readyz")
         assert body["service"] == "gateway"
         assert _vessels_online(tmp_path, 2) == {"vessel-01", "vessel-02"}  # the SITL fleet joined the broker
+        _assert_secrets_stay_secret(tmp_path, children)
     finally:
         proc.send_signal(signal.SIGINT)
         code = proc.wait(30)
@@ -123,3 +123,46 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
     time.sleep(0.5)
     orphans = [pid for pid in children if _alive(pid)]
     assert not orphans, f"left behind: {orphans}"
+
+
+def _cmdline(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+    except OSError:
+        return ""
+
+
+def _uid(pid: int) -> int | None:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return None
+    return int(next(line.split()[1] for line in status.splitlines() if line.startswith("Uid:")))
+
+
+def _assert_secrets_stay_secret(data_dir: Path, children: set[int]) -> None:
+    """The findings: one shared vessel password, secrets on command lines and in 0644 logs, a password-less
+    Redis and a root broker."""
+    creds = json.loads((data_dir / "credentials.json").read_text())
+    passwords = creds["vessel_passwords"]
+    assert set(passwords) == {"vessel-01", "vessel-02"} and len(set(passwords.values())) == 2
+    secrets = [*passwords.values(), creds["signing_key"], creds["redis_password"], creds["shore_password"]]
+    for pid in children:
+        line = _cmdline(pid)
+        assert not any(s in line for s in secrets), f"a secret on the command line of {pid}: {line[:80]}"
+        if line.startswith("/usr/sbin/mosquitto") or "mosquitto -c" in line:
+            assert _uid(pid) != 0, "the broker runs as root"
+    for path in [data_dir / "credentials.json", *(data_dir / "logs").iterdir()]:
+        assert path.stat().st_mode & 0o077 == 0, f"{path} is readable by others"
+    for path in (data_dir / "logs").iterdir():
+        assert not any(s in path.read_text(errors="replace") for s in secrets), f"a secret in {path}"
+    for vid in passwords:
+        for name in ("mqtt-password", "fleet-key"):
+            assert (data_dir / "vessels" / vid / name).stat().st_mode & 0o777 == 0o600
+    redis_url = json.loads((data_dir / "stack.json").read_text())["urls"]["redis"]
+    assert creds["redis_password"] not in redis_url
+    import redis
+
+    with pytest.raises(redis.AuthenticationError):
+        redis.Redis.from_url(redis_url).ping()
+    assert redis.Redis.from_url(redis_url, password=creds["redis_password"]).ping()

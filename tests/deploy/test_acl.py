@@ -55,9 +55,13 @@ def test_vessel_reads_its_own_cmd_fleet_cmd_and_rtk(private_mosquitto: PrivateMo
 
 
 def test_anonymous_and_wrong_password_are_refused(private_mosquitto: PrivateMosquitto) -> None:
+    shore, fleet = private_mosquitto.port, private_mosquitto.fleet_port
     for url in (
-        f"mqtt://127.0.0.1:{private_mosquitto.port}",
-        f"mqtt://vessel-01:wrong@127.0.0.1:{private_mosquitto.port}",
+        f"mqtt://127.0.0.1:{shore}",
+        f"mqtt://127.0.0.1:{fleet}",
+        f"mqtt://vessel-01:wrong@127.0.0.1:{fleet}",
+        private_mosquitto.url("vessel-01", listener="shore"),  # a vessel's credential is unknown on shore
+        private_mosquitto.url("wow-shore", listener="fleet"),  # and a shore one on the fleet listener
     ):
         client = TestClient(url)
         assert client.connect_reason.is_failure, url

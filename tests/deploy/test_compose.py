@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 import yaml
-from wow_cli.stack.acl import DEPLOY_CONF, render_acl
+from wow_cli.stack.acl import DEPLOY_FILES
 from wow_cli.stack.services import SERVICES
 
 REPO = Path(__file__).resolve().parents[2]
@@ -71,8 +71,51 @@ def test_broker_refuses_anonymous_and_uses_the_acl() -> None:
 
 
 def test_generated_mosquitto_files_are_fresh() -> None:
-    assert (REPO / "deploy" / "mosquitto" / "acl").read_text() == render_acl()
-    assert (REPO / "deploy" / "mosquitto" / "mosquitto.conf").read_text() == DEPLOY_CONF
+    for name, text in DEPLOY_FILES.items():
+        assert (REPO / "deploy" / "mosquitto" / name).read_text() == text, name
+
+
+def test_fleet_listener_binds_client_ids_and_only_it_is_published(compose: dict[str, Any]) -> None:
+    conf = (REPO / "deploy" / "mosquitto" / "mosquitto.conf").read_text()
+    fleet = conf.split("# fleet listener", 1)[1]
+    assert "use_username_as_clientid true" in fleet and "per_listener_settings true" in conf
+    ports = [
+        str(p.get("published") if isinstance(p, dict) else p)
+        for p in compose["services"]["mosquitto"]["ports"]
+    ]
+    assert all("1883" not in p for p in ports) and any("1884" in p for p in ports)
+
+
+def test_redis_needs_a_password_kept_off_its_command_line(compose: dict[str, Any]) -> None:
+    redis = compose["services"]["redis"]
+    assert "requirepass" in " ".join(redis["command"]) and "--requirepass" not in " ".join(redis["command"])
+    for svc in SERVICES:
+        env = compose["services"][svc.name]["environment"]
+        url = next(v for k, v in env.items() if k.endswith("_REDIS_URL"))
+        assert url.startswith("redis://:") and "@redis:6379" in url
+
+
+def test_make_passwd_gives_every_vessel_its_own_password(tmp_path: Path) -> None:
+    env = tmp_path / ".env"
+    env.write_text("WOW_MQTT_SHORE_PASSWORD=a\nWOW_MQTT_OPERATOR_PASSWORD=b\nWOW_MQTT_RTK_PASSWORD=c\n")
+    work = tmp_path / "mosquitto"
+    shutil.copytree(REPO / "deploy" / "mosquitto", work)
+    secrets = tmp_path / "secrets"
+    run = subprocess.run(
+        ["bash", str(work / "make-passwd.sh"), "vessel-01", "vessel-02"],
+        env={"PATH": "/usr/bin:/bin:/usr/sbin", "ENV_FILE": str(env), "SECRETS_DIR": str(secrets)},
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert run.returncode == 0, run.stderr
+    pw = [(secrets / v / "mqtt-password").read_text() for v in ("vessel-01", "vessel-02")]
+    assert pw[0] != pw[1] and all(len(p) >= 20 for p in pw)
+    for f in (work / "passwd-fleet", work / "passwd-shore", secrets / "vessel-01" / "mqtt-password"):
+        assert f.stat().st_mode & 0o777 == 0o600, f
+    users = [line.split(":")[0] for line in (work / "passwd-fleet").read_text().splitlines()]
+    assert users == ["vessel-01", "vessel-02"]
+    assert all(p not in run.stdout + run.stderr for p in pw)
 
 
 def test_proxy_routes_every_service() -> None:

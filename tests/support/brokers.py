@@ -1,31 +1,35 @@
-"""Start a private Mosquitto with the project's real ACL and users."""
+"""Start a private Mosquitto with the project's real config: two listeners, their ACLs and users."""
 
 from __future__ import annotations
 
+import signal
 import socket
 import subprocess
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-from wow_cli.stack.acl import OPERATOR_USER, SHORE_USER, render_mosquitto_conf
+from wow_cli.stack.acl import SHORE_USERS
 from wow_cli.stack.ports import free_port
-from wow_cli.stack.servers import write_mosquitto_passwd
+from wow_cli.stack.servers import broker_home, write_broker_dir
 
-REPO = Path(__file__).resolve().parents[2]
-DEPLOY_ACL = REPO / "deploy" / "mosquitto" / "acl"
 PASSWORD = "test-password"
 
 
 @dataclass
 class PrivateMosquitto:
     port: int
+    """The shore listener."""
     proc: subprocess.Popen[bytes]
     workdir: Path
+    fleet_port: int = 0
+    """The vessels' listener."""
 
-    def url(self, user: str | None = None) -> str:
+    def url(self, user: str | None = None, *, listener: str | None = None) -> str:
+        """user's URL on its own listener (shore users on shore, everyone else on fleet), or the one named."""
         auth = f"{user}:{PASSWORD}@" if user else ""
-        return f"mqtt://{auth}127.0.0.1:{self.port}"
+        where = listener or ("shore" if user is None or user in SHORE_USERS else "fleet")
+        return f"mqtt://{auth}127.0.0.1:{self.port if where == 'shore' else self.fleet_port}"
 
     def stop(self) -> None:
         self.proc.terminate()
@@ -39,6 +43,14 @@ class PrivateMosquitto:
         self.stop()
         self.proc = _spawn(self.workdir)
         _wait_listening(self.port)
+        _wait_listening(self.fleet_port)
+
+    def freeze(self) -> None:
+        """SIGSTOP: the broker holds its connections but answers nothing (a hung broker)."""
+        self.proc.send_signal(signal.SIGSTOP)
+
+    def thaw(self) -> None:
+        self.proc.send_signal(signal.SIGCONT)
 
 
 def _spawn(workdir: Path) -> subprocess.Popen[bytes]:
@@ -60,24 +72,19 @@ def _wait_listening(port: int, timeout_s: float = 10.0) -> None:
 def start_private_mosquitto(
     workdir: Path, vessel_ids: tuple[str, ...] = ("vessel-01", "vessel-02")
 ) -> PrivateMosquitto:
-    workdir.mkdir(parents=True, exist_ok=True)
-    users = {SHORE_USER: PASSWORD, OPERATOR_USER: PASSWORD, **dict.fromkeys(vessel_ids, PASSWORD)}
-    write_mosquitto_passwd(workdir / "passwd", users)
-    port = free_port()
-    conf = render_mosquitto_conf(
-        port=port,
-        bind="127.0.0.1",
-        password_file=str(workdir / "passwd"),
-        acl_file=str(DEPLOY_ACL),
-        persistence_dir=None,
-        log_file=None,
+    """Every user's password is PASSWORD (tests address users by name; the per-vessel passwords of a real
+    stack are tested with `wow up`)."""
+    home = broker_home(workdir)
+    port, fleet_port = free_port(), free_port()
+    write_broker_dir(
+        home,
+        shore=dict.fromkeys(SHORE_USERS, PASSWORD),
+        vessels=dict.fromkeys(vessel_ids, PASSWORD),
+        shore_port=port,
+        fleet_port=fleet_port,
+        persistence=False,
     )
-    import getpass
-    import os
-
-    if os.geteuid() == 0:
-        conf += f"user {getpass.getuser()}\n"
-    (workdir / "mosquitto.conf").write_text(conf)
-    proc = _spawn(workdir)
+    proc = _spawn(home)
     _wait_listening(port)
-    return PrivateMosquitto(port, proc, workdir)
+    _wait_listening(fleet_port)
+    return PrivateMosquitto(port, proc, home, fleet_port)

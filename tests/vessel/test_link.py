@@ -113,7 +113,10 @@ def _start_over_mqtt(op: _Operator, solo: Solo, url: str, lead_s: float) -> floa
 def test_a_single_agent_performs_a_show_over_a_real_broker(private_mosquitto: PrivateMosquitto) -> None:
     raw = line_show(duration_s=12.0)
     profile = LteProfile(latency_min_s=0.04, latency_max_s=0.125)  # 80–250 ms round trip
-    with _serve(raw) as url, LteThread(LteEmulator(("127.0.0.1", private_mosquitto.port), profile)) as lte:
+    with (
+        _serve(raw) as url,
+        LteThread(LteEmulator(("127.0.0.1", private_mosquitto.fleet_port), profile)) as lte,
+    ):
         link = _link(private_mosquitto, lte)
         solo = Solo(raw, link=link)
         solo.runtime.fetch = http_fetch
@@ -152,7 +155,7 @@ def test_three_minute_blackout_mid_show_keeps_performing(private_mosquitto: Priv
     # The blackout is scheduled on the boat's simulated clock: 30 s to 210 s of show time.
     window: list[tuple[float, float]] = [(1e9, 1e9)]
     profile = LteProfile(latency_min_s=0.04, latency_max_s=0.125, blackouts=())
-    emulator = LteEmulator(("127.0.0.1", private_mosquitto.port), profile, clock=lambda: solo.fleet.t_s)
+    emulator = LteEmulator(("127.0.0.1", private_mosquitto.fleet_port), profile, clock=lambda: solo.fleet.t_s)
     with _serve(raw) as url, LteThread(emulator) as lte:
         link = _link(private_mosquitto, lte)
         solo.runtime.link = link

@@ -20,7 +20,10 @@ class CommandRequest(WowModel):
     vessel_id: VesselId | None = Field(default=None, description="One vessel; None sends to the whole fleet")
     args: CommandArgs
     lifetime_s: float = Field(
-        default=10.0, ge=0.5, le=120.0, description="How long the command stays valid, counted on GPS time [s]"
+        default=10.0,
+        ge=0.5,
+        le=120.0,
+        description="How long the command stays valid, counted on GPS time [s]",
     )
 
 

@@ -40,8 +40,11 @@ def up(
     web_dir: Annotated[Path | None, typer.Option(help="Built Studio to serve")] = None,
     vessels: Annotated[int, typer.Option(min=0, max=200, help="Simulated vessels (SITL agents) to run")] = 0,
     scenario: Annotated[str, typer.Option(help="SITL environment for --vessels")] = "calm",
+    ready_timeout: Annotated[
+        float, typer.Option(min=1.0, envvar="WOW_READY_TIMEOUT_S", help="Seconds to wait for every service")
+    ] = 180.0,
 ) -> None:
-    """Start the whole shore stack on this machine."""
+    """Start the whole shore stack on this machine; a process that dies is restarted with backoff."""
     from wow_cli.up import default_web_dir, run_up
 
     opts = UpOptions(
@@ -53,17 +56,17 @@ def up(
         vessels=vessels,
         scenario=scenario,
     )
-    raise typer.Exit(run_up(opts))
+    raise typer.Exit(run_up(opts, ready_timeout_s=ready_timeout))
 
 
 @deploy_app.command("render")
 def deploy_render(
     out: Annotated[Path, typer.Option(help="deploy/ directory")] = Path("deploy"),
 ) -> None:
-    """Re-render generated deployment files (the Mosquitto ACL and config)."""
-    from wow_cli.stack.acl import DEPLOY_CONF, render_acl
+    """Re-render generated deployment files (the Mosquitto ACLs and config)."""
+    from wow_cli.stack.acl import DEPLOY_FILES
 
-    for name, text in (("acl", render_acl()), ("mosquitto.conf", DEPLOY_CONF)):
+    for name, text in DEPLOY_FILES.items():
         (out / "mosquitto" / name).write_text(text)
         typer.echo(f"wrote {out / 'mosquitto' / name}")
 

@@ -62,7 +62,11 @@ def print_banner(plan: StackPlan, elapsed_s: float) -> None:
     console.print("Ctrl-C stops everything.")
 
 
-def run_up(opts: UpOptions, ready_timeout_s: float = 60.0) -> int:
+READY_TIMEOUT_S = 180.0
+"""Default readiness wait: a cold start of every service on a 2-core machine, imports and all, with room."""
+
+
+def run_up(opts: UpOptions, ready_timeout_s: float = READY_TIMEOUT_S) -> int:
     started = time.monotonic()
     plan = plan_stack(opts)
     sup = Supervisor()
@@ -71,10 +75,10 @@ def run_up(opts: UpOptions, ready_timeout_s: float = 60.0) -> int:
     try:
         for spec in plan.infra:
             sup.start(spec)
-        sup.wait_ready(plan.infra, ready_timeout_s)
+        sup.wait_ready(plan.infra, ready_timeout_s, on_wait=_say)
         for spec in plan.services:
             sup.start(spec)
-        sup.wait_ready(plan.services, ready_timeout_s)
+        sup.wait_ready(plan.services, ready_timeout_s, on_wait=_say)
         write_stack_info(opts.data_dir.resolve(), plan.urls)
         print_banner(plan, time.monotonic() - started)
         sys.stdout.write(f"WOW_READY {plan.urls['studio']}\n")
@@ -95,11 +99,14 @@ def run_up(opts: UpOptions, ready_timeout_s: float = 60.0) -> int:
         console.print("stopped.")
 
 
+def _say(message: str) -> None:
+    console.print(message, highlight=False)
+
+
 def _watch(sup: Supervisor) -> int:
+    """Keep the stack up until told to stop: a child that dies is restarted (with backoff), never the
+    reason to stop the rest."""
     while True:
         time.sleep(0.5)
-        dead = sup.failed()
-        if dead:
-            for name, code in dead:
-                console.print(f"[red]{name} exited with code {code}[/red]")
-            return 1
+        for event in sup.tend():
+            console.print(f"[yellow]{event}[/yellow]", highlight=False)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,9 +13,9 @@ from wow_proto.ids import vessel_ids
 from wow_cli.stack.acl import SHORE_USER
 from wow_cli.stack.credentials import StackCredentials, load_or_create
 from wow_cli.stack.ports import pick_port
-from wow_cli.stack.servers import ServerPlan, plan_broker, plan_redis
+from wow_cli.stack.servers import ServerPlan, plan_broker, plan_redis, with_password
 from wow_cli.stack.services import GATEWAY, SERVICES
-from wow_cli.stack.supervisor import ProcessSpec, http_ready
+from wow_cli.stack.supervisor import ProcessSpec, always_ready, http_ready
 
 
 @dataclass(frozen=True)
@@ -38,7 +39,13 @@ class StackPlan:
     services: list[ProcessSpec] = field(default_factory=list)
     urls: dict[str, str] = field(default_factory=dict)
     mqtt_url: str = ""
+    """The shore listener (services, operator tools)."""
+    fleet_mqtt_url: str = ""
+    """The vessels' listener."""
     redis_url: str = ""
+    """Without credentials: what is printed."""
+    redis_client_url: str = ""
+    """With the password: what services get in their environment."""
     broker_flavour: str = "external"
     redis_flavour: str = "external"
     creds: StackCredentials | None = None
@@ -46,15 +53,21 @@ class StackPlan:
 
 def plan_stack(opts: UpOptions) -> StackPlan:
     data = opts.data_dir.resolve()
-    creds = load_or_create(data / "credentials.json")
+    creds = load_or_create(data / "credentials.json", vessel_ids(opts.vessels))
     taken: set[int] = set()
     plan = StackPlan(creds=creds)
     broker = _broker(opts, data, creds, taken)
     plan.mqtt_url = broker.url if broker else str(opts.mqtt_url)
+    plan.fleet_mqtt_url = (broker.fleet_url or broker.url) if broker else str(opts.mqtt_url)
     plan.broker_flavour = broker.flavour if broker else "external"
     mqtt_auth = broker.authenticated if broker else False
-    redis = None if opts.redis_url else plan_redis(data / "redis", pick_port(16379, taken))
+    redis = (
+        None
+        if opts.redis_url
+        else plan_redis(data / "redis", pick_port(16379, taken), password=creds.redis_password)
+    )
     plan.redis_url = redis.url if redis else str(opts.redis_url)
+    plan.redis_client_url = with_password(plan.redis_url, redis.password if redis else None)
     plan.redis_flavour = redis.flavour if redis else "external"
     plan.infra = [s.spec for s in (broker, redis) if s is not None]
     upstreams: dict[str, str] = {}
@@ -74,7 +87,13 @@ def plan_stack(opts: UpOptions) -> StackPlan:
     plan.services += _vessels(opts, plan, data, creds, mqtt_auth)
     gw_port = pick_port(opts.gateway_port, taken)
     plan.services.append(_gateway(gw_port, upstreams, opts, data, creds))
-    plan.urls = {"studio": f"http://127.0.0.1:{gw_port}/", **plan.urls, "mqtt": plan.mqtt_url}
+    plan.urls = {
+        "studio": f"http://127.0.0.1:{gw_port}/",
+        **plan.urls,
+        "mqtt": plan.mqtt_url,
+        "mqtt-fleet": plan.fleet_mqtt_url,
+        "redis": plan.redis_url,
+    }
     (data / "logs").mkdir(parents=True, exist_ok=True)
     return plan
 
@@ -82,42 +101,61 @@ def plan_stack(opts: UpOptions) -> StackPlan:
 def _broker(opts: UpOptions, data: Path, creds: StackCredentials, taken: set[int]) -> ServerPlan | None:
     if opts.mqtt_url:
         return None
-    return plan_broker(data / "mqtt", pick_port(18830, taken), creds, vessel_ids=vessel_ids(opts.vessels))
+    shore_port = pick_port(18830, taken)
+    fleet_port = pick_port(18831, taken)
+    return plan_broker(data / "mqtt", shore_port, creds, vessel_ids(opts.vessels), fleet_port=fleet_port)
 
 
 def _vessels(
     opts: UpOptions, plan: StackPlan, data: Path, creds: StackCredentials, mqtt_auth: bool
 ) -> list[ProcessSpec]:
-    """One SITL vessel agent per vessel, each its own process as on a boat, 3 m apart near the origin."""
-    host_port = plan.mqtt_url.split("://", 1)[-1].split("@")[-1]
+    """One SITL vessel agent per vessel, each its own process as on a boat, 3 m apart near the origin.
+    Each reads its broker password and the fleet key from 0600 files in its own directory, as on a boat:
+    no secret on a command line or in the environment of another vessel."""
     specs = []
     for i, vid in enumerate(vessel_ids(opts.vessels)):
-        auth = f"{vid}:{creds.vessel_password}@" if mqtt_auth else ""
-        x, y = 3.0 * (i % 8) - 10.5, -12.0 - 3.0 * (i // 8)
-        argv = [
-            sys.executable,
-            "-m",
-            "wow_vessel.cli",
-            "run",
-            "--backend",
-            "sitl",
-            "--id",
+        config = write_vessel_files(
+            data / "vessels" / vid,
             vid,
-            "--broker",
-            f"mqtt://{auth}{host_port}",
-            "--scenario",
+            plan.fleet_mqtt_url,
+            creds.vessel_passwords[vid] if mqtt_auth else None,
+            creds.signing_key,
             opts.scenario,
-            "--x",
-            str(x),
-            "--y",
-            str(y),
-        ]
-        env = {
-            "WOW_FLEET_KEY": creds.signing_key,
-            "WOW_VESSEL_SHOW_DIR": str(data / "vessels" / vid / "shows"),
-        }
-        specs.append(ProcessSpec(vid, argv, lambda: True, env, data / "logs" / f"{vid}.log"))
+        )
+        x, y = 3.0 * (i % 8) - 10.5, -12.0 - 3.0 * (i // 8)
+        argv = [sys.executable, "-m", "wow_vessel.cli", "run", "--config", str(config)]
+        argv += ["--x", str(x), "--y", str(y)]
+        specs.append(ProcessSpec(vid, argv, always_ready, {}, data / "logs" / f"{vid}.log"))
     return specs
+
+
+def write_vessel_files(
+    home: Path, vessel_id: str, broker: str, password: str | None, fleet_key: str, scenario: str
+) -> Path:
+    """agent.toml, mqtt-password and fleet-key for one SITL vessel (the secrets 0600). Returns the config."""
+    home.mkdir(parents=True, exist_ok=True)
+    lines = [
+        f'vessel_id = "{vessel_id}"',
+        f'broker = "{broker}"',
+        f'fleet_key_file = "{home / "fleet-key"}"',
+        f'show_dir = "{home / "shows"}"',
+        'backend = "sitl"',
+        f'scenario = "{scenario}"',
+    ]
+    write_secret(home / "fleet-key", fleet_key)
+    if password is not None:
+        write_secret(home / "mqtt-password", password)
+        lines.insert(2, f'mqtt_password_file = "{home / "mqtt-password"}"')
+    config = home / "agent.toml"
+    config.write_text("\n".join(lines) + "\n")
+    return config
+
+
+def write_secret(path: Path, value: str) -> None:
+    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(value + "\n")
+    path.chmod(0o600)
 
 
 def _service_env(
@@ -128,7 +166,7 @@ def _service_env(
         "PORT": str(port),
         "HOST": "127.0.0.1",
         "MQTT_URL": plan.mqtt_url,
-        "REDIS_URL": plan.redis_url,
+        "REDIS_URL": plan.redis_client_url,
         "API_TOKEN": creds.api_token,
         "SIGNING_KEY": creds.signing_key,
         "DATA_DIR": str(data_dir),
