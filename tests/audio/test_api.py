@@ -15,6 +15,7 @@ from wow_audio.settings import AudioSettings
 from wow_kit.problems import PROBLEM_JSON
 
 from tests.support.audio import write_click_track
+from tests.support.auth import NO_AUTH, ROLE_TOKENS, VIEWER
 
 pytestmark = pytest.mark.integration
 TOKEN = {"Authorization": "Bearer test-token-123"}
@@ -24,6 +25,7 @@ def _settings(tmp_path: Path, redis_url: str, unique: str, **over: object) -> Au
     base: dict[str, object] = {
         "dev_mode": True,
         "api_token": "test-token-123",
+        **ROLE_TOKENS,
         "redis_url": redis_url,
         "mqtt_url": None,
         "data_dir": tmp_path / "data",
@@ -36,7 +38,7 @@ def _settings(tmp_path: Path, redis_url: str, unique: str, **over: object) -> Au
 @pytest.fixture
 def client(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
     settings = _settings(tmp_path, redis_url, unique, max_upload_mb=2)
-    with TestClient(create_app(settings)) as c:
+    with TestClient(create_app(settings), headers=VIEWER) as c:
         yield c
 
 
@@ -147,7 +149,9 @@ def test_bad_uploads_are_refused_and_nothing_is_stored(client: TestClient, tmp_p
 
 
 def test_upload_needs_the_token_and_a_multipart_body(client: TestClient) -> None:
-    assert client.post("/v1/audio", files={"file": ("a.wav", b"x")}).status_code == 401
+    assert client.post("/v1/audio", files={"file": ("a.wav", b"x")}, headers=NO_AUTH).status_code == 401
+    assert client.post("/v1/audio", files={"file": ("a.wav", b"x")}).status_code == 403  # a viewer
+    assert client.get("/v1/audio/" + "0" * 64, headers=NO_AUTH).status_code == 401  # reads need one too
     resp = client.post("/v1/audio", content=b"raw", headers={**TOKEN, "Content-Type": "audio/wav"})
     assert resp.status_code == 400
     assert client.get("/v1/audio/" + "0" * 64).status_code == 404
@@ -168,7 +172,7 @@ def test_analysis_progress_and_result_go_out_on_mqtt(
     path = write_click_track(
         tmp_path / "m.wav", duration_s=6.0, stereo=False, sr=22_050, seed=int(unique, 16) % 1000
     )
-    with TestClient(create_app(settings)) as client:
+    with TestClient(create_app(settings), headers=VIEWER) as client:
         deadline = time.monotonic() + 10
         while client.get("/readyz").status_code != 200 and time.monotonic() < deadline:
             time.sleep(0.05)
@@ -214,6 +218,6 @@ def test_band_envelopes_are_cached_in_redis(client: TestClient, tmp_path: Path, 
 def test_tracks_over_the_length_limit_are_refused(tmp_path: Path, redis_url: str, unique: str) -> None:
     settings = _settings(tmp_path, redis_url, unique, max_duration_min=0.05)
     path = write_click_track(tmp_path / "long.wav", duration_s=4.0, stereo=False, sr=22_050)
-    with TestClient(create_app(settings)) as client:
+    with TestClient(create_app(settings), headers=VIEWER) as client:
         code, body = _upload(client, path)
     assert code == 422 and str(body["type"]).endswith("too-long")

@@ -26,6 +26,7 @@ def test_dev_mode_allows_default_secrets() -> None:
 def test_each_service_reads_its_own_prefix(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("WOW_AUDIO_API_TOKEN", "audio-secret-token")
     monkeypatch.setenv("WOW_AUDIO_PORT", "9123")
+    monkeypatch.setenv("WOW_AUDIO_SIGNING_KEY", "audio-signing-key-0123456789")
     monkeypatch.setenv("WOW_PLANNER_DEV_MODE", "true")
     audio = AudioSettings()
     assert audio.port == 9123

@@ -15,6 +15,7 @@ from wow_proto.telemetry import VesselFault
 from wow_proto.timebase import gps_from_unix
 from wow_vessel.link import LinkConfig, VesselLink
 
+from tests.support.auth import NO_AUTH, ROLE_TOKENS, VIEWER
 from tests.support.shows import line_show
 from tests.support.solo import KEY, Solo
 
@@ -27,13 +28,14 @@ def operator(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Iter
     settings = OperatorSettings(
         dev_mode=True,
         api_token="test-token-123",
+        **ROLE_TOKENS,  # type: ignore[arg-type]
         redis_url=redis_url,
         mqtt_url=mqtt_url,
         data_dir=tmp_path,
         redis_prefix=f"wowtest-{unique}",
         signing_key=KEY.decode(),
     )
-    with TestClient(create_app(settings)) as c:
+    with TestClient(create_app(settings), headers=VIEWER) as c:
         yield c
 
 
@@ -77,7 +79,9 @@ def test_darken_a_vessel_with_one_click_and_audit_it(
 
 def test_commands_need_the_token_and_a_valid_body(operator: TestClient) -> None:
     body = {"vessel_id": "vessel-01", "args": {"kind": "lights_off"}}
-    assert operator.post("/v1/commands", json=body).status_code == 401
+    assert operator.post("/v1/commands", json=body, headers=NO_AUTH).status_code == 401
+    assert operator.post("/v1/commands", json=body).status_code == 403  # a viewer may not command
+    assert operator.get("/v1/audit", headers=NO_AUTH).status_code == 401  # nonces, who issued what
     bad = operator.post("/v1/commands", json={"args": {"kind": "self_destruct"}}, headers=TOKEN)
     assert bad.status_code == 422
     assert operator.get("/v1/commands/" + "a" * 32).status_code == 404

@@ -17,6 +17,7 @@ from wow_proto.show_codec import encode_show
 from wow_showstore.app import create_app
 from wow_showstore.settings import ShowstoreSettings
 
+from tests.support.auth import NO_AUTH, ROLE_TOKENS, SIM, VIEWER
 from tests.support.projects import project
 from tests.support.redis_server import start_private_redis
 
@@ -28,6 +29,7 @@ def _settings(tmp_path: Path, redis_url: str, unique: str) -> ShowstoreSettings:
     return ShowstoreSettings(
         dev_mode=True,
         api_token="test-token-123",
+        **ROLE_TOKENS,  # type: ignore[arg-type]
         redis_url=redis_url,
         mqtt_url=None,
         data_dir=tmp_path / "data",
@@ -37,7 +39,7 @@ def _settings(tmp_path: Path, redis_url: str, unique: str) -> ShowstoreSettings:
 
 @pytest.fixture
 def client(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
-    with TestClient(create_app(_settings(tmp_path, redis_url, unique))) as c:
+    with TestClient(create_app(_settings(tmp_path, redis_url, unique)), headers=VIEWER) as c:
         yield c
 
 
@@ -85,7 +87,9 @@ def test_bad_input_is_refused_with_problems(client: TestClient) -> None:
     doc["duration_s"] = -1
     bad = client.post("/v1/projects", json=doc, headers=TOKEN)
     assert bad.status_code == 422 and any(e["pointer"] == "/duration_s" for e in bad.json()["errors"])
-    assert client.post("/v1/projects", json=_doc()).status_code == 401
+    assert client.post("/v1/projects", json=_doc(), headers=NO_AUTH).status_code == 401
+    assert client.post("/v1/projects", json=_doc()).status_code == 403  # a viewer
+    assert client.get("/v1/projects", headers=NO_AUTH).status_code == 401
     other = _doc()
     client.post("/v1/projects", json=other, headers=TOKEN)
     wrong_id = dict(other, id="00000000-0000-4000-8000-0000000000ff")
@@ -130,7 +134,7 @@ def test_nothing_is_lost_across_a_redis_restart(tmp_path: Path, unique: str) -> 
     try:
         doc = _doc()
         raw = _compiled(doc)
-        with TestClient(create_app(_settings(tmp_path, redis.url, unique))) as c:
+        with TestClient(create_app(_settings(tmp_path, redis.url, unique)), headers=VIEWER) as c:
             c.post("/v1/projects", json=doc, headers=TOKEN)
             c.put(
                 f"/v1/projects/{doc['id']}", json=dict(doc, name="v2"), headers=TOKEN | {"If-Match": '"r1"'}
@@ -140,7 +144,7 @@ def test_nothing_is_lost_across_a_redis_restart(tmp_path: Path, unique: str) -> 
                 "content_hash"
             ]
         redis.restart()
-        with TestClient(create_app(_settings(tmp_path, redis.url, unique))) as c:
+        with TestClient(create_app(_settings(tmp_path, redis.url, unique)), headers=VIEWER) as c:
             got = c.get(f"/v1/projects/{doc['id']}")
             assert got.json()["name"] == "v2" and got.headers["etag"] == '"r2"'
             assert len(c.get(f"/v1/projects/{doc['id']}/revisions").json()["revisions"]) == 2
@@ -161,7 +165,7 @@ def test_bundles_round_trip_and_bad_ones_leave_no_trace(tmp_path: Path, redis_ur
     doc = _doc("bundled")
     doc["audio"] = {"audio_id": audio_id, "filename": "master.wav"}
     raw = _compiled(doc)
-    with TestClient(create_app(_settings(tmp_path / "a", redis_url, unique + "a"))) as a:
+    with TestClient(create_app(_settings(tmp_path / "a", redis_url, unique + "a")), headers=VIEWER) as a:
         a.post("/v1/projects", json=doc, headers=TOKEN)
         assert a.put(f"/v1/audio/{audio_id}", content=audio, headers=TOKEN).status_code == 204
         assert a.put(f"/v1/audio/{'0' * 64}", content=audio, headers=TOKEN).status_code == 422
@@ -169,7 +173,7 @@ def test_bundles_round_trip_and_bad_ones_leave_no_trace(tmp_path: Path, redis_ur
         digest = a.post(f"/v1/projects/{doc['id']}/shows", json=body, headers=TOKEN).json()["content_hash"]
         zipped = a.get(f"/v1/projects/{doc['id']}/bundle")
         assert zipped.status_code == 200 and zipped.headers["content-type"] == "application/zip"
-    with TestClient(create_app(_settings(tmp_path / "b", redis_url, unique + "b"))) as b:
+    with TestClient(create_app(_settings(tmp_path / "b", redis_url, unique + "b")), headers=VIEWER) as b:
         broken = io.BytesIO()
         with zipfile.ZipFile(io.BytesIO(zipped.content)) as src, zipfile.ZipFile(broken, "w") as dst:
             for item in src.infolist():
@@ -201,7 +205,7 @@ def test_a_stored_show_announces_itself_and_carries_its_sitl_verdict(
     listener.subscribe("wow/v1/events/showstore/show-stored")
     settings = _settings(tmp_path, redis_url, unique).model_copy(update={"mqtt_url": mqtt_url})
     try:
-        with TestClient(create_app(settings)) as c:
+        with TestClient(create_app(settings), headers=VIEWER) as c:
             doc = _doc()
             c.post("/v1/projects", json=doc, headers=TOKEN)
             import time
@@ -215,14 +219,17 @@ def test_a_stored_show_announces_itself_and_carries_its_sitl_verdict(
             assert isinstance(event.data, ShowStored) and event.data.content_hash == meta.content_hash
             assert meta.sim is None
             verdict = sim_validation().model_dump(mode="json")
-            assert c.put(f"/v1/shows/{meta.content_hash}/sim", json=verdict).status_code == 401
-            put = c.put(f"/v1/shows/{meta.content_hash}/sim", json=verdict, headers=TOKEN)
+            sim_path = f"/v1/shows/{meta.content_hash}/sim"
+            assert c.put(sim_path, json=verdict, headers=NO_AUTH).status_code == 401
+            # The finding: any holder of the API token could mark a show as passed. Only the sim role may.
+            assert c.put(sim_path, json=verdict, headers=TOKEN).status_code == 403
+            put = c.put(f"/v1/shows/{meta.content_hash}/sim", json=verdict, headers=SIM)
             assert put.status_code == 200
             got = StoredShow.model_validate(c.get(f"/v1/shows/{meta.content_hash}").json())
             assert got.sim is not None and got.sim.passed and got.stored_at == meta.stored_at
-            bad = c.put(f"/v1/shows/{meta.content_hash}/sim", json={"passed": "maybe"}, headers=TOKEN)
+            bad = c.put(f"/v1/shows/{meta.content_hash}/sim", json={"passed": "maybe"}, headers=SIM)
             assert bad.status_code == 422
-            missing = c.put(f"/v1/shows/{'0' * 64}/sim", json=verdict, headers=TOKEN)
+            missing = c.put(f"/v1/shows/{'0' * 64}/sim", json=verdict, headers=SIM)
             assert missing.status_code == 404
     finally:
         listener.close()

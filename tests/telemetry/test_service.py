@@ -14,6 +14,7 @@ from wow_proto.timebase import gps_from_unix
 from wow_telemetry.app import create_app
 from wow_telemetry.settings import TelemetrySettings
 
+from tests.support.auth import ROLE_TOKENS, VIEWER
 from tests.support.mqtt import TestClient as MqttClient
 
 pytestmark = pytest.mark.integration
@@ -24,12 +25,13 @@ def client(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Iterat
     settings = TelemetrySettings(
         dev_mode=True,
         api_token="test-token-123",
+        **ROLE_TOKENS,  # type: ignore[arg-type]
         redis_url=redis_url,
         mqtt_url=mqtt_url,
         data_dir=tmp_path / "data",
         redis_prefix=f"wowtest-{unique}",
     )
-    with TestClient(create_app(settings)) as c:
+    with TestClient(create_app(settings), headers=VIEWER) as c:
         deadline = time.monotonic() + 10
         while c.get("/readyz").json().get("ready") is not True and time.monotonic() < deadline:
             time.sleep(0.05)

@@ -16,6 +16,7 @@ from wow_proto.timebase import gps_from_unix
 from wow_telemetry.app import create_app
 from wow_telemetry.settings import TelemetrySettings
 
+from tests.support.auth import ROLE_TOKENS, VIEWER
 from tests.support.mqtt import TestClient as MqttClient
 
 pytestmark = pytest.mark.integration
@@ -29,13 +30,14 @@ def workers(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Itera
             settings = TelemetrySettings(
                 dev_mode=True,
                 api_token="test-token-123",
+                **ROLE_TOKENS,  # type: ignore[arg-type]
                 redis_url=redis_url,
                 mqtt_url=mqtt_url,
                 data_dir=tmp_path / f"w{k}",
                 redis_prefix=f"wowtest-{unique}",
                 port=18000 + k,
             )
-            clients.append(stack.enter_context(TestClient(create_app(settings))))
+            clients.append(stack.enter_context(TestClient(create_app(settings), headers=VIEWER)))
         time.sleep(0.8)  # both subscribe on connect
         yield clients
 

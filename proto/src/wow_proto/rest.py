@@ -87,3 +87,18 @@ class ValidationReport(WowModel):
     max_speed_mps: float | None = Field(default=None, description="Largest speed [m/s]")
     max_accel_mps2: float | None = Field(default=None, description="Largest acceleration [m/s²]")
     elapsed_s: float = Field(ge=0, description="Time the validation took [s]")
+
+
+class LinkRequest(WowModel):
+    """Ask a service for a capability link: GET of one of its paths without a header (an <audio> element,
+    an EventSource), for a limited time."""
+
+    path: str = Field(
+        min_length=4, max_length=512, pattern=r"^/v1/[A-Za-z0-9._~/-]*$", description="The service's own path"
+    )
+    ttl_s: float = Field(default=3600.0, ge=10.0, le=86_400.0, description="How long the link is valid [s]")
+
+
+class Link(WowModel):
+    url: str = Field(description="path?cap=…, relative to the service")
+    expires_unix_s: int = Field(description="When it stops working [s; Unix time]")

@@ -17,6 +17,7 @@ from wow_proto.examples import audio_analysis
 from wow_proto.planner import PreviewPacked, PreviewResponse
 from wow_proto.show_codec import decode_show
 
+from tests.support.auth import NO_AUTH, ROLE_TOKENS, VIEWER
 from tests.support.projects import clip, project
 
 pytestmark = pytest.mark.integration
@@ -27,6 +28,7 @@ def settings(tmp_path: Path, redis_url: str, unique: str, **over: object) -> Pla
     base: dict[str, object] = {
         "dev_mode": True,
         "api_token": "test-token-123",
+        **ROLE_TOKENS,
         "redis_url": redis_url,
         "mqtt_url": None,
         "data_dir": tmp_path / "data",
@@ -38,7 +40,7 @@ def settings(tmp_path: Path, redis_url: str, unique: str, **over: object) -> Pla
 
 @pytest.fixture
 def client(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
-    with TestClient(create_app(settings(tmp_path, redis_url, unique, max_body_mb=2))) as c:
+    with TestClient(create_app(settings(tmp_path, redis_url, unique, max_body_mb=2)), headers=VIEWER) as c:
         yield c
 
 
@@ -72,7 +74,9 @@ def test_compile_job_produces_a_downloadable_verified_show(client: TestClient) -
 
 
 def test_compile_needs_the_token_and_exactly_one_project(client: TestClient) -> None:
-    assert client.post("/v1/compile", json={"project": _doc()}).status_code == 401
+    assert client.post("/v1/compile", json={"project": _doc()}, headers=NO_AUTH).status_code == 401
+    assert client.post("/v1/compile", json={"project": _doc()}).status_code == 403  # a viewer
+    assert client.post("/v1/validate", json={"project": _doc()}, headers=NO_AUTH).status_code == 401
     resp = client.post("/v1/compile", json={}, headers=TOKEN)
     assert resp.status_code == 422 and resp.headers["content-type"].startswith(PROBLEM_JSON)
     assert client.get("/v1/jobs/00000000-0000-4000-8000-000000000000").status_code == 404
@@ -214,7 +218,9 @@ def test_job_progress_goes_out_on_mqtt(tmp_path: Path, redis_url: str, mqtt_url:
     listener = MqttClient(mqtt_url)
     listener.subscribe("wow/v1/events/planner/job-progress")
     try:
-        with TestClient(create_app(settings(tmp_path, redis_url, unique, mqtt_url=mqtt_url))) as client:
+        with TestClient(
+            create_app(settings(tmp_path, redis_url, unique, mqtt_url=mqtt_url)), headers=VIEWER
+        ) as client:
             job = client.post("/v1/compile", json={"project": _doc()}, headers=TOKEN).json()["job_id"]
             assert _wait(client, job)["state"] == "done"
             states = []

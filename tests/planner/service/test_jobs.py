@@ -74,7 +74,7 @@ def _heavy() -> dict[str, Any]:
 
 
 def _status(url: str, job_id: str) -> dict[str, Any]:
-    return dict(httpx.get(f"{url}/v1/jobs/{job_id}", timeout=5).json())
+    return dict(httpx.get(f"{url}/v1/jobs/{job_id}", timeout=5, headers=TOKEN).json())
 
 
 def test_two_workers_share_jobs_and_a_killed_worker_loses_none(
@@ -109,7 +109,8 @@ def test_two_workers_share_jobs_and_a_killed_worker_loses_none(
             break
         time.sleep(0.2)
     assert set(states.values()) == {"done"}, states
-    hashes = {httpx.get(f"{survivor}/v1/jobs/{j}/result", timeout=5).json()["content_hash"] for j in jobs}
+    results = [httpx.get(f"{survivor}/v1/jobs/{j}/result", timeout=5, headers=TOKEN).json() for j in jobs]
+    hashes = {r["content_hash"] for r in results}
     assert len(hashes) == 1  # the same document compiles to the same show, whoever compiled it
 
 
@@ -126,9 +127,9 @@ def test_compile_by_project_id_reads_the_show_store_and_stores_the_show_back(
         while _status(url, job)["state"] not in ("done", "failed") and time.monotonic() < deadline:
             time.sleep(0.05)
         assert _status(url, job)["state"] == "done"
-        outcome = httpx.get(f"{url}/v1/jobs/{job}/result", timeout=5).json()
+        outcome = httpx.get(f"{url}/v1/jobs/{job}/result", timeout=5, headers=TOKEN).json()
         assert outcome["stored_revision"] == 1
-        stored = httpx.get(f"{store_url}/v1/shows/{outcome['content_hash']}", timeout=5).json()
+        stored = httpx.get(f"{store_url}/v1/shows/{outcome['content_hash']}", timeout=5, headers=TOKEN).json()
         assert stored["project_id"] == doc["id"] and stored["project_revision"] == 1
         assert stored["report"]["ok"] == outcome["report"]["ok"]
         missing = httpx.post(

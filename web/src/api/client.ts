@@ -1,5 +1,7 @@
 /** Typed clients for every service through the gateway (/api/<service>/), generated from their OpenAPI
- *  documents. Mutating calls carry the API token the Studio was opened with. */
+ *  documents. Every call carries the API token the Studio was opened with (reads need one too); what a
+ *  browser fetches without headers (the <audio> element, the telemetry EventSource) uses a capability
+ *  link minted for that one path (`capabilityUrl`). */
 
 import createClient, { type Middleware } from "openapi-fetch";
 import type { paths as AudioPaths } from "./gen/audio";
@@ -34,7 +36,7 @@ export function authHeaders(): Record<string, string> {
 const auth: Middleware = {
   onRequest({ request }) {
     const t = apiToken();
-    if (t && request.method !== "GET" && !request.headers.has("Authorization")) {
+    if (t && !request.headers.has("Authorization")) {
       request.headers.set("Authorization", `Bearer ${t}`);
     }
     return request;
@@ -80,4 +82,17 @@ export function ok<T>(r: { data?: T; error?: unknown; response: Response }): T {
     throw new ApiError(r.response.status, (r.error ?? {}) as ApiError["problem"]);
   }
   return r.data;
+}
+
+/** A time-limited link to GET one of a service's paths without a header, e.g.
+ *  `capabilityUrl("audio", "/v1/audio/<id>/file")` → `/api/audio/v1/audio/<id>/file?cap=…`. */
+export async function capabilityUrl(service: string, path: string, ttlS = 6 * 3600): Promise<string> {
+  const res = await fetch(`/api/${service}/v1/links`, {
+    method: "POST",
+    headers: { "Content-Type": "application/json", ...authHeaders() },
+    body: JSON.stringify({ path, ttl_s: ttlS }),
+  });
+  if (!res.ok) throw new ApiError(res.status, (await res.json().catch(() => ({}))) as ApiError["problem"]);
+  const link = (await res.json()) as { url: string };
+  return `/api/${service}${link.url}`;
 }

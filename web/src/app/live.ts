@@ -1,7 +1,7 @@
 /** The live fleet: where every vessel is (telemetry SSE) against where it should be, with deviation and
  *  alert badges; and the operator's show flow, every step behind a confirmation. */
 
-import { api, ok, type Schemas } from "../api/client";
+import { api, capabilityUrl, ok, type Schemas } from "../api/client";
 import type { Project } from "../model/doc";
 import type { PreviewBuffer } from "../preview/buffer";
 import { confirmAction, toast } from "../ui/dialog";
@@ -14,6 +14,7 @@ type CommandArgs = Schemas<"operator">["CommandRequest"]["args"];
 
 export class LivePanel {
   private source: EventSource | null = null;
+  private opening = false;
   private contentHash: string | null = null;
   private actual = new Float32Array(0);
   private expected = new Float32Array(0);
@@ -83,13 +84,21 @@ export class LivePanel {
   }
 
   start(): void {
-    if (this.source) return;
-    this.source = new EventSource("/api/telemetry/v1/fleet/stream");
-    this.source.addEventListener("fleet", (e) => this.onView(JSON.parse((e as MessageEvent<string>).data) as FleetView));
-    this.source.onerror = () => (this.head.textContent = "reconnecting…");
+    if (this.source || this.opening) return;
+    this.opening = true;
+    void capabilityUrl("telemetry", "/v1/fleet/stream")
+      .then((url) => {
+        if (!this.opening) return; // stopped while the link was on its way
+        this.source = new EventSource(url);
+        this.source.addEventListener("fleet", (e) => this.onView(JSON.parse((e as MessageEvent<string>).data) as FleetView));
+        this.source.onerror = () => (this.head.textContent = "reconnecting…");
+      })
+      .catch((e: unknown) => this.say(`live view unavailable: ${String(e)}`, true))
+      .finally(() => (this.opening = false));
   }
 
   stop(): void {
+    this.opening = false;
     this.source?.close();
     this.source = null;
     this.viewport.drawActual(this.actual, this.expected, 0);

@@ -1,7 +1,7 @@
 /** The Studio's editor: the timeline, the 3D preview, the parameter panel, validation and the live fleet,
  *  around one project document with undo, autosave and edit → preview. */
 
-import { api, ok, type Schemas } from "../api/client";
+import { api, capabilityUrl, ok, type Schemas } from "../api/client";
 import {
   copyClips,
   deleteClips,
@@ -351,7 +351,11 @@ export class Studio {
       this.transport.setAudio(null, 0);
       return;
     }
-    this.audioEl.src = `/api/audio/v1/audio/${ref.audio_id}/file`;
+    try {
+      this.audioEl.src = await capabilityUrl("audio", `/v1/audio/${ref.audio_id}/file`);
+    } catch (e) {
+      this.setStatus(`audio not playable: ${String(e)}`, true);
+    }
     this.audioEl.preload = "auto";
     this.transport.setAudio(this.audioEl, ref.offset_s ?? 0);
     try {

@@ -8,9 +8,9 @@ import tempfile
 from typing import Annotated, Literal
 
 import numpy as np
-from fastapi import APIRouter, Path, Query, Request
+from fastapi import APIRouter, Depends, Path, Query, Request
 from fastapi.responses import FileResponse, JSONResponse
-from wow_kit.auth import Authorized
+from wow_kit.auth import Authorized, require_reader
 from wow_kit.problems import ProblemError
 from wow_proto.audio import (
     AudioAnalysis,
@@ -33,7 +33,7 @@ from wow_audio.service import AudioService
 from wow_audio.upload import UploadError, receive_upload
 
 AudioId = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$", description="sha256 of the file")]
-router = APIRouter(prefix="/v1/audio", tags=["audio"])
+router = APIRouter(prefix="/v1/audio", tags=["audio"], dependencies=[Depends(require_reader)])
 
 
 def _svc(request: Request) -> AudioService:

@@ -50,12 +50,19 @@ def print_banner(plan: StackPlan, elapsed_s: float) -> None:
         table.add_row(name, url)
     table.add_row("broker", plan.broker_flavour)
     table.add_row("redis", f"{plan.redis_url} ({plan.redis_flavour})")
-    table.add_row("API token", plan.creds.api_token)
+    table.add_row("API token (operator)", plan.creds.api_token)
+    table.add_row("author token (Studio)", plan.creds.author_token)
+    table.add_row("viewer token (read-only)", plan.creds.viewer_token)
     table.add_row("operator MQTT user", f"{OPERATOR_USER} / {plan.creds.operator_password}")
     console.print(table)
     # Outside the table, so the terminal never truncates the link.
     console.print(
         f"Open the Studio: {studio_link(plan.urls['studio'], plan.creds.api_token)}",
+        soft_wrap=True,
+        highlight=False,
+    )
+    console.print(
+        f"For authors (no fleet control): {studio_link(plan.urls['studio'], plan.creds.author_token)}",
         soft_wrap=True,
         highlight=False,
     )

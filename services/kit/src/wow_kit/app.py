@@ -12,8 +12,9 @@ from contextlib import AbstractAsyncContextManager
 from fastapi import APIRouter, FastAPI, Request, Response
 from fastapi.responses import JSONResponse
 from wow_proto import API_VERSION, PROTO_VERSION
-from wow_proto.rest import CheckResult, Health, Readiness, ServiceInfo
+from wow_proto.rest import CheckResult, Health, Link, LinkRequest, Readiness, ServiceInfo
 
+from wow_kit.auth import CAP_PARAM, Reader, link_key, mint_capability
 from wow_kit.context import Clock, ServiceContext
 from wow_kit.logging import configure_logging
 from wow_kit.metrics import Metrics
@@ -106,6 +107,14 @@ def _ops_router(ctx: ServiceContext, version: str) -> APIRouter:
     @router.get("/metrics", response_class=Response)
     async def metrics() -> Response:
         return Response(ctx.metrics.render(), media_type="text/plain; version=0.0.4")
+
+    @router.post("/v1/links", response_model=Link)
+    async def links(req: LinkRequest, _who: Reader) -> Link:
+        """A capability link for one GET path of this service (see wow_kit.auth)."""
+        expires = int(ctx.clock.wall_s() + req.ttl_s)
+        key = link_key(ctx.settings.signing_key.get_secret_value())
+        cap = mint_capability(req.path, key, expires)
+        return Link(url=f"{req.path}?{CAP_PARAM}={cap}", expires_unix_s=expires)
 
     @router.get("/v1/info", response_model=ServiceInfo)
     async def info() -> ServiceInfo:

@@ -30,6 +30,13 @@ class ServiceSettings(BaseSettings):
     redis_url: str | None = Field(default="redis://127.0.0.1:6379/0", description="None disables Redis")
     redis_prefix: str = Field(default="wow", description="Key prefix, so several stacks can share a Redis")
     api_token: SecretStr = SecretStr(DEV_API_TOKEN)
+    """The operator role's token (everything; services call each other with it)."""
+    author_token: SecretStr | None = Field(default=None, description="The author role (the Studio)")
+    viewer_token: SecretStr | None = Field(default=None, description="The read-only role")
+    sim_token: SecretStr | None = Field(default=None, description="The SITL worker: simulation verdicts")
+    signing_key: SecretStr = Field(
+        default=SecretStr(DEV_SIGNING_KEY), description="HMAC key: fleet commands, and (derived) links"
+    )
     data_dir: Path = Path(".wow/data")
     log_level: str = "INFO"
     log_json: bool = True

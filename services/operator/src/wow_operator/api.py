@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from typing import Annotated
 
-from fastapi import APIRouter, Path, Query, Request
-from wow_kit.auth import Authorized
+from fastapi import APIRouter, Depends, Path, Query, Request
+from wow_kit.auth import Operator, require_reader
 from wow_kit.problems import ProblemError
 from wow_proto.operator import (
     Assignment,
@@ -30,7 +30,7 @@ from wow_operator.commands import CommandDesk
 from wow_operator.flow import ShowFlow
 from wow_operator.simjobs import SimJobs
 
-router = APIRouter(prefix="/v1", tags=["operator"])
+router = APIRouter(prefix="/v1", tags=["operator"], dependencies=[Depends(require_reader)])
 NonceId = Annotated[str, Path(pattern=r"^[0-9a-f]{16,64}$")]
 JobId = Annotated[str, Path(pattern=r"^[0-9a-f]{16}$")]
 
@@ -54,7 +54,7 @@ def _jobs(request: Request) -> SimJobs:
 async def send(
     req: CommandRequest,
     request: Request,
-    who: Authorized,
+    who: Operator,
     wait_s: Annotated[float, Query(ge=0, le=30, description="Wait this long for the first ack [s]")] = 0.0,
 ) -> CommandRecord:
     """Sign and send; with wait_s, answer once the vessel has acked (or the wait ran out)."""
@@ -86,13 +86,13 @@ async def audit(request: Request, limit: Annotated[int, Query(ge=1, le=10_000)] 
 
 
 @router.post("/upload", response_model=UploadReport)
-async def upload(req: UploadRequest, request: Request, who: Authorized) -> UploadReport:
+async def upload(req: UploadRequest, request: Request, who: Operator) -> UploadReport:
     """Load a stored show onto the assigned vessels; they fetch it from the show store and ack its hash."""
     return await _flow(request).upload(req, who)
 
 
 @router.post("/sim-jobs", status_code=202, response_model=SimJob)
-async def submit_sim(req: SimJobRequest, request: Request, _who: Authorized) -> SimJob:
+async def submit_sim(req: SimJobRequest, request: Request, _who: Operator) -> SimJob:
     """Fly the show for the whole fleet in SITL; the verdict is stored with the show (preflight needs it)."""
     return await _jobs(request).submit(req)
 
@@ -107,7 +107,7 @@ async def get_sim(
 
 
 @router.post("/to-start", response_model=ToStartReport)
-async def to_start(req: ToStartRequest, request: Request, who: Authorized) -> ToStartReport:
+async def to_start(req: ToStartRequest, request: Request, who: Operator) -> ToStartReport:
     """Send the uploaded vessels to their first poses, all leaving and arriving together."""
     return await _flow(request).to_start(req, who)
 
@@ -119,6 +119,6 @@ async def preflight(req: PreflightRequest, request: Request) -> PreflightReport:
 
 
 @router.post("/start", response_model=StartReport)
-async def start(req: StartRequest, request: Request, who: Authorized) -> StartReport:
+async def start(req: StartRequest, request: Request, who: Operator) -> StartReport:
     """Preflight (409 if it fails), arm, then start every vessel at one GPS time after the countdown."""
     return await _flow(request).start(req, who)

@@ -90,7 +90,7 @@ class ShowFlow:
         unknown = sorted({slot for _, slot in pairs} - set(slots))
         if unknown:
             raise ProblemError(422, "Unknown slots", f"the show has no slots {', '.join(unknown[:20])}")
-        url = self.shore.show_url_for_vessels(req.content_hash)
+        url = self.shore.show_url_for_vessels(req.content_hash, self.ctx.clock.wall_s())
         records = await self._fan_out(
             [
                 (

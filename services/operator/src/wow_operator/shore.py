@@ -10,6 +10,7 @@ from typing import TypeVar
 
 import httpx
 from pydantic import BaseModel
+from wow_kit.auth import CAP_PARAM, link_key, mint_capability
 from wow_kit.problems import ProblemError
 from wow_proto.fleet import ActiveShow, FleetView
 from wow_proto.project import Project
@@ -18,6 +19,8 @@ from wow_proto.store import SimValidation, StoredShow
 from wow_operator.settings import OperatorSettings
 
 M = TypeVar("M", bound=BaseModel)
+VESSEL_LINK_S = 900.0
+"""How long a boat's show link stays valid [s]: the fetch starts at once, over LTE at worst."""
 
 
 class Shore:
@@ -28,17 +31,24 @@ class Shore:
         token = settings.api_token.get_secret_value()
         self._auth = {"Authorization": f"Bearer {token}"}
 
-    def show_url_for_vessels(self, content_hash: str) -> str:
+    def show_url_for_vessels(self, content_hash: str, now_unix_s: float) -> str:
+        """The show file's URL with a capability for it alone, valid VESSEL_LINK_S: a boat holds no API
+        token, and the link opens nothing else."""
         base = (self.settings.showstore_public_url or self.settings.showstore_url).rstrip("/")
-        return f"{base}/v1/shows/{content_hash}/file"
+        path = f"/v1/shows/{content_hash}/file"
+        key = link_key(self.settings.signing_key.get_secret_value())
+        cap = mint_capability(path, key, int(now_unix_s + VESSEL_LINK_S))
+        return f"{base}{path}?{CAP_PARAM}={cap}"
 
-    async def _send(self, method: str, url: str, body: BaseModel | None = None) -> httpx.Response:
+    async def _send(
+        self, method: str, url: str, body: BaseModel | None = None, auth: dict[str, str] | None = None
+    ) -> httpx.Response:
         try:
             resp = await self.client.request(
                 method,
                 url,
                 content=body.model_dump_json() if body is not None else None,
-                headers={**self._auth, "Content-Type": "application/json"},
+                headers={**(auth or self._auth), "Content-Type": "application/json"},
             )
         except httpx.HTTPError as exc:
             raise ProblemError(503, "Neighbour unreachable", f"{method} {url}: {exc}") from exc
@@ -63,7 +73,14 @@ class Shore:
         return await self._get(f"{self.showstore}/v1/projects/{project_id}/revisions/{revision}", Project)
 
     async def put_sim(self, content_hash: str, sim: SimValidation) -> StoredShow:
-        resp = await self._send("PUT", f"{self.showstore}/v1/shows/{content_hash}/sim", sim)
+        """Only the sim role may write a verdict: this process holds that token for its SITL worker."""
+        sim_token = self.settings.sim_token
+        if sim_token is None:
+            raise ProblemError(
+                503, "No SITL credential", "the operator has no sim_token to store verdicts with"
+            )
+        auth = {"Authorization": f"Bearer {sim_token.get_secret_value()}"}
+        resp = await self._send("PUT", f"{self.showstore}/v1/shows/{content_hash}/sim", sim, auth)
         return StoredShow.model_validate_json(resp.content)
 
     async def fleet(self) -> FleetView:

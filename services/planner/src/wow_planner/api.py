@@ -7,9 +7,9 @@ import time
 from typing import Annotated
 
 import numpy as np
-from fastapi import APIRouter, Path, Request
+from fastapi import APIRouter, Depends, Path, Request
 from fastapi.responses import FileResponse, Response
-from wow_kit.auth import Authorized
+from wow_kit.auth import Authorized, require_reader
 from wow_kit.problems import ProblemError
 from wow_proto.events import JobState
 from wow_proto.ids import vessel_ids
@@ -38,7 +38,7 @@ from wow_planner.motion.validate import validate
 from wow_planner.preview import EmptyWindowError, Window, as_lists, as_packed, pack, sample_window
 from wow_planner.service import PlannerService
 
-router = APIRouter(prefix="/v1", tags=["planner"])
+router = APIRouter(prefix="/v1", tags=["planner"], dependencies=[Depends(require_reader)])
 JobId = Annotated[str, Path(pattern=r"^[0-9a-f-]{36}$")]
 ShowHash = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$")]
 SHOW_MEDIA = "application/vnd.wow.show+gzip"

@@ -98,7 +98,7 @@ class PlannerService:
         resp = await self._showstore("GET", url)
         if resp.status_code == 404:
             raise ProblemError(404, "No such project", f"the show store has no project {req.project_id}")
-        resp.raise_for_status()
+        _raise_upstream(resp, f"project {req.project_id}")
         tag = resp.headers.get("ETag", "").strip('"')
         revision = int(tag[1:]) if tag.startswith("r") and tag[1:].isdigit() else None
         return Project.model_validate_json(resp.content), revision
@@ -232,3 +232,14 @@ def lifespan_hook(settings: PlannerSettings):  # type: ignore[no-untyped-def]
             await asyncio.gather(*workers, return_exceptions=True)
 
     return hook
+
+
+def _raise_upstream(resp: httpx.Response, what: str) -> None:
+    """A neighbour's refusal as our own problem: its 4xx is the client's fault (422 with its reason), its
+    5xx or an unreadable answer is a bad gateway (502). Never a 500 of ours."""
+    if resp.status_code < 400:
+        return
+    detail = f"the show store answered {resp.status_code} for {what}: {resp.text[:300]}"
+    if resp.status_code < 500:
+        raise ProblemError(422, "Refused by the show store", detail)
+    raise ProblemError(502, "Show store failed", detail)

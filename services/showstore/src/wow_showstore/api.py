@@ -12,9 +12,9 @@ import hashlib
 from collections.abc import AsyncIterator, Iterator
 from typing import Annotated
 
-from fastapi import APIRouter, Header, Path, Request, Response
+from fastapi import APIRouter, Depends, Header, Path, Request, Response
 from fastapi.responses import FileResponse, JSONResponse
-from wow_kit.auth import Authorized
+from wow_kit.auth import Authorized, SimWorker, require_reader
 from wow_kit.context import ServiceContext
 from wow_kit.problems import ProblemError
 from wow_proto.events import ShowStored
@@ -26,7 +26,7 @@ from wow_showstore import bundle
 from wow_showstore.repository import ConflictError, NotFoundError, Repository
 from wow_showstore.settings import ShowstoreSettings
 
-router = APIRouter(prefix="/v1", tags=["showstore"])
+router = APIRouter(prefix="/v1", tags=["showstore"], dependencies=[Depends(require_reader)])
 ProjectId = Annotated[str, Path(pattern=r"^[0-9a-f-]{36}$")]
 ShowHash = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$")]
 SHOW_MEDIA = "application/vnd.wow.show+gzip"
@@ -185,7 +185,7 @@ async def show_meta(content_hash: ShowHash, request: Request) -> StoredShow:
 
 @router.put("/shows/{content_hash}/sim", response_model=StoredShow)
 async def put_sim(
-    content_hash: ShowHash, sim: SimValidation, request: Request, _who: Authorized
+    content_hash: ShowHash, sim: SimValidation, request: Request, _who: SimWorker
 ) -> StoredShow:
     """Attach a SITL validation (the operator's sim job) to a stored show; preflight reads it."""
     with _mapped():

@@ -7,16 +7,16 @@ import asyncio
 from collections.abc import AsyncIterator
 from typing import Annotated
 
-from fastapi import APIRouter, Path, Query, Request
+from fastapi import APIRouter, Depends, Path, Query, Request
 from fastapi.responses import StreamingResponse
-from wow_kit.auth import Authorized
+from wow_kit.auth import Operator, require_reader
 from wow_kit.problems import ProblemError
 from wow_proto.fleet import ActiveShow, AlertLog, FleetView, RunReport, VesselView
 from wow_proto.telemetry import Telemetry
 
 from wow_telemetry.service import TelemetryService
 
-router = APIRouter(prefix="/v1", tags=["telemetry"])
+router = APIRouter(prefix="/v1", tags=["telemetry"], dependencies=[Depends(require_reader)])
 VesselIdPath = Annotated[str, Path(pattern=r"^[a-z0-9][a-z0-9-]{0,31}$")]
 STREAM_MAX_HZ = 5.0
 
@@ -92,12 +92,12 @@ async def history(
 
 
 @router.put("/active-show", response_model=FleetView)
-async def set_active_show(active: ActiveShow, request: Request, _who: Authorized) -> FleetView:
+async def set_active_show(active: ActiveShow, request: Request, _who: Operator) -> FleetView:
     svc = _svc(request)
     await svc.activate(active)
     return await svc.fleet()
 
 
 @router.delete("/active-show", status_code=204)
-async def clear_active_show(request: Request, _who: Authorized) -> None:
+async def clear_active_show(request: Request, _who: Operator) -> None:
     await _svc(request).activate(None)

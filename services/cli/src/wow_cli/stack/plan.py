@@ -17,6 +17,9 @@ from wow_cli.stack.servers import ServerPlan, plan_broker, plan_redis, with_pass
 from wow_cli.stack.services import GATEWAY, SERVICES
 from wow_cli.stack.supervisor import ProcessSpec, always_ready, http_ready
 
+SIM_TOKEN_HOLDERS = ("WOW_OPERATOR_", "WOW_SHOWSTORE_")
+"""The SITL worker (in the operator) writes verdicts and the show store checks them: no one else holds it."""
+
 
 @dataclass(frozen=True)
 class UpOptions:
@@ -168,9 +171,13 @@ def _service_env(
         "MQTT_URL": plan.mqtt_url,
         "REDIS_URL": plan.redis_client_url,
         "API_TOKEN": creds.api_token,
+        "AUTHOR_TOKEN": creds.author_token,
+        "VIEWER_TOKEN": creds.viewer_token,
         "SIGNING_KEY": creds.signing_key,
         "DATA_DIR": str(data_dir),
     }
+    if prefix in SIM_TOKEN_HOLDERS:
+        env["SIM_TOKEN"] = creds.sim_token
     if mqtt_auth:
         env |= {"MQTT_USERNAME": SHORE_USER, "MQTT_PASSWORD": creds.shore_password}
     return {prefix + k: v for k, v in env.items()}
