@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 import yaml
 from wow_cli.stack.acl import DEPLOY_FILES
+from wow_cli.stack.plan import BODY_LIMITS_MB
 from wow_cli.stack.services import SERVICES
 
 REPO = Path(__file__).resolve().parents[2]
@@ -123,3 +124,5 @@ def test_proxy_routes_every_service() -> None:
     for svc in SERVICES:
         assert f"handle_path /api/{svc.name}/*" in caddy
         assert f"reverse_proxy {svc.name}:{svc.port}" in caddy
+        route = caddy.split(f"handle_path /api/{svc.name}/*", 1)[1].split("reverse_proxy", 1)[0]
+        assert f"max_size {BODY_LIMITS_MB[svc.name]}MB" in route, svc.name

@@ -8,10 +8,15 @@ from typing import Literal
 from pydantic import Field
 
 from wow_proto.base import WowModel
-from wow_proto.commands import Ack, Command, CommandArgs
+from wow_proto.commands import Ack, AckResult, Command, CommandArgs
 from wow_proto.ids import Nonce, Sha256Hex, VesselId
 from wow_proto.store import SimValidation
 from wow_proto.timebase import GpsTime
+
+MAX_FLEET = 2000
+"""The most vessels a project may have (Project's vessel_count): every fleet-sized list is capped here [1]."""
+MAX_COORD_M = 1.0e6
+"""Farthest a local ENU coordinate may be from the origin [m]: a show area is kilometres, not continents."""
 
 
 class CommandRequest(WowModel):
@@ -27,9 +32,66 @@ class CommandRequest(WowModel):
     )
 
 
+AnswerState = Literal["acked", "rejected", "failed", "no_answer"]
+_ANSWER_STATE: dict[AckResult, AnswerState] = {
+    AckResult.ACCEPTED: "acked",
+    AckResult.COMPLETED: "acked",
+    AckResult.REJECTED: "rejected",
+    AckResult.FAILED: "failed",
+}
+
+
+class VesselOutcome(WowModel):
+    """How one targeted vessel answered a command (its latest ack), or that it did not."""
+
+    vessel_id: VesselId
+    state: AnswerState
+    result: AckResult | None = None
+    reason: str | None = Field(default=None, max_length=500)
+
+
 class CommandRecord(WowModel):
     command: Command
     acks: list[Ack] = Field(default_factory=list)
+    targets: list[VesselId] = Field(
+        default_factory=list,
+        max_length=MAX_FLEET,
+        description="Who should answer: the vessel, or for a fleet command the vessels online when sent",
+    )
+    delivered: bool | None = Field(
+        default=None, description="The broker confirmed it took the command (None: not known yet)"
+    )
+
+    @property
+    def complete(self) -> bool:
+        """Every target has answered (with anything)."""
+        answered = {a.vessel_id for a in self.acks}
+        return bool(self.targets) and answered >= set(self.targets)
+
+    def vessel_outcomes(self) -> list[VesselOutcome]:
+        """One per target (and per other vessel that answered), from each vessel's latest ack."""
+        latest: dict[str, Ack] = {}
+        for ack in self.acks:
+            latest[ack.vessel_id] = ack
+        out = []
+        for vid in [*self.targets, *(v for v in latest if v not in self.targets)]:
+            last = latest.get(vid)
+            if last is None:
+                out.append(VesselOutcome(vessel_id=vid, state="no_answer"))
+                continue
+            state = _ANSWER_STATE[last.result]
+            out.append(VesselOutcome(vessel_id=vid, state=state, result=last.result, reason=last.reason))
+        return out
+
+
+class CommandReport(CommandRecord):
+    """A command, its acks and, per targeted vessel, how it answered: what POST /v1/commands returns."""
+
+    outcomes: list[VesselOutcome] = Field(default_factory=list, max_length=MAX_FLEET)
+
+    @classmethod
+    def of(cls, record: CommandRecord) -> CommandReport:
+        return cls(**dict(record), outcomes=record.vessel_outcomes())
 
 
 class AuditEntry(WowModel):
@@ -54,21 +116,24 @@ class Position(WowModel):
     id: str = Field(
         min_length=1, max_length=64, description="A vessel id, or a show slot (its show vessel id)"
     )
-    x_m: float = Field(description="East [m; local ENU]")
-    y_m: float = Field(description="North [m; local ENU]")
+    x_m: float = Field(ge=-MAX_COORD_M, le=MAX_COORD_M, description="East [m; local ENU]")
+    y_m: float = Field(ge=-MAX_COORD_M, le=MAX_COORD_M, description="North [m; local ENU]")
 
 
 class AssignRequest(WowModel):
-    """Which physical vessel flies which show slot: vessels where they are, slots at the show's first pose."""
+    """Which physical vessel flies which show slot: vessels where they are, slots at the show's first pose.
+    At most MAX_FLEET of each: the work is bounded by what a fleet can be."""
 
-    vessels: list[Position] = Field(min_length=1, max_length=5000)
-    slots: list[Position] = Field(min_length=1, max_length=5000)
+    vessels: list[Position] = Field(min_length=1, max_length=MAX_FLEET)
+    slots: list[Position] = Field(min_length=1, max_length=MAX_FLEET)
     method: Literal["greedy", "lsap", "capt"] = Field(
         default="greedy",
         description="greedy nearest first; lsap: least total distance; capt: least total squared distance, "
         "whose straight synchronised paths keep hulls apart (go_to_start)",
     )
-    tolerance_m: float = Field(default=5.0, gt=0, description="Farthest a vessel may be from its slot [m]")
+    tolerance_m: float = Field(
+        default=5.0, gt=0, le=2 * MAX_COORD_M, description="Farthest a vessel may be from its slot [m]"
+    )
 
 
 class Pairing(WowModel):
@@ -93,7 +158,7 @@ class UploadRequest(WowModel):
     content_hash: Sha256Hex
     pairs: list[Pairing] | None = Field(
         default=None,
-        max_length=5000,
+        max_length=MAX_FLEET,
         description="Vessel → slot (from /v1/assign); None assigns here, by ``method``",
     )
     method: Literal["capt", "identity"] = Field(

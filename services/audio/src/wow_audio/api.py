@@ -30,7 +30,7 @@ from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_rang
 from wow_audio.analysis.decode import AudioRejectedError
 from wow_audio.intake import check_file
 from wow_audio.service import AudioService
-from wow_audio.upload import UploadError, receive_upload
+from wow_audio.upload import UploadError, declared_too_large, receive_upload
 
 AudioId = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$", description="sha256 of the file")]
 router = APIRouter(prefix="/v1/audio", tags=["audio"], dependencies=[Depends(require_reader)])
@@ -45,6 +45,12 @@ def _svc(request: Request) -> AudioService:
 async def upload(request: Request, _who: Authorized) -> JSONResponse:
     """Upload a track (multipart/form-data, field `file`). The same bytes always get the same id."""
     svc = _svc(request)
+    limit = svc.settings.max_upload_bytes
+    if declared_too_large(request.headers.get("content-length"), limit):
+        detail = (
+            f"{request.headers['content-length']} bytes declared; the limit is {limit // (1024 * 1024)} MB"
+        )
+        raise ProblemError(413, "Upload refused", detail, slug="too-large")
     try:
         received = await receive_upload(
             request.stream(), request.headers.get("content-type"), svc.tmp_dir, svc.settings.max_upload_bytes

@@ -1,7 +1,8 @@
 """Receive a multipart upload as a stream: hash and count while writing, stop at the size limit.
 
-The Content-Length header is never trusted; bytes are counted as they arrive, and an over-size body is
-abandoned the moment it crosses the limit, its partial file removed.
+A declared Content-Length above the limit is refused before anything is read; a body without one (or
+lying) is counted as it arrives and abandoned the moment it crosses the limit, its partial file removed.
+Fields beside the file and part headers are bounded too.
 """
 
 from __future__ import annotations
@@ -20,6 +21,10 @@ if TYPE_CHECKING:
     from python_multipart.multipart import MultipartCallbacks
 
 ALLOWED_EXTENSIONS = {".wav", ".flac", ".ogg", ".oga", ".mp3"}
+FORM_SLACK_BYTES = 64 * 1024
+"""What a body may hold beside the file: boundaries, part headers and small fields [B]."""
+MAX_HEADER_BYTES = 8 * 1024
+"""Largest part header (name or value) [B]."""
 
 
 class UploadError(ValueError):
@@ -49,6 +54,7 @@ class _State:
     header_value: bytearray = field(default_factory=bytearray)
     headers: dict[str, bytes] = field(default_factory=dict)
     files: int = 0
+    other_bytes: int = 0
 
 
 def boundary_of(content_type: str | None) -> bytes:
@@ -105,6 +111,18 @@ def _discard(st: _State, path: Path) -> None:
         path.unlink(missing_ok=True)
 
 
+def _bounded(buf: bytearray, what: str) -> None:
+    if len(buf) > MAX_HEADER_BYTES:
+        raise UploadError(413, "too-large", f"a {what} is longer than {MAX_HEADER_BYTES} bytes")
+
+
+def declared_too_large(content_length: str | None, max_bytes: int) -> bool:
+    """A declared body that cannot fit the limit (with the form's slack): refused before a byte is read."""
+    return bool(
+        content_length and content_length.isdigit() and int(content_length) > max_bytes + FORM_SLACK_BYTES
+    )
+
+
 def _callbacks(st: _State, max_bytes: int) -> dict[str, object]:
     def on_part_begin() -> None:
         st.headers.clear()
@@ -112,9 +130,11 @@ def _callbacks(st: _State, max_bytes: int) -> dict[str, object]:
 
     def on_header_field(data: bytes, start: int, end: int) -> None:
         st.header_field += data[start:end]
+        _bounded(st.header_field, "part header name")
 
     def on_header_value(data: bytes, start: int, end: int) -> None:
         st.header_value += data[start:end]
+        _bounded(st.header_value, "part header value")
 
     def on_header_end() -> None:
         st.headers[bytes(st.header_field).lower().decode("latin-1")] = bytes(st.header_value)
@@ -132,6 +152,12 @@ def _callbacks(st: _State, max_bytes: int) -> dict[str, object]:
 
     def on_part_data(data: bytes, start: int, end: int) -> None:
         if not st.in_file:
+            # Other fields are not kept, but neither are they read without end.
+            st.other_bytes += end - start
+            if st.other_bytes > FORM_SLACK_BYTES:
+                raise UploadError(
+                    413, "too-large", f"form fields beside `file` exceed {FORM_SLACK_BYTES} bytes"
+                )
             return
         st.size += end - start
         if st.size > max_bytes:

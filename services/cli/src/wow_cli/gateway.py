@@ -42,7 +42,16 @@ class GatewaySettings(ServiceSettings):
     mqtt_url: str | None = None
     redis_url: str | None = None
     upstreams: dict[str, str] = Field(default_factory=dict, description="service name → base URL")
+    body_limits_mb: dict[str, int] = Field(
+        default_factory=dict, description="service name → largest request body it takes [MB]"
+    )
+    default_body_limit_mb: int = Field(
+        default=16, gt=0, description="For services not in body_limits_mb [MB]"
+    )
     web_dir: Path | None = None
+
+    def body_limit_bytes(self, service: str) -> int:
+        return self.body_limits_mb.get(service, self.default_body_limit_mb) * 1024 * 1024
 
     @field_validator("mqtt_url", "redis_url", mode="before")
     @classmethod
@@ -62,6 +71,10 @@ def _proxy_router(settings: GatewaySettings, client_holder: dict[str, httpx.Asyn
         base = settings.upstreams.get(service)
         if base is None:
             raise ProblemError(404, "Not Found", f"no service named {service!r}", slug="no-such-service")
+        limit = settings.body_limit_bytes(service)
+        declared = request.headers.get("content-length", "")
+        if declared.isdigit() and int(declared) > limit:
+            raise _too_large(service, limit)  # here, before a byte of the body is read or sent on
         headers = {k: v for k, v in request.headers.items() if k.lower() not in _HOP_BY_HOP}
         headers["x-forwarded-prefix"] = f"/api/{service}"
         upstream = client_holder["client"].build_request(
@@ -69,11 +82,19 @@ def _proxy_router(settings: GatewaySettings, client_holder: dict[str, httpx.Asyn
             f"{base}/{path}",
             params=request.query_params,
             headers=headers,
-            content=request.stream(),
+            content=_capped(request.stream(), limit),
         )
         try:
             resp = await client_holder["client"].send(upstream, stream=True)
+        except _BodyTooLargeError as exc:
+            raise ProblemError(413, "Payload Too Large", f"{service} takes at most {limit} bytes") from exc
         except httpx.TransportError as exc:
+            if isinstance(exc.__cause__, _BodyTooLargeError) or isinstance(
+                exc.__context__, _BodyTooLargeError
+            ):
+                raise ProblemError(
+                    413, "Payload Too Large", f"{service} takes at most {limit} bytes"
+                ) from exc
             raise ProblemError(
                 502, "Bad Gateway", f"{service} is unreachable: {exc}", slug="upstream"
             ) from exc
@@ -83,6 +104,24 @@ def _proxy_router(settings: GatewaySettings, client_holder: dict[str, httpx.Asyn
         )
 
     return router
+
+
+def _too_large(service: str, limit: int) -> ProblemError:
+    return ProblemError(413, "Payload Too Large", f"{service} takes request bodies of at most {limit} bytes")
+
+
+class _BodyTooLargeError(Exception):
+    """A streamed (chunked) request body crossed its service's limit."""
+
+
+async def _capped(chunks: AsyncIterator[bytes], limit: int) -> AsyncIterator[bytes]:
+    """The body as it arrives, cut off (and the upstream request aborted) once it passes limit bytes."""
+    seen = 0
+    async for chunk in chunks:
+        seen += len(chunk)
+        if seen > limit:
+            raise _BodyTooLargeError
+        yield chunk
 
 
 def _closer(resp: httpx.Response) -> BackgroundTask:

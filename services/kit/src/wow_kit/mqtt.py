@@ -247,6 +247,32 @@ class MqttClient:
             raise MqttPublishError(f"publish to {topic} failed: {paho.error_string(info.rc)}")
         self.metrics.mqtt_published.labels(spec.kind.value).inc()
 
+    async def publish_confirmed(
+        self, topic: str, message: BaseModel, *, timeout_s: float, expiry_s: int | None = None
+    ) -> bool:
+        """Publish (QoS ≥ 1) and wait up to timeout_s for the broker's acknowledgement (PUBACK). False when
+        it did not come: the broker is down or hung, and the message may still go out later, which is why
+        expiry_s (MQTT message expiry, counted from when the broker gets it) should bound its life."""
+        spec = spec_of(topic)
+        if not isinstance(message, spec.payload) or spec.qos < 1:
+            raise MqttPublishError(f"{topic}: confirmed publishing needs its payload at QoS 1 or 2")
+        props = expiry_properties(spec)
+        if expiry_s is not None:
+            props = Properties(PacketTypes.PUBLISH)  # type: ignore[no-untyped-call]
+            props.MessageExpiryInterval = max(1, int(expiry_s))
+        info = self._client.publish(
+            topic, message.model_dump_json(), qos=spec.qos, retain=spec.retain, properties=props
+        )
+        if info.rc not in (paho.MQTT_ERR_SUCCESS, paho.MQTT_ERR_NO_CONN):
+            raise MqttPublishError(f"publish to {topic} failed: {paho.error_string(info.rc)}")
+        self.metrics.mqtt_published.labels(spec.kind.value).inc()
+        deadline = self._monotonic() + timeout_s
+        while not info.is_published():
+            if self._monotonic() >= deadline:
+                return False
+            await asyncio.sleep(0.01)
+        return True
+
     def publish_raw(self, topic: str, payload: bytes, *, qos: int = 0, retain: bool = False) -> None:
         """For tests and tools that must send bytes the models would refuse."""
         self._client.publish(topic, payload, qos=qos, retain=retain)

@@ -6,9 +6,11 @@ import logging
 from collections.abc import Sequence
 from typing import Any
 
+import redis.exceptions
 from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
+from pydantic import ValidationError
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from wow_proto.rest import Problem, ProblemFieldError
 
@@ -101,6 +103,27 @@ def install_problem_handlers(app: FastAPI) -> None:
             instance=_instance(request),
         )
         return problem_response(problem, dict(exc.headers or {}))
+
+    @app.exception_handler(redis.exceptions.ConnectionError)
+    @app.exception_handler(redis.exceptions.TimeoutError)
+    async def _store_down(request: Request, exc: Exception) -> JSONResponse:
+        # Our own store being unreachable is not the client's fault, and not a crash either: retry later.
+        log.warning("redis unavailable: %s", exc, extra={"path": request.url.path})
+        problem = Problem(
+            title="Service Unavailable",
+            status=503,
+            detail="the service's store (Redis) is unreachable; try again shortly",
+            instance=_instance(request),
+        )
+        return problem_response(problem, {"Retry-After": "2"})
+
+    @app.exception_handler(ValidationError)
+    async def _derived_invalid(request: Request, exc: ValidationError) -> JSONResponse:
+        # A document built from the request (a command from a CommandRequest, say) that does not validate:
+        # the request asked for something impossible. Logged, because it may also be our bug.
+        log.warning("derived document invalid: %s", exc, extra={"path": request.url.path})
+        problem = validation_problem(exc.errors(), _instance(request))
+        return problem_response(problem)
 
     @app.exception_handler(Exception)
     async def _crash(request: Request, exc: Exception) -> JSONResponse:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Path, Query, Request
@@ -11,7 +12,7 @@ from wow_proto.operator import (
     Assignment,
     AssignRequest,
     AuditLog,
-    CommandRecord,
+    CommandReport,
     CommandRequest,
     PreflightReport,
     PreflightRequest,
@@ -50,33 +51,39 @@ def _jobs(request: Request) -> SimJobs:
     return jobs
 
 
-@router.post("/commands", status_code=202, response_model=CommandRecord)
+@router.post("/commands", status_code=202, response_model=CommandReport)
 async def send(
     req: CommandRequest,
     request: Request,
     who: Operator,
-    wait_s: Annotated[float, Query(ge=0, le=30, description="Wait this long for the first ack [s]")] = 0.0,
-) -> CommandRecord:
-    """Sign and send; with wait_s, answer once the vessel has acked (or the wait ran out)."""
+    wait_s: Annotated[
+        float, Query(ge=0, le=30, description="Wait this long for every targeted vessel to answer [s]")
+    ] = 0.0,
+) -> CommandReport:
+    """Sign and send. With wait_s, answer once every targeted vessel has acked (or the wait ran out); the
+    answer says, per vessel, acked / rejected (why) / failed / no answer. 503 when the broker does not take
+    the command."""
     desk = _desk(request)
     cmd = await desk.issue(req, who)
-    if wait_s > 0:
-        return await desk.wait_ack(cmd.nonce, wait_s)
-    return CommandRecord(command=cmd)
+    record = await desk.wait_ack(cmd.nonce, wait_s) if wait_s > 0 else await desk.record(cmd.nonce)
+    if record is None:
+        raise ProblemError(503, "Command record lost", "the command went out but its record is gone")
+    return CommandReport.of(record)
 
 
-@router.get("/commands/{nonce}", response_model=CommandRecord)
-async def get_command(nonce: NonceId, request: Request) -> CommandRecord:
+@router.get("/commands/{nonce}", response_model=CommandReport)
+async def get_command(nonce: NonceId, request: Request) -> CommandReport:
     record = await _desk(request).record(nonce)
     if record is None:
         raise ProblemError(404, "No such command", f"no command with nonce {nonce}")
-    return record
+    return CommandReport.of(record)
 
 
 @router.post("/assign", response_model=Assignment)
 async def assign_slots(req: AssignRequest) -> Assignment:
-    """Pair physical vessels with show slots (greedy nearest first within the tolerance, or LSAP)."""
-    return assign(req)
+    """Pair physical vessels with show slots (greedy nearest first within the tolerance, or LSAP). The
+    work runs on a thread: the event loop, and with it /healthz and every command, never waits on it."""
+    return await asyncio.to_thread(assign, req)
 
 
 @router.get("/audit", response_model=AuditLog)

@@ -38,16 +38,19 @@ def assign(req: AssignRequest) -> Assignment:
 
 
 def _greedy(d: np.ndarray, tolerance_m: float) -> list[tuple[int, int]]:
-    order = np.argsort(d, axis=None, kind="stable")
+    # Only pairs within the tolerance are candidates, and the walk ends once one side is used up.
+    flat = np.flatnonzero(d.ravel() <= tolerance_m)
+    order = flat[np.argsort(d.ravel()[flat], kind="stable")]
     free_v, free_s = np.ones(d.shape[0], bool), np.ones(d.shape[1], bool)
-    pairs = []
-    for flat in order:
-        i, j = divmod(int(flat), d.shape[1])
-        if d[i, j] > tolerance_m:
-            break
+    most = min(d.shape)
+    pairs: list[tuple[int, int]] = []
+    for k in order:
+        i, j = divmod(int(k), d.shape[1])
         if free_v[i] and free_s[j]:
             free_v[i] = free_s[j] = False
             pairs.append((i, j))
+            if len(pairs) == most:
+                break
     return pairs
 
 

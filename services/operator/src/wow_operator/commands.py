@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import math
 import secrets
-from collections.abc import AsyncIterator
+from collections.abc import AsyncIterator, Awaitable, Callable
 from datetime import UTC, datetime
 from typing import Any
 
@@ -26,6 +27,8 @@ from wow_proto.topics import TopicKind
 from wow_operator.settings import OperatorSettings
 
 RECORD_TTL_S = 7 * 24 * 3600
+CONFIRM_S = 2.0
+"""How long the broker has to acknowledge a command before the operator says it did not take it [s]."""
 _NEXT_SEQ_LUA = """
 local floor = tonumber(ARGV[1])
 local cur = tonumber(redis.call('GET', KEYS[1]) or '0')
@@ -40,15 +43,20 @@ class CommandDesk:
         self.ctx, self.settings = ctx, settings
         self.key = settings.signing_key.get_secret_value().encode()
         self._acked: dict[str, asyncio.Event] = {}
+        self.fleet_members: Callable[[], Awaitable[list[str]]] | None = None
+        """Who is online (set by the show flow, which reads telemetry); fleet commands target them."""
 
     def _k(self, *parts: str) -> str:
         return self.settings.redis_key(*parts)
 
     async def issue(self, req: CommandRequest, who: str) -> Command:
+        """Sign, record and send a command; 503 when the broker does not take it within CONFIRM_S (it
+        may still go out when the broker recovers: its expiry on GPS time, checked by every vessel, and
+        the MQTT message expiry keep it from running late)."""
         mqtt = self.ctx.mqtt
         if mqtt is None or not mqtt.connected:
             raise ProblemError(503, "Broker unreachable", "commands cannot be sent without the MQTT broker")
-        redis = self.ctx.require_redis()
+        self.ctx.require_redis()
         now = float(gps_from_unix(self.ctx.clock.wall_s()))
         target = CommandTarget.vessel(req.vessel_id) if req.vessel_id else CommandTarget.fleet()
         cmd = sign_command(
@@ -64,13 +72,44 @@ class CommandDesk:
             ),
             self.key,
         )
-        await redis.set(
-            self._k("cmd", cmd.nonce), CommandRecord(command=cmd).model_dump_json(), ex=RECORD_TTL_S
-        )
+        targets = [req.vessel_id] if req.vessel_id else await self._fleet_targets()
+        record = CommandRecord(command=cmd, targets=targets)
+        await self._store(record)
         await self._audit(who, "issued", cmd, None, None)
         topic = topics.cmd(req.vessel_id) if req.vessel_id else topics.fleet_cmd()
-        mqtt.publish(topic, cmd)
+        confirm_s = min(CONFIRM_S, req.lifetime_s)
+        delivered = await mqtt.publish_confirmed(
+            topic, cmd, timeout_s=confirm_s, expiry_s=math.ceil(req.lifetime_s)
+        )
+        await self._mark_delivered(cmd.nonce, delivered)
+        if not delivered:
+            await self._audit(who, "undelivered", cmd, None, f"broker silent for {confirm_s:.1f} s")
+            raise ProblemError(
+                503,
+                "Broker did not take the command",
+                f"no acknowledgement from the broker within {confirm_s:.1f} s; nothing is known to have "
+                f"reached a vessel. Vessels refuse it after {cmd.expires_at_gps_s:.3f} (GPS). "
+                f"GET /v1/commands/{cmd.nonce} shows what, if anything, answered.",
+            )
         return cmd
+
+    async def _fleet_targets(self) -> list[str]:
+        """The vessels a fleet command should hear from: those online now (empty when unknown)."""
+        if self.fleet_members is None:
+            return []
+        try:
+            return sorted(await self.fleet_members())
+        except ProblemError:
+            return []
+
+    async def _store(self, record: CommandRecord) -> None:
+        key = self._k("cmd", record.command.nonce)
+        await self.ctx.require_redis().set(key, record.model_dump_json(), ex=RECORD_TTL_S)
+
+    async def _mark_delivered(self, nonce: str, delivered: bool) -> None:
+        record = await self.record(nonce)
+        if record is not None:
+            await self._store(record.model_copy(update={"delivered": delivered}))
 
     async def _next_seq(self, now_gps_s: float) -> int:
         """One counter for every operator process: the next seq, never below GPS time in ms (next_seq),
@@ -89,7 +128,7 @@ class CommandDesk:
             return  # not ours (another operator, or long expired)
         record = CommandRecord.model_validate_json(raw)
         record = record.model_copy(update={"acks": [*record.acks, ack]})
-        await redis.set(self._k("cmd", ack.nonce), record.model_dump_json(), ex=RECORD_TTL_S)
+        await self._store(record)
         await self._audit(ack.vessel_id, "ack", record.command, ack.result.value, ack.reason)
         event = self._acked.get(ack.nonce)
         if event is not None:
@@ -100,8 +139,8 @@ class CommandDesk:
         return CommandRecord.model_validate_json(raw) if raw else None
 
     async def wait_ack(self, nonce: str, timeout_s: float) -> CommandRecord:
-        """Wait for the first ack of any kind."""
-        return await self.wait_final(nonce, timeout_s, accepted_is_final=True)
+        """Wait until every target has answered (anything), or time runs out."""
+        return await self._wait(nonce, timeout_s, lambda r: r.complete)
 
     async def wait_final(
         self, nonce: str, timeout_s: float, accepted_is_final: bool = False
@@ -113,6 +152,11 @@ class CommandDesk:
         final = {AckResult.COMPLETED, AckResult.REJECTED, AckResult.FAILED}
         if accepted_is_final:
             final.add(AckResult.ACCEPTED)
+        return await self._wait(nonce, timeout_s, lambda r: any(a.result in final for a in r.acks))
+
+    async def _wait(
+        self, nonce: str, timeout_s: float, done: Callable[[CommandRecord], bool]
+    ) -> CommandRecord:
         event = self._acked.setdefault(nonce, asyncio.Event())
         deadline = self.ctx.clock.monotonic_s() + timeout_s
         try:
@@ -122,7 +166,7 @@ class CommandDesk:
                 if record is None:
                     raise ProblemError(404, "No such command", f"no command with nonce {nonce}")
                 left = deadline - self.ctx.clock.monotonic_s()
-                if any(a.result in final for a in record.acks) or left <= 0:
+                if done(record) or left <= 0:
                     return record
                 with contextlib.suppress(TimeoutError):
                     await asyncio.wait_for(event.wait(), left)

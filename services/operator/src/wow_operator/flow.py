@@ -131,7 +131,8 @@ class ShowFlow:
         if len(here) < len(slots):
             raise ProblemError(409, "Too few vessels", f"{len(here)} vessels online for {len(slots)} slots")
         wanted = [Position(id=s, x_m=x, y_m=y) for s, (x, y) in slots.items()]
-        result = assign(AssignRequest(vessels=here, slots=wanted, method="capt", tolerance_m=1e6))
+        request = AssignRequest(vessels=here, slots=wanted, method="capt", tolerance_m=1e6)
+        result = await asyncio.to_thread(assign, request)  # off the loop: commands stay fast
         return [(p.vessel_id, p.slot_id) for p in result.pairs]
 
     # ---- to the start ------------------------------------------------------------------------------
@@ -249,6 +250,7 @@ def lifespan_hook(settings: OperatorSettings):  # type: ignore[no-untyped-def]
         async with httpx.AsyncClient(timeout=30) as client:
             shore = Shore(settings, client)
             ctx.extras["shore"] = shore
+            desk.fleet_members = shore.online_vessels
             ctx.extras["flow"] = ShowFlow(ctx, settings, desk, shore)
             yield
 

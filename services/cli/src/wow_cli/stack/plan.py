@@ -17,6 +17,9 @@ from wow_cli.stack.servers import ServerPlan, plan_broker, plan_redis, with_pass
 from wow_cli.stack.services import GATEWAY, SERVICES
 from wow_cli.stack.supervisor import ProcessSpec, always_ready, http_ready
 
+BODY_LIMITS_MB = {"audio": 201, "planner": 64, "showstore": 256, "telemetry": 1, "operator": 4}
+"""What the gateway lets through to each service [MB]: each service's own limit (audio: its 200 MB upload
+plus the form around it), so an oversize upload is refused at the gateway, before it is sent on."""
 SIM_TOKEN_HOLDERS = ("WOW_OPERATOR_", "WOW_SHOWSTORE_")
 """The SITL worker (in the operator) writes verdicts and the show store checks them: no one else holds it."""
 
@@ -192,6 +195,7 @@ def _gateway(
         p + "PORT": str(port),
         p + "HOST": opts.host,
         p + "UPSTREAMS": json.dumps(upstreams),
+        p + "BODY_LIMITS_MB": json.dumps(BODY_LIMITS_MB),
         p + "API_TOKEN": creds.api_token,
         p + "MQTT_URL": "",
         p + "REDIS_URL": "",

@@ -109,8 +109,8 @@ def write_broker_dir(
     bind: str | None = "127.0.0.1",
     persistence: bool = True,
 ) -> Path:
-    """Password files, ACLs and mosquitto.conf for the two listeners; owned by the broker's account.
-    Returns the config path."""
+    """Password files, ACLs and mosquitto.conf for the two listeners; owned by the broker's account (the
+    broker is started as it: see ProcessSpec.run_as). Returns the config path."""
     account = broker_account()
     home.mkdir(parents=True, exist_ok=True, mode=0o700)
     home.chmod(0o700)
@@ -127,7 +127,6 @@ def write_broker_dir(
             fleet=Listener(fleet_port, str(home / "passwd-fleet"), str(home / "acl-fleet"), bind),
             persistence_dir=str(home / "data") if persistence else None,
             log_file=None,
-            run_as=account,
         )
     )
     if account is not None:
@@ -171,7 +170,11 @@ def _mosquitto(
         fleet_port=fleet_port,
     )
     spec = ProcessSpec(
-        "mqtt", [binary, "-c", str(conf)], tcp_ready("127.0.0.1", port), log_path=workdir / "broker.log"
+        "mqtt",
+        [binary, "-c", str(conf)],
+        tcp_ready("127.0.0.1", port),
+        log_path=workdir / "broker.log",
+        run_as=broker_account(),  # started as that user, so no `user` line: it never held root
     )
     return ServerPlan(
         spec,

@@ -84,6 +84,9 @@ class ProcessSpec:
     ready: ReadyCheck
     env: dict[str, str] = field(default_factory=dict)
     log_path: Path | None = None
+    run_as: str | None = None
+    """An unprivileged account to start the child as (when we are root): it is that user from its first
+    instruction, and still dies with us (a process that drops privileges itself loses PR_SET_PDEATHSIG)."""
 
 
 class StartError(RuntimeError):
@@ -119,16 +122,17 @@ class Supervisor:
     def _launch(self, spec: ProcessSpec) -> subprocess.Popen[bytes]:
         env = {**os.environ, **spec.env}
         if spec.log_path is None:
-            return self._spawn(spec.argv, env, subprocess.DEVNULL)
+            return self._spawn(spec.argv, env, subprocess.DEVNULL, spec.run_as)
         spec.log_path.parent.mkdir(parents=True, exist_ok=True)
         # Logs may hold what a process printed about its peers: readable by the stack's owner only.
         fd = os.open(spec.log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
         os.fchmod(fd, 0o600)
         with os.fdopen(fd, "ab") as out:
-            return self._spawn(spec.argv, env, out)
+            return self._spawn(spec.argv, env, out, spec.run_as)
 
     @staticmethod
-    def _spawn(argv: list[str], env: dict[str, str], out: Any) -> subprocess.Popen[bytes]:
+    def _spawn(argv: list[str], env: dict[str, str], out: Any, run_as: str | None) -> subprocess.Popen[bytes]:
+        # The child switches user before preexec_fn runs, so the death signal it sets there survives.
         return subprocess.Popen(
             argv,
             env=env,
@@ -137,6 +141,9 @@ class Supervisor:
             stdin=subprocess.DEVNULL,
             start_new_session=True,
             preexec_fn=_die_with_parent,  # noqa: PLW1509 - prctl only; the supervisor starts no threads
+            user=run_as,
+            group=_group_of(run_as),
+            extra_groups=[] if run_as else None,
         )
 
     def wait_ready(
@@ -208,6 +215,12 @@ class Supervisor:
         for proc in procs.values():
             _signal_group(proc, signal.SIGKILL)  # stragglers in the group, e.g. a service's worker
         self.children.clear()
+
+
+def _group_of(user: str | None) -> int | None:
+    import pwd
+
+    return pwd.getpwnam(user).pw_gid if user else None
 
 
 def _waiting(pending: list[ProcessSpec], reasons: dict[str, str]) -> str:
