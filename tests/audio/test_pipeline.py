@@ -123,3 +123,29 @@ def test_band_ranges() -> None:
     for args in (("nope", None, None), (None, 300.0, 100.0), (None, 30_000.0, 31_000.0), (None, None, 10.0)):
         with pytest.raises(BandError):
             band_range(args[0], args[1], args[2], 24_000)
+
+
+def _ogg(path: Path, seconds: float, sr: int = 44_100) -> Path:
+    t = np.arange(int(sr * seconds)) / sr
+    y = (0.3 * np.sin(2 * np.pi * 440 * t) * (1 + np.sin(t))).astype(np.float32)
+    with sf.SoundFile(str(path), "w", sr, 1, format="OGG") as fh:
+        for i in range(0, len(y), 4096):  # libsndfile's Vorbis encoder wants small writes
+            fh.write(y[i : i + 4096])
+    return path
+
+
+def test_a_cut_short_ogg_is_refused_saying_what_was_decodable(tmp_path: Path) -> None:
+    """The finding: the first third of an OGG file was analysed and compiled with no warning. libsndfile
+    decodes such a file happily; only its missing end-of-stream page says it was cut."""
+    from wow_audio.intake import check_file, ogg_has_end_of_stream
+
+    whole = _ogg(tmp_path / "whole.ogg", 40.0)
+    assert ogg_has_end_of_stream(whole)
+    assert check_file(whole, 600).duration_s == pytest.approx(40.0, abs=0.05)
+    raw = whole.read_bytes()
+    for fraction in (1 / 3, 1 / 2, 0.9):
+        cut = tmp_path / f"cut-{fraction:.2f}.ogg"
+        cut.write_bytes(raw[: int(len(raw) * fraction)])
+        with pytest.raises(AudioRejectedError) as err:
+            check_file(cut, 600)
+        assert err.value.reason == "truncated" and "decodable" in str(err.value), fraction

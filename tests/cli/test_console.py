@@ -16,7 +16,7 @@ from wow_proto.commands import AbortArgs, LightsOffArgs
 from wow_proto.events import AlertFlag
 from wow_proto.examples import telemetry
 from wow_proto.fleet import Deviation, FleetView, ShowScore, VesselView
-from wow_proto.operator import CommandRecord, CommandRequest
+from wow_proto.operator import CommandReport, CommandRequest
 
 
 def test_lines_become_command_requests() -> None:
@@ -106,7 +106,9 @@ def test_scripted_send_goes_through_the_operator(
         ]
         done = subprocess.run(args, capture_output=True, text=True, timeout=60, check=False)
         assert done.returncode == 0, done.stderr
-        assert CommandRecord.model_validate_json(done.stdout).command.seq == 1
+        report = CommandReport.model_validate_json(done.stdout)
+        assert report.command.seq >= int(report.command.issued_at_gps_s * 1000)  # numbered in GPS ms
+        assert [(o.vessel_id, o.state) for o in report.outcomes] == [("vessel-09", "no_answer")]
         unconfirmed = subprocess.run(
             [a for a in args if a != "--yes"], capture_output=True, text=True, timeout=60, check=False
         )
@@ -115,7 +117,8 @@ def test_scripted_send_goes_through_the_operator(
             [*args[:-1], "self-destruct vessel-09"], capture_output=True, text=True, timeout=60, check=False
         )
         assert bad.returncode == 2 and "commands:" in bad.stderr
-        audit = httpx.get(f"http://127.0.0.1:{port}/v1/audit").json()["entries"]
+        token = {"Authorization": "Bearer test-token-123"}
+        audit = httpx.get(f"http://127.0.0.1:{port}/v1/audit", headers=token).json()["entries"]
         assert audit[0]["kind"] == "lights_off" and audit[0]["target"] == "vessel-09"
     finally:
         proc.terminate()

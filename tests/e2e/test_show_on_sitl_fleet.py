@@ -9,6 +9,9 @@ back), one is darkened by the operator, and then the whole fleet is aborted.
 
 from __future__ import annotations
 
+import json
+import os
+import signal
 import subprocess
 import sys
 import time
@@ -23,7 +26,7 @@ from wow_cli.stack.info import read_stack
 from wow_proto.events import AlertFlag
 from wow_proto.fleet import AlertLog, FleetView, RunReport, VesselView
 from wow_proto.operator import (
-    CommandRecord,
+    CommandReport,
     PreflightReport,
     SimJob,
     StartReport,
@@ -33,6 +36,8 @@ from wow_proto.operator import (
 from wow_proto.telemetry import VesselFault, VesselMode
 from wow_proto.timebase import gps_from_unix
 
+from tests.support.campaign import figure
+from tests.support.projects import project
 from tests.support.stack import wow_up
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
@@ -79,7 +84,9 @@ def console(data: Path, line: str, model: type[M], timeout_s: float = 300) -> M:
 def telemetry(data: Path, path: str, model: type[M]) -> M:
     found = read_stack(data)
     assert found is not None
-    return model.model_validate_json(httpx.get(f"{found[0].urls['telemetry']}{path}", timeout=10).content)
+    viewer = {"Authorization": f"Bearer {found[1].viewer_token}"}  # reads need a token; a viewer's will do
+    resp = httpx.get(f"{found[0].urls['telemetry']}{path}", timeout=10, headers=viewer)
+    return model.model_validate_json(resp.content)
 
 
 def until(what: str, check: Callable[[], bool], timeout_s: float, every_s: float = 0.1) -> float:
@@ -149,8 +156,9 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     )
 
     # The operator darkens one vessel.
-    record = console(data, f"lights-off {dark}", CommandRecord)
-    assert record.acks and record.acks[-1].result.value == "completed"
+    record = console(data, f"lights-off {dark}", CommandReport)
+    assert [(o.vessel_id, o.state) for o in record.outcomes] == [(dark, "acked")]
+    assert record.acks[-1].result.value == "completed"
     until("the darkened vessel dark", lambda: _dark(view(data, dark)), 5)
 
     until(
@@ -164,8 +172,12 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     assert back.telemetry.seq > seq_before + 550  # it kept running (and counting) through the blackout
     assert back.deviation is not None and back.deviation.position_m < 0.5  # and it kept performing
 
-    # Abort, for the whole fleet.
-    console(data, "abort all", CommandRecord)
+    # kill -9 of every part of the shore, and of one boat's agent, while the show runs.
+    _kill_everything_once(data, victim="vessel-07")
+
+    # Abort, for the whole fleet: every boat answers for itself.
+    aborted = console(data, "abort all", CommandReport)
+    assert {o.vessel_id for o in aborted.outcomes} == set(slot_of)
     until(
         "every vessel aborted",
         lambda: all(
@@ -183,6 +195,108 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     raised = {(r.alert.vessel_id, r.alert.flag) for r in report.flags_raised}
     assert {(skewed, AlertFlag.STALE_CLOCK), (cut, AlertFlag.STALE_TELEMETRY)} <= raised
     print(report.model_dump_json(indent=2))  # the run's report, in the CI log
+
+
+KILLED = ("redis", "mqtt", "audio", "planner", "showstore", "telemetry", "operator")
+
+
+def _pid_of(data: Path, pattern: str) -> int:
+    """The `wow up` child whose command line contains pattern."""
+    parent = json.loads((data / "stack.json").read_text())["pid"]
+    for entry in Path("/proc").iterdir():
+        if not entry.name.isdigit():
+            continue
+        try:
+            ppid = int((entry / "stat").read_text().rsplit(")", 1)[1].split()[1])
+            line = (entry / "cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            continue
+        if ppid == parent and pattern in line:
+            return int(entry.name)
+    raise AssertionError(f"no child of wow up matches {pattern!r}")
+
+
+def _patterns() -> dict[str, str]:
+    return {"redis": "redis-server", "mqtt": "mosquitto", **{n: f"-m wow_{n}" for n in KILLED[2:]}}
+
+
+def _stack_ready(data: Path) -> bool:
+    found = read_stack(data)
+    assert found is not None
+    urls = found[0].urls
+    try:
+        return all(httpx.get(f"{urls[name]}/readyz", timeout=2).status_code == 200 for name in KILLED[2:])
+    except httpx.HTTPError:
+        return False
+
+
+def _acknowledged_projects(data: Path, n: int) -> list[str]:
+    found = read_stack(data)
+    assert found is not None
+    info, creds = found
+    urls = info.urls
+    auth = {"Authorization": f"Bearer {creds.author_token}"}
+    ids = []
+    for i in range(n):
+        doc = project(2, 10.0).model_dump(mode="json") | {"name": f"kept {i}"}
+        resp = httpx.post(f"{urls['showstore']}/v1/projects", json=doc, headers=auth, timeout=10)
+        if resp.status_code == 201:
+            ids.append(doc["id"])
+    return ids
+
+
+def _kill_everything_once(data: Path, victim: str) -> None:
+    """kill -9 each shore process in turn, and one vessel agent: the stack comes back each time, every
+    acknowledged write is still there, the other boats keep flying and no command ran twice."""
+    found = read_stack(data)
+    assert found is not None
+    info, creds = found
+    urls = info.urls
+    written = _acknowledged_projects(data, 20)
+    assert len(written) == 20
+    killed = 0
+    for name, pattern in _patterns().items():
+        os.kill(_pid_of(data, pattern), signal.SIGKILL)
+        killed += 1
+        time.sleep(0.5)
+        until(f"the stack back after {name} was killed", lambda: _stack_ready(data), 90, every_s=0.5)
+        written += _acknowledged_projects(data, 3)
+    os.kill(_pid_of(data, f"vessels/{victim}/agent.toml"), signal.SIGKILL)
+    killed += 1
+    until(
+        f"{victim} back online",
+        lambda: view(data, victim).status is not None and _fresh(view(data, victim)),
+        90,
+        every_s=0.5,
+    )
+    auth = {"Authorization": f"Bearer {creds.viewer_token}"}
+    lost = [
+        p
+        for p in written
+        if httpx.get(f"{urls['showstore']}/v1/projects/{p}", headers=auth, timeout=10).status_code != 200
+    ]
+    fleet = telemetry(data, "/v1/fleet", FleetView)
+    flying = [
+        v.vessel_id
+        for v in fleet.vessels
+        if v.telemetry is not None and v.telemetry.mode is VesselMode.RUNNING
+    ]
+    audit = httpx.get(f"{urls['operator']}/v1/audit?limit=10000", headers=auth, timeout=10).json()["entries"]
+    done: dict[tuple[str, str], int] = {}
+    for e in audit:
+        if e["event"] == "ack" and e["result"] == "completed":
+            key = (e["who"], e["nonce"])
+            done[key] = done.get(key, 0) + 1
+    twice = [k for k, n in done.items() if n > 1]
+    figure("kill -9 during a show (processes)", killed, 0)
+    figure("acknowledged writes across the kills", len(written), len(lost))
+    figure("commands completed once", len(done), len(twice))
+    assert not lost and not twice
+    assert len(flying) >= VESSELS - 1, flying  # only the killed agent left the show
+
+
+def _fresh(v: VesselView) -> bool:
+    return v.last_seen_gps_s is not None and _gps_now() - v.last_seen_gps_s < 2.0
 
 
 def _gps_now() -> float:

@@ -100,7 +100,9 @@ def saved_project(page: Page) -> dict[str, Any]:
     pid = doc(page)["id"]
     base = page.url.split("#")[0]
     page.wait_for_function("document.querySelector('[data-testid=save-state]').textContent === 'saved'")
-    return dict(httpx.get(f"{base}api/showstore/v1/projects/{pid}").json())
+    token = js(page, "localStorage.getItem('wow.apiToken')")  # the token the Studio signed in with
+    resp = httpx.get(f"{base}api/showstore/v1/projects/{pid}", headers={"Authorization": f"Bearer {token}"})
+    return dict(resp.json())
 
 
 def test_1_create_a_project_upload_audio_and_draw_the_area(page: Page, tmp_path_factory: Any) -> None:

@@ -23,23 +23,34 @@ class Msg:
 class TestClient:
     __test__ = False  # not a pytest class
 
-    def __init__(self, url: str, *, will: tuple[str, bytes] | None = None) -> None:
+    def __init__(
+        self,
+        url: str,
+        *,
+        will: tuple[str, bytes] | None = None,
+        client_id: str | None = None,
+        clean_start: bool = True,
+    ) -> None:
         addr = BrokerAddress.parse(url)
         self.messages: queue.Queue[Msg] = queue.Queue()
         self._connected = threading.Event()
+        self.disconnected = threading.Event()
         self.connect_reason: Any = None
         self.client = paho.Client(
-            CallbackAPIVersion.VERSION2, client_id=f"t-{uuid.uuid4().hex[:8]}", protocol=paho.MQTTv5
+            CallbackAPIVersion.VERSION2,
+            client_id=client_id or f"t-{uuid.uuid4().hex[:8]}",
+            protocol=paho.MQTTv5,
         )
         if addr.username:
             self.client.username_pw_set(addr.username, addr.password)
         if will:
             self.client.will_set(will[0], will[1], qos=1, retain=True)
         self.client.on_connect = self._on_connect
+        self.client.on_disconnect = lambda *_a: self.disconnected.set()
         self.client.on_message = lambda _c, _u, m: self.messages.put(
             Msg(m.topic, bytes(m.payload), bool(m.retain))
         )
-        self.client.connect(addr.host, addr.port, keepalive=5)
+        self.client.connect(addr.host, addr.port, keepalive=5, clean_start=clean_start)
         self.client.loop_start()
         if not self._connected.wait(5):
             raise TimeoutError("test client did not connect")

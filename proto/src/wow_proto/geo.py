@@ -15,9 +15,14 @@ class GeoPoint(WowModel):
     alt_m: float = Field(default=0.0, description="Height above the ellipsoid [m]")
 
 
+LOCAL_EXTENT_M = 1.0e5
+"""Farthest a point of the local ENU frame may be from its origin [m]: a show area is kilometres across,
+and the frame is flat only that far anyway."""
+
+
 class Point2(WowModel):
-    x_m: float = Field(description="East coordinate [m; local ENU]")
-    y_m: float = Field(description="North coordinate [m; local ENU]")
+    x_m: float = Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="East coordinate [m; local ENU]")
+    y_m: float = Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="North coordinate [m; local ENU]")
 
 
 class Polygon(WowModel):

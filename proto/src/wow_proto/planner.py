@@ -147,12 +147,22 @@ class ValidateRequest(WowModel):
     analysis: AudioAnalysis | None = None
 
 
+MAX_PREVIEW_SAMPLES = 1_000_000
+"""Largest vessels × samples one formation or transition preview may ask for [1]: a bounded answer."""
+
+
 class FormationPreviewRequest(WowModel):
     params: MotionParams
     vessel_count: int = Field(ge=1, le=2000, description="Number of vessels [1]")
     t_s: list[float] = Field(
         default_factory=lambda: [0.0], min_length=1, max_length=10_000, description="Clip-relative times [s]"
     )
+
+    @model_validator(mode="after")
+    def _bounded(self) -> FormationPreviewRequest:
+        if self.vessel_count * len(self.t_s) > MAX_PREVIEW_SAMPLES:
+            raise ValueError(f"vessel_count × len(t_s) must be at most {MAX_PREVIEW_SAMPLES}")
+        return self
 
 
 class FormationPreview(WowModel):
@@ -169,6 +179,13 @@ class TransitionPreviewRequest(WowModel):
     fleet: FleetConfig
     duration_s: float = Field(gt=0, le=600, description="Transition length [s]")
     rate_hz: float = Field(default=10.0, gt=0, le=25, description="Output rate [Hz]")
+
+    @model_validator(mode="after")
+    def _bounded(self) -> TransitionPreviewRequest:
+        samples = self.fleet.vessel_count * (self.duration_s + 2.0) * self.rate_hz
+        if samples > MAX_PREVIEW_SAMPLES:
+            raise ValueError(f"vessels × (duration_s + 2) × rate_hz must be at most {MAX_PREVIEW_SAMPLES}")
+        return self
 
 
 class TransitionPreview(WowModel):

@@ -81,9 +81,23 @@ def encode_show(show: ShowFile) -> bytes:
     return gzip.compress(show.to_json_bytes(), compresslevel=6, mtime=0)
 
 
+GZIP_HEAD = bytes.fromhex("1f8b08000000000000")
+"""What encode_show's gzip header starts with: magic, deflate, no flags (no name, comment or extra field),
+mtime 0, XFL 0 (level 6). Then one OS byte: 3 (Unix) or 255 (unknown), by Python version."""
+GZIP_OS = frozenset({0x03, 0xFF})
+
+
+def _canonical_container(raw: bytes) -> bool:
+    """A show file is exactly what encode_show writes around its JSON: a header with anything else in it
+    (a timestamp, a name, flags) is not one of ours, even where the JSON inside is intact."""
+    return raw[: len(GZIP_HEAD)] == GZIP_HEAD and len(raw) > len(GZIP_HEAD) and raw[len(GZIP_HEAD)] in GZIP_OS
+
+
 def decode_show(raw: bytes, *, verify: bool = True) -> ShowFile:
     """Parse a show file; raise ShowIntegrityError when it is corrupt or its hash does not match."""
-    inflater = zlib.decompressobj(wbits=31)  # 31: gzip container
+    if verify and not _canonical_container(raw):
+        raise ShowIntegrityError("not a show file: its gzip header is not the canonical one")
+    inflater = zlib.decompressobj(wbits=31)  # 31: gzip container (CRC-32 and length checked at the end)
     try:
         body = inflater.decompress(raw, MAX_SHOW_BYTES + 1)
     except zlib.error as exc:
@@ -92,6 +106,8 @@ def decode_show(raw: bytes, *, verify: bool = True) -> ShowFile:
         raise ShowIntegrityError("show file inflates beyond the size limit")
     if not inflater.eof:
         raise ShowIntegrityError("truncated show file")
+    if inflater.unused_data:
+        raise ShowIntegrityError("bytes after the end of the show file")
     try:
         show = ShowFile.model_validate_json(body)
     except ValueError as exc:

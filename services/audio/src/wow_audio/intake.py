@@ -44,6 +44,39 @@ def check_file(path: Path, max_duration_s: float) -> Checked:
         raise AudioRejectedError("truncated", f"the audio data is damaged or cut short: {exc}") from exc
     if frames == 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
+    _refuse_cut_short(path, info.format, frames, int(info.frames), float(info.samplerate))
     if peak < SILENCE_PEAK:
         raise AudioRejectedError("silent", "the track is silent (peak below −60 dBFS)")
     return Checked(info.format, int(info.samplerate), int(info.channels), frames / info.samplerate)
+
+
+CUT_SHORT_TOLERANCE = 0.001
+"""Decoded frames may fall this fraction short of the header's count (codec padding) [1]."""
+OGG_TAIL_BYTES = 1 << 16
+"""How much of an Ogg file's end holds its last page header (a page is at most ~64 kB) [B]."""
+
+
+def _refuse_cut_short(path: Path, fmt: str, decoded: int, declared: int, rate_hz: float) -> None:
+    """A file whose decode ends before its own header says, or an Ogg stream with no end-of-stream page,
+    was cut short (an interrupted copy or upload): refused, saying how much of it was decodable."""
+    have = f"{decoded / rate_hz:.1f} s decodable"
+    if declared > 0 and decoded < declared * (1.0 - CUT_SHORT_TOLERANCE):
+        raise AudioRejectedError(
+            "truncated", f"the file is cut short: {have} of the {declared / rate_hz:.1f} s it declares"
+        )
+    if fmt == "OGG" and not ogg_has_end_of_stream(path):
+        raise AudioRejectedError(
+            "truncated", f"the Ogg stream has no end-of-stream page (cut short?); {have}"
+        )
+
+
+def ogg_has_end_of_stream(path: Path) -> bool:
+    """Whether the file's last Ogg page carries the end-of-stream flag (RFC 3533, header_type bit 0x04)."""
+    with path.open("rb") as fh:
+        fh.seek(0, 2)
+        size = fh.tell()
+        fh.seek(max(0, size - OGG_TAIL_BYTES))
+        tail = fh.read()
+    at = tail.rfind(b"OggS")
+    # capture pattern (4), version (1), header_type (1): a complete final page has EOS set.
+    return at >= 0 and at + 5 < len(tail) and tail[at + 4] == 0 and bool(tail[at + 5] & 0x04)

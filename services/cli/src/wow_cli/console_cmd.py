@@ -24,7 +24,7 @@ from pydantic import BaseModel, TypeAdapter
 from wow_proto.commands import CommandArgs
 from wow_proto.fleet import FleetView, RunReport
 from wow_proto.operator import (
-    CommandRecord,
+    CommandReport,
     CommandRequest,
     PreflightReport,
     PreflightRequest,
@@ -142,7 +142,7 @@ class Desk:
     def run(self, line: Line) -> BaseModel:
         if line.verb in COMMANDS:
             return self._call(
-                "POST", f"{self.op}/v1/commands", CommandRecord, command_request(line), wait_s=self.wait_s
+                "POST", f"{self.op}/v1/commands", CommandReport, command_request(line), wait_s=self.wait_s
             )
         return _FLOW[line.verb](self, line)
 

@@ -95,6 +95,12 @@ Authorized = Author
 """Kept for routes that any writer may call (author or operator)."""
 
 
+def service_auth(settings: object) -> dict[str, str]:
+    """The header one shore service calls another with: the operator role's token, which it holds."""
+    token = settings.api_token.get_secret_value()  # type: ignore[attr-defined]
+    return {"Authorization": f"Bearer {token}"}
+
+
 # ---- capability links ------------------------------------------------------------------------------------
 
 

@@ -10,7 +10,7 @@ from typing import TypeVar
 
 import httpx
 from pydantic import BaseModel
-from wow_kit.auth import CAP_PARAM, link_key, mint_capability
+from wow_kit.auth import CAP_PARAM, link_key, mint_capability, service_auth
 from wow_kit.problems import ProblemError
 from wow_proto.fleet import ActiveShow, FleetView
 from wow_proto.project import Project
@@ -28,8 +28,7 @@ class Shore:
         self.settings, self.client = settings, client
         self.showstore = settings.showstore_url.rstrip("/")
         self.telemetry = settings.telemetry_url.rstrip("/")
-        token = settings.api_token.get_secret_value()
-        self._auth = {"Authorization": f"Bearer {token}"}
+        self._auth = service_auth(settings)
 
     def show_url_for_vessels(self, content_hash: str, now_unix_s: float) -> str:
         """The show file's URL with a capability for it alone, valid VESSEL_LINK_S: a boat holds no API

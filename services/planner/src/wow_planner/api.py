@@ -30,9 +30,10 @@ from wow_proto.rest import JobStatus, ValidationReport
 
 from wow_planner.compile.audio import AudioContext, AudioFeatureError
 from wow_planner.compile.compiler import Rendered
-from wow_planner.compile.motion import plan_motion
+from wow_planner.compile.motion import UnplayableProjectError, plan_motion
 from wow_planner.motion.formation import sample_formation
 from wow_planner.motion.limits import limits_for
+from wow_planner.motion.shapes import ShapeError
 from wow_planner.motion.trajectory import Trajectory
 from wow_planner.motion.validate import validate
 from wow_planner.preview import EmptyWindowError, Window, as_lists, as_packed, pack, sample_window
@@ -53,8 +54,8 @@ def _svc(request: Request) -> PlannerService:
 async def compile_show(req: CompileRequest, request: Request, _who: Authorized) -> JobStatus:
     """Queue a compile; poll GET /v1/jobs/{id} (progress also goes out on MQTT)."""
     svc = _svc(request)
-    if req.project_id is not None:  # fail now, not in the worker, when the store has no such project
-        await svc.project_for(req)
+    project = await svc.project_for(req)  # fail now, not in the worker: no such project, or too large
+    _bounded(svc, project)
     status = await svc.queue.submit(req.model_dump_json().encode())
     svc.event(status.job_id, JobState.QUEUED, 0.0, "queued")
     return status
@@ -90,12 +91,27 @@ async def show_file(content_hash: ShowHash, request: Request) -> FileResponse:
     return FileResponse(path, media_type=SHOW_MEDIA, filename=f"{content_hash[:12]}.wowshow")
 
 
+def _bounded(svc: PlannerService, project: Project) -> None:
+    """Refuse a project whose render would not fit this planner, before any of it is computed."""
+    size = project.fleet.vessel_count * project.duration_s
+    limit = svc.settings.max_vessel_seconds
+    if size > limit:
+        detail = (
+            f"{project.fleet.vessel_count} vessels × {project.duration_s:.0f} s = {size:.0f} vessel-seconds; "
+            f"this planner renders at most {limit:.0f}"
+        )
+        raise ProblemError(413, "Project too large to render", detail, slug="too-large")
+
+
 async def _rendered(svc: PlannerService, project: Project, req: PreviewRequest | ValidateRequest) -> Rendered:
+    _bounded(svc, project)
     try:
         audio = await svc.audio_for(project, req.analysis)
         return await asyncio.to_thread(svc.render, project, audio)
     except AudioFeatureError as exc:
         raise ProblemError(422, "Audio feature missing", str(exc), slug="audio-feature") from exc
+    except (UnplayableProjectError, ShapeError) as exc:
+        raise ProblemError(422, "Project cannot be flown", str(exc), slug="unplayable") from exc
 
 
 @router.post("/preview", response_model=PreviewResponse)
@@ -146,7 +162,10 @@ async def validate_project(req: ValidateRequest, request: Request) -> Validation
 
 @router.post("/preview/formation", response_model=FormationPreview)
 async def preview_formation(req: FormationPreviewRequest) -> FormationPreview:
-    f = sample_formation(req.params, req.vessel_count, np.asarray(req.t_s))
+    try:
+        f = await asyncio.to_thread(sample_formation, req.params, req.vessel_count, np.asarray(req.t_s))
+    except ShapeError as exc:
+        raise ProblemError(422, "Shape cannot be drawn", str(exc), slug="shape") from exc
     return FormationPreview(
         t_s=req.t_s,
         x_m=np.round(f.pos_m[..., 0], 4).tolist(),
@@ -181,7 +200,10 @@ async def preview_transition(req: TransitionPreviewRequest) -> TransitionPreview
         }
     )
     t = np.arange(0.0, 2 * hold + d + 1e-9, 1.0 / req.rate_hz)
-    plan = plan_motion(clips, [trans], req.fleet, t, AudioContext.silence())
+    try:
+        plan = await asyncio.to_thread(plan_motion, clips, [trans], req.fleet, t, AudioContext.silence())
+    except (UnplayableProjectError, ShapeError) as exc:
+        raise ProblemError(422, "Transition cannot be flown", str(exc), slug="unplayable") from exc
     report = validate(
         Trajectory(t, plan.pos_m, plan.heading_rad), limits_for(req.fleet), vessel_ids(req.fleet.vessel_count)
     )

@@ -20,6 +20,7 @@ from collections.abc import AsyncIterator
 from pathlib import Path
 
 import httpx
+from wow_kit.auth import service_auth
 from wow_kit.context import ServiceContext
 from wow_kit.problems import ProblemError
 from wow_proto.audio import AudioAnalysis
@@ -71,7 +72,7 @@ class PlannerService:
         if hit is not None:
             return hit
         url = f"{self.settings.audio_url.rstrip('/')}/v1/audio/{audio_id}/analysis"
-        headers = {"Authorization": f"Bearer {self.settings.api_token.get_secret_value()}"}
+        headers = service_auth(self.settings)
         try:
             async with httpx.AsyncClient(timeout=30) as client:
                 resp = await client.get(url, headers=headers)
@@ -104,7 +105,7 @@ class PlannerService:
         return Project.model_validate_json(resp.content), revision
 
     async def _showstore(self, method: str, url: str, body: bytes | None = None) -> httpx.Response:
-        headers = {"Authorization": f"Bearer {self.settings.api_token.get_secret_value()}"}
+        headers = service_auth(self.settings)
         if body is not None:
             headers["Content-Type"] = "application/json"
         try:

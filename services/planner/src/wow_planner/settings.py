@@ -23,3 +23,9 @@ class PlannerSettings(ServiceSettings):
         default=96, ge=1, description="Packed previews kept as bases for the Studio's patches [MB]"
     )
     max_body_mb: int = Field(default=64, gt=0, description="Largest request body accepted [MB]")
+    max_vessel_seconds: float = Field(
+        default=150_000.0,
+        gt=0,
+        description="Largest show one render may be, vessels × duration [vessel·s]: a render holds ~9 kB "
+        "per vessel-second, so this bounds one request near 1.4 GB (200 boats × 12.5 min, 24 × 104 min)",
+    )

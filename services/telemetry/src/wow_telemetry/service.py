@@ -25,6 +25,7 @@ from collections.abc import AsyncIterator
 from typing import Any
 
 import httpx
+from wow_kit.auth import service_auth
 from wow_kit.context import ServiceContext
 from wow_kit.mqtt import Parsed
 from wow_kit.problems import ProblemError
@@ -215,11 +216,15 @@ class TelemetryService:
         url = f"{self.settings.showstore_url.rstrip('/')}/v1/shows/{content_hash}/file"
         try:
             async with httpx.AsyncClient(timeout=30) as client:
-                resp = await client.get(url)
+                resp = await client.get(url, headers=service_auth(self.settings))
         except httpx.HTTPError as exc:
             raise ProblemError(503, "Show store unreachable", f"{url}: {exc}") from exc
-        if resp.status_code != 200:
+        if resp.status_code == 404:
             raise ProblemError(404, "No such show", f"the show store has no show {content_hash}")
+        if resp.status_code != 200:
+            raise ProblemError(
+                502, "Show store failed", f"{url} answered {resp.status_code}: {resp.text[:200]}"
+            )
         return await asyncio.to_thread(Show.from_bytes, resp.content)
 
     # ---- REST helpers ------------------------------------------------------------------------------

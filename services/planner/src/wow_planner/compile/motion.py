@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 from wow_proto.clips import FeatureSource, MotionModulator, TransitionParams
+from wow_proto.geo import LOCAL_EXTENT_M
 from wow_proto.project import FleetConfig, MotionClip, TransitionClip
 
 from wow_planner.compile.audio import AudioContext
@@ -110,6 +111,22 @@ def _modulator(m: MotionModulator, t_s: F64, audio: AudioContext) -> F64:
     return m.depth * smooth[:, 0]
 
 
+class UnplayableProjectError(ValueError):
+    """A project whose motion cannot be flown at all (positions not finite, or absurdly far away)."""
+
+
+def _playable(pos_m: F64, clip_id: str) -> None:
+    with np.errstate(invalid="ignore", over="ignore"):
+        far = float(np.max(np.abs(pos_m), initial=0.0))
+    if np.isfinite(far) and far <= LOCAL_EXTENT_M:
+        return
+    where = f"{far:.3g} m from the origin" if np.isfinite(far) else "at positions that are not numbers"
+    raise UnplayableProjectError(
+        f"motion clip {clip_id} places vessels {where} (at most {LOCAL_EXTENT_M:.0f} m allowed): "
+        "check its position, size, curves and modulators"
+    )
+
+
 def plan_motion(
     clips: Sequence[MotionClip],
     transitions: Sequence[TransitionClip],
@@ -130,6 +147,7 @@ def plan_motion(
     for run in runs:
         rel = t_s[run.first : run.last + 1] - run.clip.start_s
         f = sample_formation(run.clip.params, n, rel, modulation=modulation(run.clip, rel, audio))
+        _playable(f.pos_m, run.clip.id)
         if prev is not None:
             vessel_slot = _join(plan, prev, run, f.pos_m[:, 0], f.heading_rad[:, 0], transitions, fleet)
         pos[:, run.first : run.last + 1] = f.pos_m[vessel_slot]
