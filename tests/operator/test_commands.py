@@ -57,7 +57,7 @@ def test_darken_a_vessel_with_one_click_and_audit_it(
             json={"vessel_id": "vessel-01", "args": {"kind": "lights_off"}},
             headers=TOKEN,
         )
-        assert resp.status_code == 202
+        assert resp.status_code == 202, resp.text
         record = resp.json()
         assert record["command"]["signature"] and record["command"]["seq"] >= 1
         assert [a["result"] for a in record["acks"]] == ["completed"], record["acks"]

@@ -4,21 +4,19 @@ the agent is killed (-9) and started again. 0 accepted; a fresh command still ru
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from wow_cli.stack.plan import write_vessel_files
 from wow_proto import topics
 from wow_proto.commands import Ack, AckResult, Command, CommandKind, LightsOffArgs, LightsOnArgs
 from wow_proto.telemetry import VesselStatus
 from wow_proto.timebase import GpsSeconds, gps_from_unix
 from wow_vessel.sim.commander import Commander
 
-from tests.support.brokers import PASSWORD, PrivateMosquitto
+from tests.support.agents import Agent
+from tests.support.brokers import PrivateMosquitto
 from tests.support.campaign import figure, next_message
 from tests.support.mqtt import TestClient
 
@@ -27,28 +25,9 @@ KEY = "replay-campaign-fleet-key-0123456789abcdef"
 VESSEL = "vessel-01"
 
 
-class Agent:
-    """One real agent process (`wow-vessel run`), as `wow up` starts it."""
-
-    def __init__(self, home: Path, broker: PrivateMosquitto) -> None:
-        self.config = write_vessel_files(home, VESSEL, broker.url(listener="fleet"), PASSWORD, KEY, "calm")
-        self.log = home / "agent.log"
-        self.proc: subprocess.Popen[bytes] | None = None
-
-    def start(self) -> None:
-        with self.log.open("ab") as out:
-            argv = [sys.executable, "-m", "wow_vessel.cli", "run", "--config", str(self.config)]
-            self.proc = subprocess.Popen(argv, stdout=out, stderr=subprocess.STDOUT)
-
-    def kill(self) -> None:
-        assert self.proc is not None
-        self.proc.kill()
-        self.proc.wait(10)
-
-
 @pytest.fixture
 def agent(tmp_path: Path, private_mosquitto: PrivateMosquitto) -> Iterator[Agent]:
-    a = Agent(tmp_path / "vessel", private_mosquitto)
+    a = Agent(tmp_path / "vessel", private_mosquitto, VESSEL, KEY)
     try:
         yield a
     finally:

@@ -32,7 +32,7 @@ class PrivateRedis:
 def _spawn(plan: ServerPlan) -> subprocess.Popen[bytes]:
     proc = subprocess.Popen(plan.spec.argv, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     deadline = time.monotonic() + 10
-    while not plan.spec.ready():
+    while plan.spec.ready() is not None:
         if time.monotonic() > deadline:
             proc.kill()
             raise RuntimeError("redis did not start")

@@ -267,10 +267,10 @@ class MqttClient:
             raise MqttPublishError(f"publish to {topic} failed: {paho.error_string(info.rc)}")
         self.metrics.mqtt_published.labels(spec.kind.value).inc()
         deadline = self._monotonic() + timeout_s
-        while not info.is_published():
+        while not info.is_published():  # polled: the PUBACK flag is set by paho's own thread
             if self._monotonic() >= deadline:
                 return False
-            await asyncio.sleep(0.01)
+            await asyncio.sleep(0.002)
         return True
 
     def publish_raw(self, topic: str, payload: bytes, *, qos: int = 0, retain: bool = False) -> None:

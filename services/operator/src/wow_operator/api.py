@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import asyncio
 from typing import Annotated
 
 from fastapi import APIRouter, Depends, Path, Query, Request
 from wow_kit.auth import Operator, require_reader
+from wow_kit.heavy import run_heavy
 from wow_kit.problems import ProblemError
 from wow_proto.operator import (
     Assignment,
@@ -83,7 +83,7 @@ async def get_command(nonce: NonceId, request: Request) -> CommandReport:
 async def assign_slots(req: AssignRequest) -> Assignment:
     """Pair physical vessels with show slots (greedy nearest first within the tolerance, or LSAP). The
     work runs on a thread: the event loop, and with it /healthz and every command, never waits on it."""
-    return await asyncio.to_thread(assign, req)
+    return await run_heavy(assign, req)
 
 
 @router.get("/audit", response_model=AuditLog)
