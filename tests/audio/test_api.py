@@ -221,3 +221,25 @@ def test_tracks_over_the_length_limit_are_refused(tmp_path: Path, redis_url: str
     with TestClient(create_app(settings), headers=VIEWER) as client:
         code, body = _upload(client, path)
     assert code == 422 and str(body["type"]).endswith("too-long")
+
+
+def test_an_oversize_upload_is_refused_before_it_is_read(client: TestClient) -> None:
+    """The findings: a declared 300 MB Content-Length was not used to refuse at once, and a huge form
+    field beside the file was read whole. The client here has a 2 MB limit."""
+    declared = client.post(
+        "/v1/audio",
+        content=b"--b\r\n",
+        headers={
+            **TOKEN,
+            "Content-Type": "multipart/form-data; boundary=b",
+            "Content-Length": str(300 * 2**20),
+        },
+    )
+    assert declared.status_code == 413 and "declared" in declared.json()["detail"]
+    field = client.post(
+        "/v1/audio",
+        data={"note": "x" * (200 * 1024)},
+        files={"file": ("a.wav", b"RIFF")},
+        headers=TOKEN,
+    )
+    assert field.status_code == 413 and "beside" in field.json()["detail"]

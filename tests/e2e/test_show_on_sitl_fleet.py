@@ -15,6 +15,7 @@ import signal
 import subprocess
 import sys
 import time
+import uuid
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TypeVar
@@ -238,7 +239,7 @@ def _acknowledged_projects(data: Path, n: int) -> list[str]:
     auth = {"Authorization": f"Bearer {creds.author_token}"}
     ids = []
     for i in range(n):
-        doc = project(2, 10.0).model_dump(mode="json") | {"name": f"kept {i}"}
+        doc = project(2, 10.0).model_dump(mode="json") | {"name": f"kept {i}", "id": str(uuid.uuid4())}
         resp = httpx.post(f"{urls['showstore']}/v1/projects", json=doc, headers=auth, timeout=10)
         if resp.status_code == 201:
             ids.append(doc["id"])

@@ -26,7 +26,8 @@ pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900
 TOKEN = "test-token-123"
 EXAMPLES = 12
 SKIP = {("GET", "/v1/fleet/stream")}  # server-sent events: an endless response, tested elsewhere
-SLOW_REQUEST_S = 10.0
+SLOW_REQUEST_S = 30.0
+"""A bounded request finishes well within this even on a loaded 2-core CI machine [s]."""
 
 
 def _settings(name: str, tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Any:

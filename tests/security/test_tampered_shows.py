@@ -15,10 +15,9 @@ from wow_planner.compile.compiler import Compiler
 from wow_proto.project import Project
 from wow_proto.show_codec import encode_show
 from wow_showstore.app import create_app
-from wow_showstore.settings import ShowstoreSettings
 from wow_vessel.agent.player import ShowPlayer, ShowRejectedError
 
-from tests.support.auth import ROLE_TOKENS, VIEWER
+from tests.support.auth import VIEWER, showstore_settings
 from tests.support.campaign import figure
 from tests.support.projects import project
 
@@ -52,16 +51,7 @@ def compiled() -> tuple[dict[str, object], bytes]:
 
 @pytest.fixture
 def store(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
-    settings = ShowstoreSettings(
-        dev_mode=True,
-        api_token="test-token-123",
-        **ROLE_TOKENS,  # type: ignore[arg-type]
-        redis_url=redis_url,
-        mqtt_url=None,
-        data_dir=tmp_path / "data",
-        redis_prefix=f"wowtest-{unique}",
-    )
-    with TestClient(create_app(settings), headers=VIEWER) as c:
+    with TestClient(create_app(showstore_settings(tmp_path, redis_url, unique)), headers=VIEWER) as c:
         yield c
 
 

@@ -17,7 +17,7 @@ from wow_proto.show_codec import encode_show
 from wow_showstore.app import create_app
 from wow_showstore.settings import ShowstoreSettings
 
-from tests.support.auth import NO_AUTH, ROLE_TOKENS, SIM, VIEWER
+from tests.support.auth import NO_AUTH, SIM, VIEWER, showstore_settings
 from tests.support.projects import project
 from tests.support.redis_server import start_private_redis
 
@@ -26,15 +26,7 @@ TOKEN = {"Authorization": "Bearer test-token-123"}
 
 
 def _settings(tmp_path: Path, redis_url: str, unique: str) -> ShowstoreSettings:
-    return ShowstoreSettings(
-        dev_mode=True,
-        api_token="test-token-123",
-        **ROLE_TOKENS,  # type: ignore[arg-type]
-        redis_url=redis_url,
-        mqtt_url=None,
-        data_dir=tmp_path / "data",
-        redis_prefix=f"wowtest-{unique}",
-    )
+    return showstore_settings(tmp_path, redis_url, unique)
 
 
 @pytest.fixture
