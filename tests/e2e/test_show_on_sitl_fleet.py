@@ -174,19 +174,25 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     assert back.deviation is not None and back.deviation.position_m < 0.5  # and it kept performing
 
     # kill -9 of every part of the shore, and of one boat's agent, while the show runs.
-    _kill_everything_once(data, victim="vessel-07")
+    victim = "vessel-07"
+    _kill_everything_once(data, victim=victim)
 
     # Abort, for the whole fleet: every boat answers for itself.
     aborted = console(data, "abort all", CommandReport)
     assert {o.vessel_id for o in aborted.outcomes} == set(slot_of)
+    # The restarted agent came back idle (its show was in the memory that died): it holds still, and says
+    # so when told to abort; every other boat aborts.
     until(
         "every vessel aborted",
         lambda: all(
-            v.telemetry is not None and v.telemetry.mode is VesselMode.ABORTED
+            v.telemetry is not None
+            and v.telemetry.mode is (VesselMode.IDLE if v.vessel_id == victim else VesselMode.ABORTED)
             for v in telemetry(data, "/v1/fleet", FleetView).vessels
         ),
         10,
     )
+    states = {o.vessel_id: o.state for o in aborted.outcomes}
+    assert states.pop(victim) in ("acked", "rejected") and set(states.values()) == {"acked"}, aborted.outcomes
 
     report = RunReport.model_validate_json(wow(data, "report", "--data-dir", str(data), "--json"))
     assert set(report.vessels) == set(slot_of) and all(s.samples > 100 for s in report.vessels.values())
