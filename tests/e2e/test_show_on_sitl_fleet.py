@@ -195,7 +195,8 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     assert states.pop(victim) in ("acked", "rejected") and set(states.values()) == {"acked"}, aborted.outcomes
 
     report = RunReport.model_validate_json(wow(data, "report", "--data-dir", str(data), "--json"))
-    assert set(report.vessels) == set(slot_of) and all(s.samples > 100 for s in report.vessels.values())
+    assert set(report.vessels) == set(slot_of)
+    assert all(s.samples > 100 for v, s in report.vessels.items() if v != victim)  # it left the show
     assert (
         report.min_separation_m is not None and report.min_separation_m >= job.result.min_separation_limit_m
     )

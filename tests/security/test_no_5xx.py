@@ -6,6 +6,7 @@ out: unbounded previews)."""
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -94,7 +95,7 @@ def _fuzz(client: TestClient, op: Any, auth: dict[str, str]) -> tuple[int, list[
         max_examples=EXAMPLES,
         deadline=None,
         database=None,
-        derandomize=True,
+        derandomize=os.environ.get("WOW_FUZZ_RANDOM") != "1",
         suppress_health_check=list(HealthCheck),
     )
     @given(case=strategy)

@@ -20,11 +20,15 @@ TRACK_NAMES = ("motion", "transition", "light", "jet", "intensity")
 class FleetLimits(WowModel):
     max_speed_mps: float = Field(default=0.8, gt=0, le=3, description="Speed limit [m/s]")
     max_accel_mps2: float | None = Field(
-        default=None, gt=0, description="Acceleration limit; None derives it from the vessel [m/s²]"
+        default=None, gt=0, le=20, description="Acceleration limit; None derives it from the vessel [m/s²]"
     )
-    max_yaw_rate_radps: float = Field(default=1.0, gt=0, description="Yaw-rate limit [rad/s]")
-    area_margin_m: float = Field(default=1.0, ge=0, description="Keep-in margin inside the show area [m]")
-    safety_buffer_m: float = Field(default=0.25, ge=0, description="Clearance added to the hull diameter [m]")
+    max_yaw_rate_radps: float = Field(default=1.0, gt=0, le=20, description="Yaw-rate limit [rad/s]")
+    area_margin_m: float = Field(
+        default=1.0, ge=0, le=1000, description="Keep-in margin inside the show area [m]"
+    )
+    safety_buffer_m: float = Field(
+        default=0.25, ge=0, le=50, description="Clearance added to the hull diameter [m]"
+    )
 
 
 class JetCalibration(WowModel):

@@ -7,6 +7,7 @@ import time
 from typing import Annotated
 
 import numpy as np
+import numpy.typing as npt
 from fastapi import APIRouter, Depends, Path, Request
 from fastapi.responses import FileResponse, Response
 from wow_kit.auth import Authorized, require_reader
@@ -107,11 +108,29 @@ async def _rendered(svc: PlannerService, project: Project, req: PreviewRequest |
     _bounded(svc, project)
     try:
         audio = await svc.audio_for(project, req.analysis)
-        return await asyncio.to_thread(svc.render, project, audio)
+        rendered = await asyncio.to_thread(svc.render, project, audio)
+        _finite(rendered.plan.pos_m, rendered.plan.heading_rad, rendered.heights_m)
+        return rendered
     except AudioFeatureError as exc:
         raise ProblemError(422, "Audio feature missing", str(exc), slug="audio-feature") from exc
-    except (UnplayableProjectError, ShapeError) as exc:
-        raise ProblemError(422, "Project cannot be flown", str(exc), slug="unplayable") from exc
+    except CLIENT_NUMBERS as exc:
+        raise ProblemError(422, "Project cannot be flown", _why(exc), slug="unplayable") from exc
+
+
+CLIENT_NUMBERS = (UnplayableProjectError, ShapeError, ValueError, ArithmeticError, RuntimeWarning)
+"""What computing on a document's numbers raises when they are out of any sensible range (a separation of
+1e300 m, a curve to 1e308): the document's fault, so a 422, never a 500."""
+
+
+def _why(exc: BaseException) -> str:
+    if isinstance(exc, UnplayableProjectError | ShapeError):
+        return str(exc)
+    return f"its numbers are out of range for the computation ({type(exc).__name__}: {exc})"
+
+
+def _finite(*arrays: npt.NDArray[np.float64]) -> None:
+    if not all(np.all(np.isfinite(a)) for a in arrays):
+        raise UnplayableProjectError("the result holds positions or headings that are not finite numbers")
 
 
 @router.post("/preview", response_model=PreviewResponse)
@@ -164,8 +183,9 @@ async def validate_project(req: ValidateRequest, request: Request) -> Validation
 async def preview_formation(req: FormationPreviewRequest) -> FormationPreview:
     try:
         f = await asyncio.to_thread(sample_formation, req.params, req.vessel_count, np.asarray(req.t_s))
-    except ShapeError as exc:
-        raise ProblemError(422, "Shape cannot be drawn", str(exc), slug="shape") from exc
+        _finite(f.pos_m, f.heading_rad)
+    except CLIENT_NUMBERS as exc:
+        raise ProblemError(422, "Shape cannot be drawn", _why(exc), slug="shape") from exc
     return FormationPreview(
         t_s=req.t_s,
         x_m=np.round(f.pos_m[..., 0], 4).tolist(),
@@ -202,11 +222,12 @@ async def preview_transition(req: TransitionPreviewRequest) -> TransitionPreview
     t = np.arange(0.0, 2 * hold + d + 1e-9, 1.0 / req.rate_hz)
     try:
         plan = await asyncio.to_thread(plan_motion, clips, [trans], req.fleet, t, AudioContext.silence())
-    except (UnplayableProjectError, ShapeError) as exc:
-        raise ProblemError(422, "Transition cannot be flown", str(exc), slug="unplayable") from exc
-    report = validate(
-        Trajectory(t, plan.pos_m, plan.heading_rad), limits_for(req.fleet), vessel_ids(req.fleet.vessel_count)
-    )
+        _finite(plan.pos_m, plan.heading_rad)
+        traj = Trajectory(t, plan.pos_m, plan.heading_rad)
+        ids = vessel_ids(req.fleet.vessel_count)
+        report = await asyncio.to_thread(validate, traj, limits_for(req.fleet), ids)
+    except CLIENT_NUMBERS as exc:
+        raise ProblemError(422, "Transition cannot be flown", _why(exc), slug="unplayable") from exc
     inside = (t >= hold - 1e-9) & (t <= hold + d + 1e-9)
     return TransitionPreview(
         formation=FormationPreview(

@@ -140,7 +140,9 @@ def plan_motion(
     plan = MotionPlan(t_s, pos, head)
     runs = active_runs(clips, t_s)
     if not runs:
-        _default_grid(plan, fleet)
+        with np.errstate(over="ignore", invalid="ignore"):
+            _default_grid(plan, fleet)
+        _playable(plan.pos_m, "(none: the resting grid)")
         return plan
     vessel_slot = np.arange(n)
     prev: _Run | None = None
