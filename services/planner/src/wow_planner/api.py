@@ -128,9 +128,17 @@ def _why(exc: BaseException) -> str:
     return f"its numbers are out of range for the computation ({type(exc).__name__}: {exc})"
 
 
+MAX_ABS_RESULT = 1.0e6
+"""Largest magnitude a position [m], heading [rad] or height [m] may have in an answer: far beyond any
+show, and still rounded and written as JSON without overflow."""
+
+
 def _finite(*arrays: npt.NDArray[np.float64]) -> None:
-    if not all(np.all(np.isfinite(a)) for a in arrays):
-        raise UnplayableProjectError("the result holds positions or headings that are not finite numbers")
+    for a in arrays:
+        with np.errstate(invalid="ignore"):
+            ok = bool(np.all(np.abs(a) <= MAX_ABS_RESULT))
+        if not ok:
+            raise UnplayableProjectError("the result holds positions or headings out of any sensible range")
 
 
 @router.post("/preview", response_model=PreviewResponse)
@@ -172,6 +180,8 @@ def _sample(req: PreviewRequest, r: Rendered) -> Window:
         return sample_window(req, r)
     except EmptyWindowError as exc:
         raise ProblemError(422, "Empty window", str(exc), slug="window") from exc
+    except CLIENT_NUMBERS as exc:
+        raise ProblemError(422, "Window cannot be sampled", _why(exc), slug="window") from exc
 
 
 @router.post("/validate", response_model=ValidationReport)
