@@ -15,11 +15,12 @@ from wow_cli.stack.ports import free_port
 MB = 1024 * 1024
 
 
-def _gateway() -> TestClient:
-    # The upstream is a closed port: a request that got as far as forwarding would be a 502.
+def _gateway(upstream_port: int | None = None) -> TestClient:
+    """A gateway whose audio upstream takes 1 MB. By default that upstream is a closed port: a request
+    that got as far as forwarding would be a 502."""
     settings = GatewaySettings(
         dev_mode=True,
-        upstreams={"audio": f"http://127.0.0.1:{free_port()}"},
+        upstreams={"audio": f"http://127.0.0.1:{upstream_port or free_port()}"},
         body_limits_mb={"audio": 1},
         mqtt_url="",
         redis_url="",
@@ -52,15 +53,8 @@ def test_a_chunked_oversize_body_is_cut_off() -> None:
     server = socketserver.ThreadingTCPServer(("127.0.0.1", 0), _Sink)
     server.daemon_threads = True
     threading.Thread(target=server.serve_forever, daemon=True).start()
-    settings = GatewaySettings(
-        dev_mode=True,
-        upstreams={"audio": f"http://127.0.0.1:{server.server_address[1]}"},
-        body_limits_mb={"audio": 1},
-        mqtt_url="",
-        redis_url="",
-    )
     try:
-        with TestClient(create_app(settings)) as gw:
+        with _gateway(server.server_address[1]) as gw:
             resp = gw.post("/api/audio/v1/audio", content=chunks())
             assert resp.status_code == 413, resp.text
     finally:
