@@ -22,6 +22,7 @@ from fastapi import Depends, Request
 from fastapi.security import HTTPAuthorizationCredentials, HTTPBearer
 
 from wow_kit.problems import ProblemError
+from wow_kit.settings import ServiceSettings
 
 _bearer = HTTPBearer(auto_error=False, description="A role's API token")
 CAP_PARAM = "cap"
@@ -95,9 +96,9 @@ Authorized = Author
 """Kept for routes that any writer may call (author or operator)."""
 
 
-def service_auth(settings: object) -> dict[str, str]:
+def service_auth(settings: ServiceSettings) -> dict[str, str]:
     """The header one shore service calls another with: the operator role's token, which it holds."""
-    token = settings.api_token.get_secret_value()  # type: ignore[attr-defined]
+    token = settings.api_token.get_secret_value()
     return {"Authorization": f"Bearer {token}"}
 
 

@@ -66,17 +66,21 @@ def _migrate(raw: dict[str, Any]) -> dict[str, Any]:
     return raw
 
 
-def write_secret_json(path: Path, data: dict[str, Any]) -> None:
-    """Replace path atomically with data as JSON, readable by its owner only."""
+def write_secret(path: Path, text: str) -> None:
+    """Replace path atomically with text, readable by its owner only (never briefly by anyone else)."""
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.name}.part")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
     with os.fdopen(fd, "w") as fh:
-        json.dump(data, fh, indent=2)
+        fh.write(text)
         fh.flush()
         os.fsync(fh.fileno())
     tmp.replace(path)
     path.chmod(0o600)
+
+
+def write_secret_json(path: Path, data: dict[str, Any]) -> None:
+    write_secret(path, json.dumps(data, indent=2))
 
 
 def load_or_create(path: Path, vessel_ids: Iterable[str] = ()) -> StackCredentials:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import os
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +10,7 @@ from pathlib import Path
 from wow_proto.ids import vessel_ids
 
 from wow_cli.stack.acl import SHORE_USER
-from wow_cli.stack.credentials import StackCredentials, load_or_create
+from wow_cli.stack.credentials import StackCredentials, load_or_create, write_secret
 from wow_cli.stack.ports import pick_port
 from wow_cli.stack.servers import ServerPlan, plan_broker, plan_redis, with_password
 from wow_cli.stack.services import GATEWAY, SERVICES
@@ -148,20 +147,13 @@ def write_vessel_files(
         'backend = "sitl"',
         f'scenario = "{scenario}"',
     ]
-    write_secret(home / "fleet-key", fleet_key)
+    write_secret(home / "fleet-key", fleet_key + "\n")
     if password is not None:
-        write_secret(home / "mqtt-password", password)
+        write_secret(home / "mqtt-password", password + "\n")
         lines.insert(2, f'mqtt_password_file = "{home / "mqtt-password"}"')
     config = home / "agent.toml"
     config.write_text("\n".join(lines) + "\n")
     return config
-
-
-def write_secret(path: Path, value: str) -> None:
-    fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o600)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(value + "\n")
-    path.chmod(0o600)
 
 
 def _service_env(
