@@ -30,17 +30,41 @@ def compiled(tmp_path_factory: pytest.TempPathFactory) -> Path:
         ],
     )
     assert res.exit_code == 0, res.output
-    assert "valid" in res.output
+    assert "valid" in res.output and "INVALID" not in res.output
+    again = ["compile", str(out / "project.json"), "--audio", str(out / "audio.wav")]
+    as_json = runner.invoke(app, [*again, "-o", str(out / "s2.wowshow"), "--json"])
+    assert as_json.exit_code == 0
+    (out / "report.json").write_text(as_json.output)
     return out
 
 
-def test_inspect_reports_speed_acceleration_and_separation(compiled: Path) -> None:
+def test_inspect_reports_the_figures_compile_reports(compiled: Path) -> None:
     res = runner.invoke(app, ["show", "inspect", str(compiled / "s.wowshow"), "--json"])
-    assert res.exit_code == 0
+    assert res.exit_code == 0, res.output
     report = json.loads(res.output)
-    assert report["header"]["duration_s"] == 180.0 and len(report["vessels"]) == 12
-    v = report["vessels"][0]
+    figures = report["figures"]
+    assert report["ok"] and report["header"]["duration_s"] == 180.0 and len(figures["per_vessel"]) == 12
+    v = figures["per_vessel"][0]
     assert 0 < v["max_speed_mps"] <= 0.8 and v["min_separation_m"] > 0.75
+    compiled_report = json.loads((compiled / "report.json").read_text())
+    for key in ("max_speed_mps", "max_accel_mps2", "min_separation_m", "max_thrust_ratio"):
+        assert figures[key] == pytest.approx(compiled_report["figures"][key], rel=1e-4), key  # float32 file
+
+
+def test_an_invalid_show_stops_compile_inspect_and_sim(tmp_path: Path, compiled: Path) -> None:
+    doc = json.loads((compiled / "project.json").read_text())
+    doc["fleet"]["vessel_count"] = 24  # the example's 24-vessel variant: hulls come too close
+    (tmp_path / "p.json").write_text(json.dumps(doc))
+    args = ["compile", str(tmp_path / "p.json"), "--audio", str(compiled / "audio.wav")]
+    text = runner.invoke(app, [*args, "-o", str(tmp_path / "bad.wowshow")])
+    assert text.exit_code == 2 and "INVALID" in text.output and "separation" in text.output
+    as_json = runner.invoke(app, [*args, "-o", str(tmp_path / "bad.wowshow"), "--json"])
+    assert as_json.exit_code == 2 and json.loads(as_json.output)["ok"] is False
+    inspected = runner.invoke(app, ["show", "inspect", str(tmp_path / "bad.wowshow")])
+    assert inspected.exit_code == 2 and "separation" in inspected.output
+    sim = ["sim", "--vessels", "1", "--duration", "2", "--show", str(tmp_path / "bad.wowshow")]
+    refused = runner.invoke(app, sim)
+    assert refused.exit_code == 2
 
 
 def test_export_writes_one_csv_per_vessel(compiled: Path) -> None:

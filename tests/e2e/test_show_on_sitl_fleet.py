@@ -270,13 +270,9 @@ def _kill_everything_once(data: Path, victim: str) -> None:
         until(f"the stack back after {name} was killed", lambda: _stack_ready(data), 90, every_s=0.5)
         written += _acknowledged_projects(data, 3)
     os.kill(_pid_of(data, f"vessels/{victim}/agent.toml"), signal.SIGKILL)
+    killed_at = _gps_now()
     killed += 1
-    until(
-        f"{victim} back online",
-        lambda: view(data, victim).status is not None and _fresh(view(data, victim)),
-        90,
-        every_s=0.5,
-    )
+    until(f"{victim} back online", lambda: _back_since(view(data, victim), killed_at + 0.5), 90, every_s=0.5)
     auth = {"Authorization": f"Bearer {creds.viewer_token}"}
     lost = [
         p
@@ -303,8 +299,10 @@ def _kill_everything_once(data: Path, victim: str) -> None:
     assert len(flying) >= VESSELS - 1, flying  # only the killed agent left the show
 
 
-def _fresh(v: VesselView) -> bool:
-    return v.last_seen_gps_s is not None and _gps_now() - v.last_seen_gps_s < 2.0
+def _back_since(v: VesselView, since_gps_s: float) -> bool:
+    """Online again and heard from after a GPS time: the restarted process, not the dead one's last word."""
+    online = v.status is not None and v.status.availability == "online"
+    return online and v.last_seen_gps_s is not None and v.last_seen_gps_s > since_gps_s
 
 
 def _gps_now() -> float:

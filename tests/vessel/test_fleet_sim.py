@@ -12,6 +12,8 @@ from wow_vessel.cli import main as vessel_main
 from wow_vessel.sim import testshow
 from wow_vessel.sim.fleet import SimSpec, min_separation_m, run
 
+from tests.support.shows import line_show
+
 
 def test_the_test_show_moves_at_up_to_0_6_mps_and_never_crowds() -> None:
     t = np.arange(3001) / 10
@@ -55,3 +57,20 @@ def test_cli_refuses_bad_input(capsys: pytest.CaptureFixture[str], tmp_path: Pat
     show.write_bytes(testshow.build(2))
     assert vessel_main(["sim", "--vessels", "5", "--show", str(show)]) == 2
     assert "cannot fly 5" in capsys.readouterr().err
+
+
+def test_sim_refuses_a_show_that_breaks_its_limits_unless_told(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    fast = tmp_path / "fast.wowshow"
+    fast.write_bytes(line_show(2, duration_s=6.0, speed_mps=1.2))  # above the default 0.8 m/s
+    args = ["sim", "--vessels", "2", "--scenario", "calm", "--duration", "2", "--show", str(fast)]
+    assert vessel_main(args) == 2
+    err = capsys.readouterr().err
+    assert "speed: vessel-01 reaches 1.2 m/s (limit 0.8)" in err and "refusing" in err
+    assert vessel_main([*args, "--allow-invalid", "--json"]) == 0
+    flown = capsys.readouterr()
+    assert "speed: vessel-01" in flown.err and json.loads(flown.out)["vessels"] == 2
+    calm = tmp_path / "calm.wowshow"
+    calm.write_bytes(line_show(2, duration_s=6.0, speed_mps=0.3))
+    assert vessel_main(["sim", "--vessels", "2", "--duration", "2", "--show", str(calm), "--json"]) == 0

@@ -8,6 +8,7 @@ from pydantic import Field
 
 from wow_proto.base import WowModel
 from wow_proto.events import JobState
+from wow_proto.flight import FlightFigures
 from wow_proto.ids import ObjectId, VesselId
 
 
@@ -83,9 +84,20 @@ class Violation(WowModel):
 class ValidationReport(WowModel):
     ok: bool
     violations: list[Violation]
-    min_separation_m: float | None = Field(default=None, description="Smallest pairwise distance [m]")
-    max_speed_mps: float | None = Field(default=None, description="Largest speed [m/s]")
-    max_accel_mps2: float | None = Field(default=None, description="Largest acceleration [m/s²]")
+    min_separation_m: float | None = Field(
+        default=None, description="Closest approach on the flown curve, a lower bound [m]"
+    )
+    max_speed_mps: float | None = Field(default=None, description="Largest speed on the flown curve [m/s]")
+    max_accel_mps2: float | None = Field(
+        default=None, description="Largest acceleration on the flown curve [m/s²]"
+    )
+    figures: FlightFigures | None = Field(
+        default=None, description="Every figure on the flown curve, per vessel too (wow_proto.flight)"
+    )
+    speed_every_heading_mps: float | None = Field(
+        default=None,
+        description="Fastest the hull holds in every heading (thrust against drag on its weakest axis) [m/s]",
+    )
     elapsed_s: float = Field(ge=0, description="Time the validation took [s]")
 
 

@@ -15,6 +15,7 @@ from pydantic import Field, model_validator
 from wow_proto.base import WowModel
 from wow_proto.geo import GeoPoint, Polygon
 from wow_proto.ids import ObjectId, Sha256Hex, VesselId
+from wow_proto.vessel import VesselConstants
 
 SHOW_FORMAT = "wow-show"
 SHOW_FORMAT_VERSION = 1
@@ -44,6 +45,15 @@ class PackedArray(WowModel):
         return self
 
 
+class ShowLimits(WowModel):
+    """The limits the show was compiled against, so whoever flies it can check it without the project."""
+
+    max_speed_mps: float = Field(default=0.8, gt=0, le=3, description="Speed limit [m/s]")
+    max_yaw_rate_radps: float = Field(default=1.0, gt=0, le=20, description="Yaw-rate limit [rad/s]")
+    separation_m: float = Field(default=0.75, gt=0, le=60, description="Centre-to-centre minimum [m]")
+    vessel: VesselConstants = Field(default_factory=VesselConstants, description="The hull it was fitted to")
+
+
 class ShowHeader(WowModel):
     format: Literal["wow-show"] = "wow-show"
     format_version: Literal[1] = Field(default=1, description="Show file format version [1]")
@@ -62,6 +72,7 @@ class ShowHeader(WowModel):
     project_id: ObjectId | None = None
     project_revision: int | None = Field(default=None, ge=0, description="Project revision compiled [1]")
     compiler_version: str = Field(default="", max_length=64)
+    limits: ShowLimits | None = Field(default=None, description="None: an older show; the defaults apply")
 
     @model_validator(mode="after")
     def _unique_vessels(self) -> ShowHeader:

@@ -64,6 +64,13 @@ def _blend(p0: F64, p1: F64, m0: F64, m1: F64, frac: F64) -> F64:
     return np.asarray(out, dtype=np.float64)
 
 
+def _blend_rate(p0: F64, p1: F64, m0: F64, m1: F64, frac: F64, dt: float) -> F64:
+    """The derivative of _blend in time [per s]: what the curve's velocity is between samples."""
+    f2 = frac * frac
+    out = (6 * f2 - 6 * frac) * (p0 - p1) + (3 * f2 - 4 * frac + 1) * m0 + (3 * f2 - 2 * frac) * m1
+    return np.asarray(out / dt, dtype=np.float64)
+
+
 def _hermite(p: F64, v: F64, idx: npt.NDArray[np.intp], frac: F64, dt: float) -> F64:
     """Cubic Hermite between samples idx and idx+1 at fractions frac ∈ [0, 1]."""
     return _blend(p[idx], p[idx + 1], v[idx] * dt, v[idx + 1] * dt, frac)
@@ -95,12 +102,15 @@ class Show:
         return list(self.header.vessel_ids)
 
     def motion_at(self, vessel_id: str, times_s: npt.ArrayLike) -> dict[str, F64]:
-        """Vectorised motion sample: x_m, y_m, heading_rad, vx_mps, vy_mps, yaw_rate_radps."""
+        """Vectorised motion sample: x_m, y_m, heading_rad, vx_mps, vy_mps, yaw_rate_radps.
+
+        Velocity is the position curve's own derivative (the curve the vessel flies); yaw rate is
+        interpolated linearly."""
         tr = self._tracks[vessel_id]
         dt = 1.0 / self.header.motion_rate_hz
         idx, frac = self._locate(np.asarray(times_s, dtype=np.float64), dt, len(tr.x))
-        vx = tr.vx[idx] * (1 - frac) + tr.vx[idx + 1] * frac
-        vy = tr.vy[idx] * (1 - frac) + tr.vy[idx + 1] * frac
+        vx = _blend_rate(tr.x[idx], tr.x[idx + 1], tr.vx[idx] * dt, tr.vx[idx + 1] * dt, frac, dt)
+        vy = _blend_rate(tr.y[idx], tr.y[idx + 1], tr.vy[idx] * dt, tr.vy[idx + 1] * dt, frac, dt)
         return {
             "x_m": _hermite(tr.x, tr.vx, idx, frac, dt),
             "y_m": _hermite(tr.y, tr.vy, idx, frac, dt),
@@ -124,6 +134,10 @@ class Show:
             _hermite_rows(stack[2], stack[3], rows, idx, frac, dt),
             _hermite_rows(stack[4], stack[5], rows, idx, frac, dt),
         )
+
+    def stacked_motion(self) -> F64:
+        """(6, vessels, samples): x_m, vx_mps, y_m, vy_mps, heading_rad, yaw_rate_radps, in header order."""
+        return self._stacked()
 
     def _stacked(self) -> F64:
         """(6, vessels, samples): x, vx, y, vy, ψ, r — built on first use."""

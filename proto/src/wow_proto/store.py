@@ -8,6 +8,7 @@ from typing import Literal
 from pydantic import Field
 
 from wow_proto.base import WowModel
+from wow_proto.flight import FlightFigures
 from wow_proto.ids import ObjectId, Sha256Hex
 from wow_proto.rest import ValidationReport
 
@@ -60,6 +61,9 @@ class SimValidation(WowModel):
     reasons: list[str] = Field(default_factory=list, max_length=100, description="Why it failed")
     ran_at: datetime
     wall_s: float = Field(ge=0, description="Wall time of the simulation [s]")
+    planned: FlightFigures | None = Field(
+        default=None, description="The show's own figures on its flown curve, as compile reports them"
+    )
     per_vessel: list[SimVesselScore] = Field(default_factory=list, max_length=5000)
 
 

@@ -61,6 +61,14 @@ class VesselConstants(WowModel):
         phi = np.asarray(body_angle_rad, dtype=np.float64)
         return 2.0 * self.thruster_max_n * (np.abs(np.cos(phi - a)) + np.abs(np.cos(phi + a)))
 
+    def speed_every_heading_mps(self) -> float:
+        """Fastest steady speed the hull holds in every heading: drag c_l·v + c_q·v² equals the X-drive's
+        weakest-direction force (along a diagonal for the reference hull) [m/s]."""
+        f, c_l, c_q = self.max_planar_force_n(), self.linear_damping_nspm, self.quadratic_damping_ns2pm2
+        if c_q == 0:
+            return f / c_l if c_l > 0 else math.inf
+        return (-c_l + math.sqrt(c_l * c_l + 4 * c_q * f)) / (2 * c_q)
+
     @property
     def effective_mass_kg(self) -> float:
         """Rigid-body mass plus the larger added mass [kg]."""

@@ -148,7 +148,7 @@ def _edit(proj: Project, kind: str, k: int) -> Project:
     return Project.model_validate(doc)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(st.lists(st.tuples(EDITS, st.integers(0, 7)), min_size=1, max_size=4))
 def test_incremental_compile_equals_a_full_compile(edits: list[tuple[str, int]]) -> None:
     """Whatever sequence of edits, the incremental result is byte for byte what a fresh compile gives."""

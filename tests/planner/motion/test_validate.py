@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from wow_planner.motion.area import inside_depth_m
 from wow_planner.motion.limits import Limits, limits_for
-from wow_planner.motion.spatial import candidate_pairs
 from wow_planner.motion.trajectory import Trajectory
 from wow_planner.motion.validate import ClipSpan, validate
 from wow_proto.ids import vessel_ids
 from wow_proto.project import FleetConfig
+from wow_proto.spatial import candidate_pairs
 
 LIM = Limits(
     max_speed_mps=0.8,
@@ -47,8 +47,9 @@ def test_speed_violation_names_vessel_span_and_clip() -> None:
     v = speed[0]
     assert v.vessel_ids == ["vessel-03"]
     assert v.clip_id == "tr-1"
-    assert v.magnitude == pytest.approx(1.5, rel=1e-3)
-    assert 11.9 <= v.t_start_s <= 12.1 and 13.9 <= v.t_end_s <= 14.1
+    # The samples move at 1.5 m/s; the flown curve through the steps in and out overshoots that.
+    assert 1.5 <= v.magnitude <= 1.5 * 1.25
+    assert 11.8 <= v.t_start_s <= 12.1 and 13.9 <= v.t_end_s <= 14.2
 
 
 def test_collision_between_samples_is_found_and_attributed() -> None:

@@ -19,6 +19,8 @@ import zlib
 from pathlib import Path
 from urllib.parse import urlsplit
 
+from wow_proto.flight import verdict
+from wow_proto.show_sampler import Show
 from wow_proto.timebase import gps_from_unix
 from wow_proto.vessel import REFERENCE_VESSEL
 
@@ -71,6 +73,11 @@ def _sim_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--json", action="store_true", help="print the report as JSON")
     p.add_argument("--truth-out", type=Path, help="write ground truth [t_s, x_m, y_m, heading_rad] at 10 Hz")
+    p.add_argument(
+        "--allow-invalid",
+        action="store_true",
+        help="fly a show that breaks its own limits (its problems are printed first)",
+    )
 
 
 def _file_config(args: argparse.Namespace) -> AgentFile:
@@ -219,7 +226,19 @@ def cmd_sim(args: argparse.Namespace) -> int:
     if args.vessels < 1:
         print("wow-vessel sim: --vessels must be at least 1", file=sys.stderr)
         return 2
-    show = args.show.read_bytes() if args.show else None
+    try:
+        show = args.show.read_bytes() if args.show else None
+        checked = verdict(Show.from_bytes(show)) if show is not None else None
+    except (OSError, ValueError) as exc:
+        print(f"wow-vessel sim: {args.show}: not a show this can fly: {exc}", file=sys.stderr)
+        return 2
+    if checked is not None and not checked.ok:
+        print(f"wow-vessel sim: {args.show} is not a valid show:", file=sys.stderr)
+        for problem in checked.problems:
+            print(f"  - {problem}", file=sys.stderr)
+        if not args.allow_invalid:
+            print("wow-vessel sim: refusing to fly it (--allow-invalid flies it anyway)", file=sys.stderr)
+            return 2
     spec = SimSpec(
         vessels=args.vessels,
         scenario=args.scenario,

@@ -54,17 +54,31 @@ def compile_cmd(
     r = result.report
     if as_json:
         sys.stdout.write(r.model_dump_json() + "\n")
-        return
-    typer.echo(f"wrote {out} ({len(raw) / 1e6:.2f} MB, hash {result.show.header.content_hash[:16]}…)")
-    typer.echo(
-        f"  {'valid' if r.ok else f'{len(r.violations)} violations'}; min separation "
-        f"{r.min_separation_m or 0:.2f} m, max speed {r.max_speed_mps or 0:.2f} m/s, compiled in "
-        f"{result.stats.elapsed_s:.2f} s"
-    )
-    for v in r.violations[:10]:
-        typer.echo(f"  - {v.message} (clip {v.clip_id})")
-    for w in result.warnings[:10]:
-        typer.echo(f"  ! {w}")
+    else:
+        typer.echo(f"wrote {out} ({len(raw) / 1e6:.2f} MB, hash {result.show.header.content_hash[:16]}…)")
+        typer.echo(f"  {'valid' if r.ok else f'INVALID: {len(r.violations)} violations'}; {_figures_line(r)}")
+        typer.echo(f"  compiled in {result.stats.elapsed_s:.2f} s")
+        for v in r.violations[:10]:
+            typer.echo(f"  - {v.message} (clip {v.clip_id})")
+        for w in result.warnings[:10]:
+            typer.echo(f"  ! {w}")
+    if not r.ok:
+        raise typer.Exit(2)  # a script that trusts the exit code must not take an infeasible show
+
+
+def _figures_line(r) -> str:  # type: ignore[no-untyped-def]
+    """The flown curve's figures, three significant digits (wow_proto.flight: every tool prints these)."""
+    f = r.figures
+    if f is None:
+        return "no figures"
+    sep = "none near" if f.min_separation_m is None else f"{f.min_separation_m:.3g} m"
+    line = f"closest approach {sep}, max speed {f.max_speed_mps:.3g} m/s, "
+    line += f"max accel {f.max_accel_mps2:.3g} m/s²"
+    if f.max_thrust_ratio is not None:
+        line += f", thrust {f.max_thrust_ratio:.3g} × available"
+    if r.speed_every_heading_mps is not None:
+        line += f" (the hull holds {r.speed_every_heading_mps:.3g} m/s in every heading)"
+    return line
 
 
 def _audio_context(path: Path, offset_s: float, grid: object = None):  # type: ignore[no-untyped-def]
@@ -98,49 +112,40 @@ def inspect(
     as_json: Annotated[bool, typer.Option("--json", help="One JSON object on stdout")] = False,
 ) -> None:
     """Header, and per vessel its maximum speed and acceleration and its closest approach to any other."""
+    from wow_proto.flight import verdict
+
     show = _load(show_file)
     h = show.header
-    t = np.arange(h.samples(h.motion_rate_hz)) / h.motion_rate_hz
-    pos = np.stack([_xy(show, vid, t) for vid in show.vessel_ids])  # (n, T, 2)
-    vel = np.gradient(pos, t, axis=1)
-    acc = np.gradient(vel, t, axis=1)
-    gaps = _closest(pos)
-    vessels = [
-        {
-            "vessel_id": vid,
-            "max_speed_mps": round(float(np.hypot(*vel[i].T).max()), 4),
-            "max_accel_mps2": round(float(np.hypot(*acc[i].T).max()), 4),
-            "min_separation_m": None if not np.isfinite(gaps[i]) else round(float(gaps[i]), 4),
-        }
-        for i, vid in enumerate(show.vessel_ids)
-    ]
-    report = {"header": json.loads(h.model_dump_json()), "vessels": vessels}
+    v = verdict(show)
+    report = {
+        "header": json.loads(h.model_dump_json()),
+        "ok": v.ok,
+        "problems": v.problems,
+        "figures": json.loads(v.figures.model_dump_json()),
+    }
     if as_json:
         sys.stdout.write(json.dumps(report) + "\n")
-        return
-    typer.echo(f"{show_file}: {len(vessels)} vessels, {h.duration_s:.0f} s, hash {h.content_hash[:16]}…")
-    for v in vessels:
+    else:
+        f = v.figures
+        n = len(h.vessel_ids)
+        typer.echo(f"{show_file}: {n} vessels, {h.duration_s:.0f} s, hash {h.content_hash[:16]}…")
         typer.echo(
-            f"  {v['vessel_id']}: max {v['max_speed_mps']:.2f} m/s, {v['max_accel_mps2']:.2f} m/s², "
-            f"closest {v['min_separation_m']} m"
+            f"  {'valid' if v.ok else 'INVALID'}: max speed {f.max_speed_mps:.3g} m/s, "
+            f"max accel {f.max_accel_mps2:.3g} m/s², closest approach {_m(f.min_separation_m)}"
         )
+        for p in v.problems:
+            typer.echo(f"  - {p}")
+        for pv in f.per_vessel:
+            typer.echo(
+                f"  {pv.vessel_id}: max {pv.max_speed_mps:.3g} m/s, {pv.max_accel_mps2:.3g} m/s², "
+                f"closest {_m(pv.min_separation_m)}"
+            )
+    if not v.ok:
+        raise typer.Exit(2)
 
 
-def _xy(show, vid: str, t: F64) -> F64:  # type: ignore[no-untyped-def]
-    m = show.motion_at(vid, t)
-    return np.stack([m["x_m"], m["y_m"]], axis=1)
-
-
-def _closest(pos: F64) -> F64:
-    """Each vessel's smallest distance to any other over the show [m]."""
-    n = len(pos)
-    best = np.full(n, np.inf)
-    for k in range(pos.shape[1]):
-        frame = pos[:, k]
-        d = np.hypot(frame[:, None, 0] - frame[None, :, 0], frame[:, None, 1] - frame[None, :, 1])
-        np.fill_diagonal(d, np.inf)
-        best = np.minimum(best, d.min(axis=1))
-    return best
+def _m(value: float | None) -> str:
+    return "none near" if value is None else f"{value:.3g} m"
 
 
 @show_app.command("export")

@@ -52,7 +52,7 @@ from wow_operator.assign import assign
 from wow_operator.commands import CommandDesk
 from wow_operator.preflight import evaluate
 from wow_operator.settings import OperatorSettings
-from wow_operator.shore import Shore
+from wow_operator.shore import Shore, online_vessels
 
 ACK_WAIT_S = 10.0
 """How long arm and start wait for the fleet's acks [s]."""
@@ -211,6 +211,17 @@ class ShowFlow:
             accepted=accepted,
         )
 
+    async def fleet_members(self) -> list[str]:
+        """Who a fleet command should hear from: every vessel online, and every vessel of the show being
+        performed even when it is not (an abort must say which boat of the show did not answer)."""
+        fleet = await self.shore.fleet()
+        performing: list[str] = []
+        if fleet.active_show is not None:
+            with contextlib.suppress(ProblemError):
+                upload = await self.last_upload(fleet.active_show.content_hash)
+                performing = [v.vessel_id for v in upload.vessels]
+        return sorted(set(online_vessels(fleet)) | set(performing))
+
     async def _all_ok(self, vessels: list[str], args: CommandArgs, who: str, *, final: bool) -> list[str]:
         records = await self._fan_out([(v, args) for v in vessels], who, ACK_WAIT_S, accepted_is_final=final)
         good = {AckResult.ACCEPTED, AckResult.COMPLETED} if final else {AckResult.COMPLETED}
@@ -251,8 +262,9 @@ def lifespan_hook(settings: OperatorSettings):  # type: ignore[no-untyped-def]
         async with httpx.AsyncClient(timeout=30) as client:
             shore = Shore(settings, client)
             ctx.extras["shore"] = shore
-            desk.fleet_members = shore.online_vessels
-            ctx.extras["flow"] = ShowFlow(ctx, settings, desk, shore)
+            flow = ShowFlow(ctx, settings, desk, shore)
+            desk.fleet_members = flow.fleet_members
+            ctx.extras["flow"] = flow
             yield
 
     return hook

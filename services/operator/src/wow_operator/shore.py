@@ -85,15 +85,15 @@ class Shore:
     async def fleet(self) -> FleetView:
         return await self._get(f"{self.telemetry}/v1/fleet", FleetView)
 
-    async def online_vessels(self) -> list[str]:
-        """Vessels whose retained status is online (or that send telemetry with no status yet)."""
-        fleet = await self.fleet()
-        return [
-            v.vessel_id
-            for v in fleet.vessels
-            if (v.status is not None and v.status.availability == "online")
-            or (v.status is None and v.telemetry is not None)
-        ]
-
     async def set_active_show(self, active: ActiveShow) -> None:
         await self._send("PUT", f"{self.telemetry}/v1/active-show", active)
+
+
+def online_vessels(fleet: FleetView) -> list[str]:
+    """Vessels whose retained status is online (or that send telemetry with no status yet)."""
+    return [
+        v.vessel_id
+        for v in fleet.vessels
+        if (v.status is not None and v.status.availability == "online")
+        or (v.status is None and v.telemetry is not None)
+    ]

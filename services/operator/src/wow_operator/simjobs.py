@@ -18,7 +18,10 @@ from datetime import datetime
 from wow_kit.app import ServiceHook
 from wow_kit.context import ServiceContext
 from wow_kit.problems import ProblemError
+from wow_proto.flight import Verdict
+from wow_proto.flight import verdict as flight_verdict
 from wow_proto.operator import SimJob, SimJobRequest
+from wow_proto.show_sampler import Show
 from wow_proto.store import SimValidation, SimVesselScore
 from wow_vessel.sim.fleet import SimReport, SimSpec, run
 from wow_vessel.sim.scenario import SCENARIOS
@@ -31,10 +34,15 @@ JOB_TTL_S = 7 * 24 * 3600
 
 
 def verdict(
-    report: SimReport, req: SimJobRequest, min_separation_m: float, ran_at: datetime
+    report: SimReport,
+    req: SimJobRequest,
+    min_separation_m: float,
+    ran_at: datetime,
+    planned: Verdict | None = None,
 ) -> SimValidation:
-    """Pure: the SITL report against the limits."""
-    reasons = []
+    """Pure: the SITL report against the limits, and the show's own verdict on its flown curve (a show
+    that breaks its limits does not pass however well the simulated hulls flew it)."""
+    reasons = [] if planned is None else [f"show: {p}" for p in planned.problems]
     if report.max_pos_err_m > req.max_deviation_m:
         reasons.append(f"max deviation {report.max_pos_err_m:.2f} m > {req.max_deviation_m:.2f} m")
     if report.min_separation_m < min_separation_m:
@@ -54,6 +62,7 @@ def verdict(
         reasons=reasons,
         ran_at=ran_at,
         wall_s=report.wall_s,
+        planned=None if planned is None else planned.figures,
         per_vessel=[
             SimVesselScore(vessel_id=s.vessel_id, pos_rmse_m=s.pos_rmse_m, max_pos_err_m=s.max_pos_err_m)
             for s in report.per_vessel
@@ -120,8 +129,9 @@ class SimJobs:
             workers=self.settings.sim_workers,  # always worker processes: the event loop stays free
             nice=10,
         )
+        planned = await asyncio.to_thread(lambda: flight_verdict(Show.from_bytes(raw)))
         report = await asyncio.to_thread(run, spec, raw)
-        result = verdict(report, req, separation, self.ctx.clock.utc_now())
+        result = verdict(report, req, separation, self.ctx.clock.utc_now(), planned)
         await self.shore.put_sim(req.content_hash, result)
         return result
 

@@ -28,8 +28,9 @@ from wow_proto.clips import GradientEffect
 from wow_proto.ids import vessel_ids as default_vessel_ids
 from wow_proto.project import IntensityClip, JetClip, LightClip, Project
 from wow_proto.rest import ValidationReport
-from wow_proto.show import ShowFile, ShowHeader
+from wow_proto.show import ShowFile, ShowHeader, ShowLimits
 from wow_proto.show_codec import VesselArrays, build_show
+from wow_proto.vessel import VesselConstants
 
 from wow_planner.compile import jet as jet_track
 from wow_planner.compile import lead
@@ -37,8 +38,9 @@ from wow_planner.compile import light as light_track
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.envelope import envelope
 from wow_planner.compile.motion import MotionPlan, plan_motion
+from wow_planner.compile.shaping import fit_to_hull
 from wow_planner.motion.limits import limits_for
-from wow_planner.motion.trajectory import Trajectory
+from wow_planner.motion.trajectory import Trajectory, tangents
 from wow_planner.motion.validate import validate
 
 F64 = npt.NDArray[np.float64]
@@ -46,7 +48,7 @@ MOTION_HZ = 10.0
 LIGHT_HZ = 25.0
 """Light sample rate [Hz]: strobes render up to 12.5 Hz; faster ones alias."""
 JET_HZ = 10.0
-COMPILER_VERSION = "wow-compiler 1"
+COMPILER_VERSION = "wow-compiler 2"
 SHOW_NAMESPACE = uuid.UUID("6f1c1d9e-3c1a-4f6e-9a55-77a1e0c0f201")
 CACHE_CLIPS = 2048
 CACHE_PROJECTS = 16
@@ -210,10 +212,10 @@ class Compiler:
             return hit
         t = grid(project.duration_s, MOTION_HZ)
         plan = plan_motion(tracks.motion, tracks.transition, project.fleet, t, audio)
+        _fly(plan, project.fleet.vessel)
         ids = _ids(project)
-        report = validate(
-            Trajectory(t, plan.pos_m, plan.heading_rad), limits_for(project.fleet), ids, plan.spans
-        )
+        traj = Trajectory(t, plan.pos_m, plan.heading_rad, plan.vel_mps, plan.yaw_rate_radps)
+        report = validate(traj, limits_for(project.fleet), ids, plan.spans)
         self._plans[key] = (plan, report)
         while len(self._plans) > 8:
             self._plans.popitem(last=False)
@@ -318,8 +320,9 @@ class Compiler:
         valve: npt.NDArray[np.bool_],
     ) -> ShowFile:
         ids = _ids(project)
-        vel = np.gradient(plan.pos_m, 1.0 / MOTION_HZ, axis=1)
-        yaw = np.gradient(plan.heading_rad, 1.0 / MOTION_HZ, axis=1)
+        assert plan.vel_mps is not None
+        assert plan.yaw_rate_radps is not None
+        vel, yaw = plan.vel_mps, plan.yaw_rate_radps
         header = ShowHeader(
             show_id=str(
                 uuid.uuid5(SHOW_NAMESPACE, f"{project.id}:{_digest(_json(project), audio.fingerprint)}")
@@ -334,6 +337,12 @@ class Compiler:
             audio_hash=project.audio.audio_id if project.audio else None,
             project_id=project.id,
             compiler_version=COMPILER_VERSION,
+            limits=ShowLimits(
+                max_speed_mps=project.fleet.limits.max_speed_mps,
+                max_yaw_rate_radps=project.fleet.limits.max_yaw_rate_radps,
+                separation_m=project.fleet.separation_m,
+                vessel=project.fleet.vessel,
+            ),
         )
         tracks = [
             VesselArrays(
@@ -351,6 +360,23 @@ class Compiler:
             for i, vid in enumerate(ids)
         ]
         return build_show(header, tracks)
+
+
+def _fly(plan: MotionPlan, vessel: VesselConstants) -> None:
+    """Blend the kinks the hull cannot fly and fix the tangents the show stores (see shaping)."""
+    dt = 1.0 / MOTION_HZ
+    pos, blended = fit_to_hull(plan.pos_m, plan.heading_rad, dt, vessel)
+    # The show file stores float32: validate exactly what the vessel will read, not the float64 plan.
+    plan.pos_m, plan.heading_rad = _stored(pos), _stored(plan.heading_rad)
+    plan.vel_mps = _stored(tangents(plan.pos_m, dt))
+    plan.yaw_rate_radps = _stored(tangents(plan.heading_rad, dt))
+    if blended:
+        plan.warnings.append(f"blended {blended} velocity steps so the hull can fly them (≤ 1.8 s each)")
+
+
+def _stored(values: F64) -> F64:
+    """Values as the show file will hold them (float32), back in float64."""
+    return np.asarray(values, dtype=np.float32).astype(np.float64)
 
 
 def _ids(project: Project) -> list[str]:

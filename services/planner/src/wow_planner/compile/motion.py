@@ -46,6 +46,10 @@ class MotionPlan:
     """[rad; ENU, unwrapped], (n, K)"""
     spans: list[ClipSpan] = field(default_factory=list)
     """Which clip shaped each stretch of time, for naming violations."""
+    vel_mps: F64 | None = None
+    """Tangents of the flown curve at the samples [m/s; local ENU], (n, K, 2): what the show stores."""
+    yaw_rate_radps: F64 | None = None
+    """Yaw-rate tangents [rad/s], (n, K)."""
     warnings: list[str] = field(default_factory=list)
     key: str = ""
     """Hash of everything the plan was made from (a cache key for what reads positions)."""

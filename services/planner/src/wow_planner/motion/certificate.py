@@ -11,9 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from wow_proto.spatial import chord_pairs, segment_closest
 
-from wow_planner.motion.spatial import candidate_pairs
 from wow_planner.motion.trajectory import Trajectory
+
+__all__ = ["Certificate", "certify", "interval_pairs", "segment_closest"]
 
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
@@ -41,28 +43,9 @@ class Certificate:
         )
 
 
-def segment_closest(d0: F64, d1: F64) -> tuple[F64, F64]:
-    """Closest distance of d(u) = d0 + u·(d1 − d0), u ∈ [0, 1], and the u where it happens. Shapes (P, 2)."""
-    e = d1 - d0
-    ee = np.einsum("pc,pc->p", e, e)
-    u = np.where(ee > 1e-18, np.clip(-np.einsum("pc,pc->p", d0, e) / np.maximum(ee, 1e-18), 0.0, 1.0), 0.0)
-    closest = d0 + u[:, None] * e
-    return np.hypot(closest[:, 0], closest[:, 1]), u
-
-
 def interval_pairs(traj: Trajectory, radius_m: float) -> tuple[I64, I64, I64, F64]:
     """Candidate pairs per interval and their chord closest approach: (i, j, k, distance)."""
-    pos = traj.pos_m
-    step = np.diff(pos, axis=1)
-    reach = float(np.max(np.hypot(step[..., 0], step[..., 1]))) if step.size else 0.0
-    i, j, k = candidate_pairs(pos, radius_m + reach)
-    last = pos.shape[1] - 1
-    k = np.where(k == last, last - 1, k) if last > 0 else k
-    if last == 0:
-        d = np.hypot(*(pos[i, k] - pos[j, k]).T)
-        return i, j, k, d
-    dist, _ = segment_closest(pos[i, k] - pos[j, k], pos[i, k + 1] - pos[j, k + 1])
-    return i, j, k, dist
+    return chord_pairs(traj.pos_m, radius_m)
 
 
 def _bow_m(traj: Trajectory) -> F64:

@@ -12,11 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from wow_proto.flight import NEAR_M, TELEPORT_FACTOR, Measured, measure, summarize
 from wow_proto.rest import ValidationReport, Violation, ViolationType
-from wow_proto.vessel import VesselConstants
 
 from wow_planner.motion.area import area_field
-from wow_planner.motion.certificate import interval_pairs
 from wow_planner.motion.limits import Limits
 from wow_planner.motion.trajectory import Trajectory
 
@@ -24,8 +23,6 @@ F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
 MAX_VIOLATIONS = 500
 """Beyond this the report is truncated: the first few hundred are what an artist can act on."""
-TELEPORT_FACTOR = 3.0
-"""A step faster than this many times the speed limit is a discontinuity, not a speeding vessel."""
 
 
 @dataclass(frozen=True)
@@ -123,87 +120,72 @@ def _norm(v: F64) -> F64:
     return np.asarray(np.hypot(v[..., 0], v[..., 1]), dtype=np.float64)
 
 
-def _motion_checks(c: _Collector, lim: Limits) -> tuple[float, float]:
-    traj = c.traj
-    speed = _norm(traj.step_velocity_mps())
-    jump = speed > lim.max_speed_mps * TELEPORT_FACTOR
+def _jumps(traj: Trajectory, lim: Limits) -> npt.NDArray[np.bool_]:
+    """Intervals whose chord alone is faster than TELEPORT_FACTOR × the limit: discontinuities, (N, K−1)."""
+    return np.asarray(_norm(np.diff(traj.pos_m, axis=1)) / traj.dt_s > lim.max_speed_mps * TELEPORT_FACTOR)
+
+
+def _motion_checks(c: _Collector, m: Measured, lim: Limits, jump: npt.NDArray[np.bool_]) -> None:
+    """Speed, acceleration (as thrust when the hull is known) and yaw rate, per interval of the curve."""
+    speed = m.speed_mps
     c.add_runs("continuity", jump, speed, lim.max_speed_mps, "m/s", "max")
     c.add_runs(
         "speed", (speed > lim.max_speed_mps * (1 + 1e-6)) & ~jump, speed, lim.max_speed_mps, "m/s", "max"
     )
-    accel = _norm(traj.step_accel_mps2())
-    near_jump = jump[:, 1:] | jump[:, :-1] if jump.shape[1] > 1 else np.zeros_like(accel, dtype=bool)
-    if lim.vessel is not None and accel.size:
-        need, cap = thrust_demand_n(traj, lim.vessel)
-        c.add_runs("accel", (need > cap * (1 + 1e-6)) & ~near_jump, need / cap, 1.0, "× thrust", "max")
+    near_jump = _widen(jump)
+    if m.thrust_ratio is not None:
+        ratio = m.thrust_ratio
+        c.add_runs("accel", (ratio > 1 + 1e-6) & ~near_jump, ratio, 1.0, "× thrust", "max")
     else:
-        c.add_runs(
-            "accel",
-            (accel > lim.max_accel_mps2 * (1 + 1e-6)) & ~near_jump,
-            accel,
-            lim.max_accel_mps2,
-            "m/s²",
-            "max",
-        )
-    yaw = np.abs(np.diff(np.unwrap(traj.heading_rad, axis=1), axis=1)) / traj.dt_s
+        accel = m.accel_mps2
+        over = (accel > lim.max_accel_mps2 * (1 + 1e-6)) & ~near_jump
+        c.add_runs("accel", over, accel, lim.max_accel_mps2, "m/s²", "max")
+    yaw = m.yaw_rate_radps
     c.add_runs(
         "yaw_rate", yaw > lim.max_yaw_rate_radps * (1 + 1e-6), yaw, lim.max_yaw_rate_radps, "rad/s", "max"
     )
-    ok_speed = speed[~jump] if speed.size else speed
-    ok_acc = accel[~near_jump] if accel.size else accel
-    return float(ok_speed.max(initial=0.0)), float(ok_acc.max(initial=0.0))
 
 
-def thrust_demand_n(traj: Trajectory, vessel: VesselConstants) -> tuple[F64, F64]:
-    """Force each step needs (m·a plus linear and quadratic drag) and what the X-drive can give in that body
-    direction, both [N], shape (N, K−2)."""
-    vel = traj.step_velocity_mps()
-    v_mid = (vel[:, 1:] + vel[:, :-1]) / 2
-    acc = traj.step_accel_mps2()
-    speed = _norm(v_mid)[..., None]
-    drag = (vessel.linear_damping_nspm + vessel.quadratic_damping_ns2pm2 * speed) * v_mid
-    force = vessel.effective_mass_kg * acc + drag
-    heading = traj.heading_rad[:, 1:-1]
-    body_angle = np.arctan2(force[..., 1], force[..., 0]) - heading
-    return _norm(force), vessel.force_capacity_n(body_angle)
+def _widen(mask: npt.NDArray[np.bool_], by: int = 1) -> npt.NDArray[np.bool_]:
+    """A mask and `by` neighbours each side along axis 1: the intervals around a jump bend with it."""
+    out = mask.copy()
+    for s in range(1, min(by, mask.shape[1]) + 1):
+        out[:, s:] |= mask[:, :-s]
+        out[:, :-s] |= mask[:, s:]
+    return out
 
 
-def _boundary_check(c: _Collector, lim: Limits) -> None:
+def _boundary_check(c: _Collector, m: Measured, lim: Limits, jump: npt.NDArray[np.bool_]) -> None:
     depth = area_field(lim.area_m).depth_below(c.traj.pos_m, lim.area_margin_m)
+    # A jump is its own violation; the spline rings around it (×0.27 per sample), so leave 8 out.
+    bow = np.where(_widen(jump, 8), 0.0, m.accel_mps2 * m.dt_s**2 / 8.0)
+    if bow.size:  # the curve between two samples may bow out by this much [m]
+        depth = depth - np.maximum(np.pad(bow, ((0, 0), (0, 1))), np.pad(bow, ((0, 0), (1, 0))))
     outside = depth < lim.area_margin_m - 1e-9
     c.add_runs("boundary", outside, lim.area_margin_m - depth, lim.area_margin_m, "m", "max")
 
 
-def _separation_check(c: _Collector, lim: Limits) -> float | None:
-    radius = lim.separation_m * 2
-    i, j, k, dist = interval_pairs(c.traj, radius)
-    # Widen the search until some pair shows up, so the report states the real closest approach.
-    for _ in range(4):
-        if len(dist) or c.traj.n_vessels < 2:
-            break
-        radius *= 3
-        i, j, k, dist = interval_pairs(c.traj, radius)
-    if len(dist) == 0:
-        return None
+def _separation_check(c: _Collector, m: Measured, lim: Limits) -> None:
+    i, j, k, dist = m.pairs
     bad = dist < lim.separation_m - 1e-9
-    if bad.any():
-        bi, bj, bk, bd = i[bad], j[bad], k[bad], dist[bad]
-        order = np.lexsort((bk, bj, bi))
-        bi, bj, bk, bd = bi[order], bj[order], bk[order], bd[order]
-        new = np.r_[True, (np.diff(bi) != 0) | (np.diff(bj) != 0) | (np.diff(bk) > 1)]
-        starts = np.flatnonzero(new)
-        ends = np.r_[starts[1:], len(bi)]
-        for s, e in zip(starts, ends, strict=True):
-            c.add(
-                "separation",
-                [c.ids[bi[s]], c.ids[bj[s]]],
-                int(bk[s]),
-                int(bk[e - 1]),
-                float(bd[s:e].min()),
-                lim.separation_m,
-                "m",
-            )
-    return float(dist.min())
+    if not bad.any():
+        return
+    bi, bj, bk, bd = i[bad], j[bad], k[bad], dist[bad]
+    order = np.lexsort((bk, bj, bi))
+    bi, bj, bk, bd = bi[order], bj[order], bk[order], bd[order]
+    new = np.r_[True, (np.diff(bi) != 0) | (np.diff(bj) != 0) | (np.diff(bk) > 1)]
+    starts = np.flatnonzero(new)
+    ends = np.r_[starts[1:], len(bi)]
+    for s, e in zip(starts, ends, strict=True):
+        c.add(
+            "separation",
+            [c.ids[bi[s]], c.ids[bj[s]]],
+            int(bk[s]),
+            int(bk[e - 1]),
+            float(bd[s:e].min()),
+            lim.separation_m,
+            "m",
+        )
 
 
 def validate(
@@ -214,16 +196,23 @@ def validate(
     *,
     clock: Callable[[], float] = time.perf_counter,
 ) -> ValidationReport:
+    """Check the curve the vessels fly through the trajectory's samples and tangents (wow_proto.flight):
+    the report's figures are wow_proto.flight's, the same every other tool prints."""
     t0 = clock()
     collector = _Collector(traj, vessel_ids, ClipIndex(spans), [])
-    max_speed, max_accel = _motion_checks(collector, lim)
-    _boundary_check(collector, lim)
-    min_sep = _separation_check(collector, lim)
+    measured = measure(traj.curves(), lim.vessel, near_m=max(NEAR_M, 2 * lim.separation_m))
+    jump = _jumps(traj, lim)
+    _motion_checks(collector, measured, lim, jump)
+    _boundary_check(collector, measured, lim, jump)
+    _separation_check(collector, measured, lim)
+    figs = summarize(measured, list(vessel_ids))
     return ValidationReport(
         ok=not collector.out,
         violations=collector.out,
-        min_separation_m=min_sep,
-        max_speed_mps=max_speed,
-        max_accel_mps2=max_accel,
+        min_separation_m=figs.min_separation_m,
+        max_speed_mps=figs.max_speed_mps,
+        max_accel_mps2=figs.max_accel_mps2,
+        figures=figs,
+        speed_every_heading_mps=None if lim.vessel is None else lim.vessel.speed_every_heading_mps(),
         elapsed_s=clock() - t0,
     )

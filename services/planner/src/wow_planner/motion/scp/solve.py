@@ -125,13 +125,25 @@ def _check_posed(start: F64, end: F64, duration_s: float, cfg: ScpConfig) -> Non
     dist = float(np.max(np.hypot(*(end - start).T))) if len(start) else 0.0
     # The seed's minimum-jerk line peaks at 1.875·d/T in speed and 5.77·d/T² in acceleration, and keeps
     # below the QP's inscribed limits (about 0.83 of v_max and 0.72 of a_max).
-    need = max(1.875 * dist / (0.83 * cfg.v_max_mps), math.sqrt(5.78 * dist / (0.72 * cfg.a_max_mps2)))
+    by_speed = 1.875 * dist / (0.83 * cfg.v_max_mps)
+    by_accel = math.sqrt(5.78 * dist / (0.72 * cfg.a_max_mps2))
+    need = max(by_speed, by_accel)
     if duration_s < need:
-        raise ScpError(
-            f"moving {dist:.1f} m needs at least {need:.1f} s at {cfg.v_max_mps} m/s; got {duration_s} s"
-        )
+        raise ScpError(_too_short(dist, duration_s, need, by_speed >= by_accel, cfg))
     if cfg.steps < 4:
         raise ScpError("SCP needs at least 4 steps")
+
+
+def _too_short(dist: float, duration_s: float, need: float, speed_binds: bool, cfg: ScpConfig) -> str:
+    """Which limit binds, and what the hull alone would allow (a trapezoid at the full limits)."""
+    v, a = cfg.v_max_mps, cfg.a_max_mps2
+    floor = dist / v + v / a if dist >= v * v / a else 2 * math.sqrt(dist / a)
+    binds = f"the speed limit {v:.3g} m/s" if speed_binds else f"the acceleration limit {a:.3g} m/s²"
+    return (
+        f"moving {dist:.3g} m needs at least {need:.3g} s for this planner ({binds} binds: its smooth seed "
+        f"peaks at 1.875× the mean speed and keeps inside 0.83 of the limits); the hull alone could do it "
+        f"in {floor:.3g} s with no smoothing; got {duration_s:.3g} s"
+    )
 
 
 def _fixed_knots(start: F64, end: F64, v0: F64, v1: F64, dt: float) -> F64:

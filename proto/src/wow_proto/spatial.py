@@ -76,3 +76,26 @@ def _hashed(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
     d = pos_m[i, kk] - pos_m[j, kk]
     near = np.einsum("pc,pc->p", d, d) <= radius_m * radius_m
     return i[near], j[near], kk[near]
+
+
+def segment_closest(d0: F64, d1: F64) -> tuple[F64, F64]:
+    """Closest distance of d(u) = d0 + u·(d1 − d0), u ∈ [0, 1], and the u where it happens. Shapes (P, 2)."""
+    e = d1 - d0
+    ee = np.einsum("pc,pc->p", e, e)
+    u = np.where(ee > 1e-18, np.clip(-np.einsum("pc,pc->p", d0, e) / np.maximum(ee, 1e-18), 0.0, 1.0), 0.0)
+    closest = d0 + u[:, None] * e
+    return np.hypot(closest[:, 0], closest[:, 1]), u
+
+
+def chord_pairs(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64, F64]:
+    """Pairs (i, j) that may come within radius_m over interval k (samples k to k+1), and the closest
+    approach of their chords over it [m]: (i, j, k, distance). pos_m has shape (N, K, 2)."""
+    step = np.diff(pos_m, axis=1)
+    reach = float(np.max(np.hypot(step[..., 0], step[..., 1]))) if step.size else 0.0
+    i, j, k = candidate_pairs(pos_m, radius_m + reach)
+    last = pos_m.shape[1] - 1
+    if last == 0:
+        return i, j, k, np.hypot(*(pos_m[i, k] - pos_m[j, k]).T)
+    k = np.where(k == last, last - 1, k)
+    dist, _ = segment_closest(pos_m[i, k] - pos_m[j, k], pos_m[i, k + 1] - pos_m[j, k + 1])
+    return i, j, k, dist
