@@ -27,7 +27,8 @@ pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900
 TOKEN = "test-token-123"
 EXAMPLES = 12
 SKIP = {("GET", "/v1/fleet/stream")}  # server-sent events: an endless response, tested elsewhere
-SLOW_REQUEST_S = 30.0
+SLOW_REQUEST_S = 35.0
+"""Above the longest wait an endpoint may be asked for (wait_s ≤ 30 s), with room for the request itself."""
 """A bounded request finishes well within this even on a loaded 2-core CI machine [s]."""
 
 

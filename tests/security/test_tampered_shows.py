@@ -13,7 +13,7 @@ from fastapi.testclient import TestClient
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import Compiler
 from wow_proto.project import Project
-from wow_proto.show_codec import encode_show
+from wow_proto.show_codec import decode_show, encode_show
 from wow_showstore.app import create_app
 from wow_vessel.agent.player import ShowPlayer, ShowRejectedError
 
@@ -55,6 +55,15 @@ def store(tmp_path: Path, redis_url: str, unique: str) -> Iterator[TestClient]:
         yield c
 
 
+def _same_show(bad: bytes, raw: bytes) -> bool:
+    """A flip in deflate's slack (a code that is never used, padding) decodes to the very same show: that
+    is not damage, and the content hash says so. Anything else that decodes is."""
+    try:
+        return decode_show(bad, verify=True) == decode_show(raw, verify=True)
+    except ValueError:
+        return False
+
+
 def test_the_agent_refuses_every_damaged_show(compiled: tuple[dict[str, object], bytes]) -> None:
     _, raw = compiled
     good = ShowPlayer.from_bytes(raw, "vessel-01")
@@ -64,6 +73,8 @@ def test_the_agent_refuses_every_damaged_show(compiled: tuple[dict[str, object],
         try:
             ShowPlayer.from_bytes(bad, "vessel-01", good.content_hash)
         except ShowRejectedError:
+            continue
+        if _same_show(bad, raw):
             continue
         accepted += 1
         print(f"ACCEPTED {name}")
@@ -77,7 +88,7 @@ def test_the_show_store_refuses_every_damaged_show(
     doc, raw = compiled
     assert store.post("/v1/projects", json=doc, headers=TOKEN).status_code == 201
     accepted = server_errors = 0
-    variants = _variants(raw)
+    variants = [(name, bad) for name, bad in _variants(raw) if not _same_show(bad, raw)]
     for name, bad in variants:
         body = {"project_revision": 1, "show": base64.b64encode(bad).decode()}
         resp = store.post(f"/v1/projects/{doc['id']}/shows", json=body, headers=TOKEN)

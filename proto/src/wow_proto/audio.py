@@ -103,11 +103,15 @@ class WaveformLevel(WowModel):
     max: list[float] = Field(description="Bucket maxima [1; full scale]")
 
 
+MAX_FRAMES = 4_000_000
+"""Two hours at over 500 frames a second: more than any analysis makes [1]."""
+
+
 class FeatureSet(WowModel):
     """Per-frame features. With format=f32 each array travels as a packed float32 blob instead of a list."""
 
-    frame_rate_hz: float = Field(gt=0, description="Feature frames per second [Hz]")
-    n_frames: int = Field(ge=0, description="Frame count [1]")
+    frame_rate_hz: float = Field(gt=0, le=1000, description="Feature frames per second [Hz]")
+    n_frames: int = Field(ge=0, le=MAX_FRAMES, description="Frame count [1]")
     format: Literal["json", "f32"]
     arrays: dict[str, list[float]] = Field(
         default_factory=dict,

@@ -36,6 +36,8 @@ THRUST_SUBSTEPS = 16
 """Sub-samples per interval for the thrust check; the padding makes the verdict independent of it [1]."""
 TELEPORT_FACTOR = 3.0
 """A chord faster than this many times the speed limit is a jump (a discontinuity), not speeding [1]."""
+TILE = 20_000
+"""Vessel-intervals per tile of the thrust check: its sub-sampled arrays stay a few MB [1]."""
 NEAR_M = 5.0
 """Pairs farther apart than this never set the closest approach when a nearer pair exists [m]."""
 
@@ -134,21 +136,66 @@ class Curves:
         """How far each interval's curve can stray from its chord [m], shape (N, K−1)."""
         return self.accel_max_mps2() * self.dt_s**2 / 8.0
 
-    def thrust_ratio(self, vessel: VesselConstants, block: int = 16) -> F64:
+    def thrust_ratio(self, vessel: VesselConstants) -> F64:
         """Per interval, an upper bound of (force needed) / (force the X-drive gives that way), (N, K−1).
 
-        Sub-samples every dt/THRUST_SUBSTEPS; between them the demand can rise by at most |dF/dt|·h/2 and
-        the capacity fall by at most |d cap/dθ|·|dθ/dt|·h/2, and both are charged. Vessels go in blocks
-        so a big fleet's sub-sampled arrays stay small."""
-        if self.n_intervals == 0:
-            return np.zeros((self.n_vessels, 0))
-        out = [self._block(n, n + block)._thrust_ratio(vessel) for n in range(0, self.n_vessels, block)]
-        return np.concatenate(out, axis=0)
+        First a cheap bound from the interval's exact top speed and acceleration against the X-drive's
+        weakest direction; then, branch and bound, the sub-sampled check (see _thrust_ratio) on every
+        interval whose cheap bound could break the limit or beat the worst value found: the maximum and
+        every verdict are those of the fine check, the rest stay at their (higher) cheap bound."""
+        out = self._cheap_thrust(vessel)
+        done = np.zeros(out.shape, dtype=bool)
+        best = 0.0
+        while True:
+            todo = ~done & (out > min(best, 1.0))
+            if best == 0.0:
+                todo &= out >= 0.8 * out.max(initial=0.0)
+            if not todo.any():
+                return out
+            rows, cols = np.nonzero(todo)
+            out[rows, cols] = self._segments(rows, cols)._thrust_ratio_tiled(vessel)[:, 0]
+            done |= todo
+            best = max(best, float(out[done].max(initial=0.0)))
 
-    def _block(self, lo: int, hi: int) -> Curves:
-        cut = slice(lo, hi)
+    def _cheap_thrust(self, vessel: VesselConstants) -> F64:
+        """m·|a|max + drag(|v|max) over the weakest-direction force: a true upper bound, loose but cheap."""
+        a, v = self.accel_max_mps2(), self.speed_max_mps()
+        drag = (vessel.linear_damping_nspm + vessel.quadratic_damping_ns2pm2 * v) * v
+        return np.asarray((vessel.effective_mass_kg * a + drag) / _capacity_floor(vessel), dtype=np.float64)
+
+    def _segments(self, rows: npt.NDArray[np.intp], cols: npt.NDArray[np.intp]) -> Curves:
+        """Intervals (rows[m], cols[m]) as a fleet of one-interval curves."""
+        pick = np.stack([cols, cols + 1], axis=1)
+        r = rows[:, None]
         return Curves(
-            self.dt_s, self.pos_m[cut], self.vel_mps[cut], self.heading_rad[cut], self.yaw_rate_radps[cut]
+            self.dt_s,
+            self.pos_m[r, pick],
+            self.vel_mps[r, pick],
+            self.heading_rad[r, pick],
+            self.yaw_rate_radps[r, pick],
+        )
+
+    def _thrust_ratio_tiled(self, vessel: VesselConstants) -> F64:
+        """_thrust_ratio in tiles of vessels × intervals, so no sub-sampled array grows large."""
+        n, k = self.n_vessels, self.n_intervals
+        out = np.zeros((n, k))
+        rows = max(1, min(n, TILE // max(k, 1)))
+        cols = max(1, TILE // rows)
+        for r in range(0, n, rows):
+            for c in range(0, k, cols):
+                hi = min(c + cols, k)
+                out[r : r + rows, c:hi] = self._tile(r, r + rows, c, hi + 1)._thrust_ratio(vessel)
+        return out
+
+    def _tile(self, r0: int, r1: int, k0: int, k1: int) -> Curves:
+        """Vessels r0..r1−1 over knots k0..k1−1."""
+        rs, ks = slice(r0, r1), slice(k0, k1)
+        return Curves(
+            self.dt_s,
+            self.pos_m[rs, ks],
+            self.vel_mps[rs, ks],
+            self.heading_rad[rs, ks],
+            self.yaw_rate_radps[rs, ks],
         )
 
     def _thrust_ratio(self, vessel: VesselConstants) -> F64:
@@ -170,7 +217,7 @@ class Curves:
         a_max, v_max = self.accel_max_mps2()[..., None], self.speed_max_mps()[..., None]
         need_rate = vessel.effective_mass_kg * jerk + (c_l + 2 * c_q * v_max) * a_max
         turn = need_rate / np.maximum(need, 1e-6) + np.abs(self._yaw_at(f))  # |dθ/dt| bound [rad/s]
-        floor = float(vessel.force_capacity_n(np.linspace(0.0, 2 * math.pi, 721)).min())
+        floor = _capacity_floor(vessel)
         slope = 2.0 * vessel.thruster_max_n * math.sqrt(2.0)  # |d capacity / dθ| bound [N/rad]
         need_hi = need + need_rate * h / 2
         cap_lo = np.maximum(floor, cap - slope * turn * h / 2)
@@ -368,6 +415,11 @@ def _quadratic_norm_max(a: F64, b: F64, c: F64) -> F64:
     # Where c ≈ 0 the velocity is linear in f and its norm is convex: the ends already hold the max.
     out[todo] = best
     return out
+
+
+def _capacity_floor(vessel: VesselConstants) -> float:
+    """The X-drive's force in its weakest direction [N] (a fine sweep of body angles)."""
+    return float(vessel.force_capacity_n(np.linspace(0.0, 2 * math.pi, 1441)).min())
 
 
 def _dot(u: F64, v: F64) -> F64:

@@ -52,7 +52,9 @@ class AudioContext:
         fs = a.features
         arrays = {k: np.asarray(unpack(v), dtype=np.float64) for k, v in fs.packed.items()}
         arrays |= {k: np.asarray(v, dtype=np.float64) for k, v in fs.arrays.items()}
-        times = arrays.pop("frame_times_s", np.arange(fs.n_frames) / fs.frame_rate_hz)
+        times = arrays.pop("frame_times_s", None)
+        if times is None:
+            times = np.arange(fs.n_frames) / fs.frame_rate_hz
         env: dict[str, F64] = {}
         if "rms" in arrays:
             env["rms"] = _unit_peak(arrays.pop("rms"))
