@@ -10,6 +10,7 @@ from bench.common import machine
 BENCHES = [
     "show_file",
     "planner",
+    "validity",
     "audio",
     "rhythm",
     "vessel_tick",

@@ -17,6 +17,7 @@ interval arrays under it), so they agree on a show's max speed, acceleration and
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -34,6 +35,8 @@ F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
 THRUST_SUBSTEPS = 16
 """Sub-samples per interval for the thrust check; the padding makes the verdict independent of it [1]."""
+FINE_SUBSTEPS = 128
+"""Sub-samples for the intervals that set the maximum or sit near the limit [1]."""
 TELEPORT_FACTOR = 3.0
 """A chord faster than this many times the speed limit is a jump (a discontinuity), not speeding [1]."""
 TILE = 20_000
@@ -139,21 +142,32 @@ class Curves:
     def thrust_ratio(self, vessel: VesselConstants) -> F64:
         """Per interval, an upper bound of (force needed) / (force the X-drive gives that way), (N, K−1).
 
-        First a cheap bound from the interval's exact top speed and acceleration against the X-drive's
-        weakest direction; then, branch and bound, the sub-sampled check (see _thrust_ratio) on every
-        interval whose cheap bound could break the limit or beat the worst value found: the maximum and
-        every verdict are those of the fine check, the rest stay at their (higher) cheap bound."""
+        Three rungs, each a true upper bound and each tighter than the last: a cheap bound from the
+        interval's exact top speed and acceleration against the X-drive's weakest direction; the check at
+        THRUST_SUBSTEPS sub-samples; the same at FINE_SUBSTEPS, whose padding is 1/8 as wide. Branch and
+        bound: an interval climbs a rung only while its bound could break the limit or beat the worst value
+        found on the rung above, so the maximum and every verdict are those of the finest rung."""
         out = self._cheap_thrust(vessel)
+        for substeps in (THRUST_SUBSTEPS, FINE_SUBSTEPS):
+            out = self._refine(out, lambda c, s=substeps: c._thrust_ratio_tiled(vessel, s))
+        return out
+
+    def _refine(self, bound: F64, finer: Callable[[Curves], F64]) -> F64:
+        """Replace bounds by finer ones, largest first, until no remaining bound could change the maximum
+        or a verdict against 1."""
+        out = bound.copy()
         done = np.zeros(out.shape, dtype=bool)
         best = 0.0
+        first = True
         while True:
             todo = ~done & (out > min(best, 1.0))
-            if best == 0.0:
-                todo &= out >= 0.8 * out.max(initial=0.0)
+            if first:
+                todo &= out >= 0.9 * out.max(initial=0.0)
+                first = False
             if not todo.any():
                 return out
             rows, cols = np.nonzero(todo)
-            out[rows, cols] = self._segments(rows, cols)._thrust_ratio_tiled(vessel)[:, 0]
+            out[rows, cols] = finer(self._segments(rows, cols))[:, 0]
             done |= todo
             best = max(best, float(out[done].max(initial=0.0)))
 
@@ -175,16 +189,17 @@ class Curves:
             self.yaw_rate_radps[r, pick],
         )
 
-    def _thrust_ratio_tiled(self, vessel: VesselConstants) -> F64:
+    def _thrust_ratio_tiled(self, vessel: VesselConstants, substeps: int) -> F64:
         """_thrust_ratio in tiles of vessels × intervals, so no sub-sampled array grows large."""
         n, k = self.n_vessels, self.n_intervals
         out = np.zeros((n, k))
-        rows = max(1, min(n, TILE // max(k, 1)))
-        cols = max(1, TILE // rows)
+        tile = max(TILE * THRUST_SUBSTEPS // substeps, 1)
+        rows = max(1, min(n, tile // max(k, 1)))
+        cols = max(1, tile // rows)
         for r in range(0, n, rows):
             for c in range(0, k, cols):
                 hi = min(c + cols, k)
-                out[r : r + rows, c:hi] = self._tile(r, r + rows, c, hi + 1)._thrust_ratio(vessel)
+                out[r : r + rows, c:hi] = self._tile(r, r + rows, c, hi + 1)._thrust_ratio(vessel, substeps)
         return out
 
     def _tile(self, r0: int, r1: int, k0: int, k1: int) -> Curves:
@@ -198,9 +213,9 @@ class Curves:
             self.yaw_rate_radps[rs, ks],
         )
 
-    def _thrust_ratio(self, vessel: VesselConstants) -> F64:
-        f = np.linspace(0.0, 1.0, THRUST_SUBSTEPS + 1)
-        h = self.dt_s / THRUST_SUBSTEPS
+    def _thrust_ratio(self, vessel: VesselConstants, substeps: int) -> F64:
+        f = np.linspace(0.0, 1.0, substeps + 1)
+        h = self.dt_s / substeps
         m0, c, d = self._cd()
         dt = self.dt_s
         ff = f[None, None, :, None]
