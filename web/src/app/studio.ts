@@ -13,6 +13,7 @@ import {
   type Project,
 } from "../model/doc";
 import { emptyFrame, type PreviewBuffer, type ValidationReport } from "../preview/buffer";
+import { figuresLine } from "./figures";
 import type { AudioReference } from "../timeline/audio-ref";
 import { History } from "../timeline/history";
 import { formatTime } from "../timeline/scale";
@@ -264,14 +265,14 @@ export class Studio {
   }
 
   private setReport(report: ValidationReport): void {
-    const key = JSON.stringify(report.violations);
+    const key = JSON.stringify([report.violations, figuresLine(report)]);
     this.report = report;
     this.metrics.lastReport = report;
     this.indexViolations();
     if (key === this.violationsKey) return; // most edits leave the violations as they were: repaint nothing
     this.violationsKey = key;
     this.timeline.invalidate();
-    this.renderViolations(report.violations);
+    this.renderViolations(report.violations, figuresLine(report));
   }
 
   private violatingClips(): Map<string, string> {
@@ -280,10 +281,11 @@ export class Studio {
     return out;
   }
 
-  private renderViolations(vs: readonly Violation[]): void {
+  private renderViolations(vs: readonly Violation[], figures: string): void {
     const box = $("[data-testid=violations]", this.root);
     clear(box);
     box.append(h("h3", { text: vs.length ? `Violations (${vs.length})` : "No violations" }));
+    if (figures) box.append(h("p", { class: "figures", "data-testid": "figures", text: figures }));
     const list = h("ol");
     for (const v of vs.slice(0, 200)) {
       const item = h("li", { class: `violation ${v.kind}`, "data-testid": "violation", text: `${v.kind} · ${v.vessel_ids.join(", ")} · ${formatTime(v.t_start_s)}–${formatTime(v.t_end_s)}: ${v.message}` });
