@@ -16,6 +16,7 @@ interval arrays under it), so they agree on a show's max speed, acceleration and
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -149,7 +150,9 @@ class Curves:
         found on the rung above, so the maximum and every verdict are those of the finest rung."""
         out = self._cheap_thrust(vessel)
         for substeps in (THRUST_SUBSTEPS, FINE_SUBSTEPS):
-            out = self._refine(out, lambda c, s=substeps: c._thrust_ratio_tiled(vessel, s))
+            out = self._refine(
+                out, functools.partial(Curves._thrust_ratio_tiled, vessel=vessel, substeps=substeps)
+            )
         return out
 
     def _refine(self, bound: F64, finer: Callable[[Curves], F64]) -> F64:
