@@ -27,6 +27,7 @@ from wow_proto.rest import JobStatus
 from wow_proto.sim import SimFaults, TruthSample
 from wow_vessel.sim.fleet import min_separation_m
 
+from wow_cli.show_cmd import figures_line
 from wow_cli.stack.info import read_stack
 
 DataDir = Annotated[Path, typer.Option(help="The `wow up` data directory")]
@@ -94,8 +95,12 @@ def stage(
         outcome = _wait_compiled(http, urls["planner"], job.job_id)
     typer.echo(f"project {project.id}; show {outcome.content_hash}")
     r = outcome.report
-    typer.echo(f"  {'valid' if r.ok else 'INVALID'}; min separation {r.min_separation_m or 0:.2f} m")
+    typer.echo(f"  {'valid' if r.ok else f'INVALID: {len(r.violations)} violations'}; {figures_line(r)}")
+    for v in r.violations[:10]:
+        typer.echo(f"  - {v.message} (clip {v.clip_id})")
     typer.echo(outcome.content_hash)
+    if not r.ok:
+        raise typer.Exit(2)  # staged, but not a show to fly: a script must not go on to upload it
 
 
 def _fleet_of(project: Project, vessels: int, name: str) -> Project:

@@ -12,6 +12,7 @@ from typing import Annotated
 import numpy as np
 import numpy.typing as npt
 import typer
+from wow_proto.rest import ValidationReport
 
 show_app = typer.Typer(no_args_is_help=True, help="Show files: inspect and export.")
 F64 = npt.NDArray[np.float64]
@@ -56,7 +57,7 @@ def compile_cmd(
         sys.stdout.write(r.model_dump_json() + "\n")
     else:
         typer.echo(f"wrote {out} ({len(raw) / 1e6:.2f} MB, hash {result.show.header.content_hash[:16]}…)")
-        typer.echo(f"  {'valid' if r.ok else f'INVALID: {len(r.violations)} violations'}; {_figures_line(r)}")
+        typer.echo(f"  {'valid' if r.ok else f'INVALID: {len(r.violations)} violations'}; {figures_line(r)}")
         typer.echo(f"  compiled in {result.stats.elapsed_s:.2f} s")
         for v in r.violations[:10]:
             typer.echo(f"  - {v.message} (clip {v.clip_id})")
@@ -66,7 +67,7 @@ def compile_cmd(
         raise typer.Exit(2)  # a script that trusts the exit code must not take an infeasible show
 
 
-def _figures_line(r) -> str:  # type: ignore[no-untyped-def]
+def figures_line(r: ValidationReport) -> str:
     """The flown curve's figures, three significant digits (wow_proto.flight: every tool prints these)."""
     f = r.figures
     if f is None:
