@@ -125,16 +125,30 @@ def _show_24() -> Trajectory:
 
 
 def _reference_validate(traj: Trajectory) -> int:
-    """Per sample, per vessel, per pair, in Python: the straightforward validator."""
-    bad = 0
-    n, k = traj.pos_m.shape[:2]
-    dt = traj.dt_s
-    for s in range(1, k):
-        for i in range(n):
-            v = np.hypot(*(traj.pos_m[i, s] - traj.pos_m[i, s - 1])) / dt
-            bad += v > LIM.max_speed_mps
-            for j in range(i + 1, n):
-                bad += np.hypot(*(traj.pos_m[i, s] - traj.pos_m[j, s])) < LIM.separation_m
+    """The straightforward vectorised validator a competent numpy user writes: per step, chord speed,
+    second-difference acceleration and yaw rate against the limits, the show area as the square's bounds
+    less the margin, and every pair's distance at every sample (broadcast in blocks of 200 samples).
+    Leaves out what ours adds: the curve between samples (exact speed and acceleration of the flown
+    Hermite, the chords' closest approach and the curve's bow), thrust by body direction with drag, and
+    naming spans and clips. Returns the number of breaches."""
+    pos, dt = traj.pos_m, traj.dt_s
+    step = np.diff(pos, axis=1) / dt
+    speed = np.hypot(step[..., 0], step[..., 1])
+    acc = np.diff(step, axis=1) / dt
+    yaw = np.abs(np.diff(traj.heading_rad, axis=1)) / dt
+    bad = int(
+        (speed > LIM.max_speed_mps).sum() + (np.hypot(acc[..., 0], acc[..., 1]) > LIM.max_accel_mps2).sum()
+    )
+    bad += int((yaw > LIM.max_yaw_rate_radps).sum())
+    inner = np.abs(AREA).max() - LIM.area_margin_m
+    bad += int((np.abs(pos) > inner).any(axis=-1).sum())
+    n = pos.shape[0]
+    upper = np.triu(np.ones((n, n), dtype=bool), 1)
+    for k in range(0, pos.shape[1], 200):
+        blk = pos[:, k : k + 200]
+        d = blk[:, None] - blk[None, :]
+        close = np.hypot(d[..., 0], d[..., 1]) < LIM.separation_m
+        bad += int((close & upper[..., None]).sum())
     return bad
 
 
@@ -143,8 +157,16 @@ def bench_validate() -> dict[str, object]:
     ids = vessel_ids(24)
     spans = [ClipSpan(0, 300, "m-1")]
     ours = timeit(lambda: validate(traj, LIM, ids, spans), repeat=7)
-    ref = timeit(lambda: _reference_validate(traj), repeat=1, warmup=0)
-    return report("validate_24v_5min", ours["median_s"], ref["median_s"], goal="<= 0.100 s")
+    ref = timeit(lambda: _reference_validate(traj), repeat=7)
+    checked = validate(traj, LIM, ids, spans)
+    return report(
+        "validate_24v_5min",
+        ours["median_s"],
+        ref["median_s"],
+        goal="<= 0.100 s",
+        ours_ok=checked.ok,
+        reference_breaches=_reference_validate(traj),
+    )
 
 
 def run() -> list[dict[str, object]]:

@@ -182,15 +182,7 @@ class Curves:
 
     def _segments(self, rows: npt.NDArray[np.intp], cols: npt.NDArray[np.intp]) -> Curves:
         """Intervals (rows[m], cols[m]) as a fleet of one-interval curves."""
-        pick = np.stack([cols, cols + 1], axis=1)
-        r = rows[:, None]
-        return Curves(
-            self.dt_s,
-            self.pos_m[r, pick],
-            self.vel_mps[r, pick],
-            self.heading_rad[r, pick],
-            self.yaw_rate_radps[r, pick],
-        )
+        return self._take((rows[:, None], np.stack([cols, cols + 1], axis=1)))
 
     def _thrust_ratio_tiled(self, vessel: VesselConstants, substeps: int) -> F64:
         """_thrust_ratio in tiles of vessels × intervals, so no sub-sampled array grows large."""
@@ -207,13 +199,16 @@ class Curves:
 
     def _tile(self, r0: int, r1: int, k0: int, k1: int) -> Curves:
         """Vessels r0..r1−1 over knots k0..k1−1."""
-        rs, ks = slice(r0, r1), slice(k0, k1)
+        return self._take((slice(r0, r1), slice(k0, k1)))
+
+    def _take(self, index: tuple[slice, slice] | tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]) -> Curves:
+        """The same index into every array: a sub-fleet, a stretch of time, or picked intervals."""
         return Curves(
             self.dt_s,
-            self.pos_m[rs, ks],
-            self.vel_mps[rs, ks],
-            self.heading_rad[rs, ks],
-            self.yaw_rate_radps[rs, ks],
+            self.pos_m[index],
+            self.vel_mps[index],
+            self.heading_rad[index],
+            self.yaw_rate_radps[index],
         )
 
     def _thrust_ratio(self, vessel: VesselConstants, substeps: int) -> F64:
