@@ -71,7 +71,7 @@ def test_antipodal_swap_is_verified(n: int) -> None:
 
 def test_ill_posed_transitions_are_refused() -> None:
     sc = antipodal_swap(8)
-    with pytest.raises(ScpError, match="needs at least"):
+    with pytest.raises(ScpError, match=r"needs at least .* limit .* binds.*the hull alone could do it in"):
         plan_transition(sc.start_m, sc.end_m, 5.0, ScpConfig())
     crowded = sc.start_m.copy()
     crowded[1] = crowded[0] + 0.1
