@@ -40,6 +40,8 @@ FINE_SUBSTEPS = 128
 """Sub-samples for the intervals that set the maximum or sit near the limit [1]."""
 TELEPORT_FACTOR = 3.0
 """A chord faster than this many times the speed limit is a jump (a discontinuity), not speeding [1]."""
+SPEED_TOL_MPS = 1e-5
+"""Largest amount a reported interval speed may exceed the exact maximum (it never falls below) [m/s]."""
 TILE = 20_000
 """Vessel-intervals per tile of the thrust check: its sub-sampled arrays stay a few MB [1]."""
 NEAR_M = 5.0
@@ -107,6 +109,11 @@ class Curves:
 
     # ---- the cubic on each interval: p(f) = p0 + m0·f + c·f² + d·f³, m = v·dt ----------------------
     def _cd(self) -> tuple[F64, F64, F64]:
+        return self._coefficients
+
+    @functools.cached_property
+    def _coefficients(self) -> tuple[F64, F64, F64]:
+        """(m0, c, d) per interval, computed once: every figure reads them."""
         p, m = self.pos_m, self.vel_mps * self.dt_s
         delta = p[:, 1:] - p[:, :-1]
         m0, m1 = m[:, :-1], m[:, 1:]
@@ -120,13 +127,17 @@ class Curves:
 
     def accel_max_mps2(self) -> F64:
         """Largest acceleration norm per interval (exact: it is linear in time), shape (N, K−1)."""
+        return self._accel_max
+
+    @functools.cached_property
+    def _accel_max(self) -> F64:
         a0, a1 = self.accel_ends_mps2()
-        return np.maximum(_norm(a0), _norm(a1))
+        return np.asarray(np.maximum(_norm(a0), _norm(a1)), dtype=np.float64)
 
     def speed_max_mps(self) -> F64:
         """Largest speed per interval (exact), shape (N, K−1)."""
         m0, c, d = self._cd()
-        return _quadratic_norm_max(m0, 2 * c, 3 * d) / self.dt_s
+        return _quadratic_norm_max(m0, 2 * c, 3 * d, SPEED_TOL_MPS * self.dt_s) / self.dt_s
 
     def yaw_rate_max_radps(self) -> F64:
         """Largest |yaw rate| per interval (exact), shape (N, K−1)."""
@@ -401,14 +412,15 @@ def _norm(v: F64) -> F64:
     return np.asarray(np.hypot(v[..., 0], v[..., 1]), dtype=np.float64)
 
 
-def _quadratic_norm_max(a: F64, b: F64, c: F64) -> F64:
-    """max over f ∈ [0, 1] of |a + b·f + c·f²| for vectors (..., 2): at an end, or at a real root in (0, 1)
-    of d/df |·|², a cubic, found as companion-matrix eigenvalues (only where the Bézier hull says the
-    interior may beat the ends)."""
+def _quadratic_norm_max(a: F64, b: F64, c: F64, tol: float) -> F64:
+    """max over f ∈ [0, 1] of |a + b·f + c·f²| for vectors (..., 2), never below it and at most tol above:
+    the Bézier hull bounds it (its control points' largest norm), the ends are attained; where the two
+    are more than tol apart, the interior maximum is found exactly, at a real root in (0, 1) of
+    d/df |·|², a cubic, as companion-matrix eigenvalues. Smooth motion rarely needs the roots."""
     ends = np.maximum(_norm(a), _norm(a + b + c))
     hull = np.maximum(ends, _norm(a + b / 2))  # the quadratic Bézier's middle control point
-    out = ends.copy()
-    todo = np.nonzero(hull > ends * (1 + 1e-12) + 1e-15)
+    out = hull.copy()
+    todo = np.nonzero(hull > ends + tol)
     if len(todo[0]) == 0:
         return out
     pa, pb, pc = a[todo], b[todo], c[todo]
@@ -426,7 +438,7 @@ def _quadratic_norm_max(a: F64, b: F64, c: F64) -> F64:
         val = _norm(pa[cubic, None] + pb[cubic, None] * ff + pc[cubic, None] * ff * ff)
         best[cubic] = np.maximum(best[cubic], val.max(axis=1))
     # Where c ≈ 0 the velocity is linear in f and its norm is convex: the ends already hold the max.
-    out[todo] = best
+    out[todo] = np.minimum(best, hull[todo])
     return out
 
 
