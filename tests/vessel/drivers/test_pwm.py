@@ -57,3 +57,33 @@ def test_a_missing_pwm_is_a_named_error_and_exec_stop_post_neutralises_what_exis
     failed = neutral_all(tmp_path, [*CHANNELS, Channel(1, 0)])
     assert len(failed) == 1 and failed[0].startswith("pwmchip1/pwm0: [Errno 2] No such file")
     assert all(_read(tmp_path, ch, "duty_cycle") == 1_500_000 for ch in CHANNELS)
+
+
+def test_the_neutral_command_is_what_the_unit_runs_after_any_stop(tmp_path: Path) -> None:
+    from wow_vessel.cli import main as vessel_main
+
+    _tree(tmp_path)
+    for ch in CHANNELS:
+        (channel_dir(tmp_path, ch) / "duty_cycle").write_text("1800000\n")
+    assert vessel_main(["neutral", "--device-root", str(tmp_path)]) == 0
+    assert all(_read(tmp_path, ch, "duty_cycle") == 1_500_000 for ch in CHANNELS)
+    assert vessel_main(["neutral", "--device-root", str(tmp_path / "nowhere")]) == 1
+    unit = (Path(__file__).parents[3] / "deploy" / "vessel" / "wow-vessel.service").read_text()
+    assert "ExecStopPost=/opt/wow-vessel/venv/bin/wow-vessel neutral" in unit
+    assert "RestartPreventExitStatus=78" in unit
+
+
+def test_a_missing_boat_or_a_bad_config_exits_78_so_systemd_does_not_restart_loop(tmp_path: Path) -> None:
+    from wow_vessel.cli import EX_CONFIG
+    from wow_vessel.cli import main as vessel_main
+
+    key = tmp_path / "key"
+    key.write_text("k" * 32)
+    config = tmp_path / "agent.toml"
+    key.chmod(0o600)
+    config.write_text(f'vessel_id = "vessel-01"\nbackend = "pi"\nfleet_key_file = "{key}"\n')
+    assert vessel_main(["run", "--config", str(config)]) == EX_CONFIG == 78  # no broker: a bad config
+    config.write_text(
+        f'vessel_id = "vessel-01"\nbroker = "mqtt://127.0.0.1:1"\nbackend = "pi"\nfleet_key_file = "{key}"\n'
+    )
+    assert vessel_main(["run", "--config", str(config)]) == EX_CONFIG  # no boat here

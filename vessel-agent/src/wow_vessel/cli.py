@@ -27,6 +27,7 @@ from wow_proto.vessel import REFERENCE_VESSEL
 from wow_vessel.agent.core import AgentConfig, VesselAgent
 from wow_vessel.agent.gate import REPLAY_FILE, FileReplayStore
 from wow_vessel.config import DEFAULT_CONFIG, AgentFile
+from wow_vessel.drivers.pwm import Channel, neutral_all
 from wow_vessel.hardware import HardwareUnavailableError, PiBackend
 from wow_vessel.link import LinkConfig, VesselLink
 from wow_vessel.runtime import AgentRuntime
@@ -35,6 +36,10 @@ from wow_vessel.sim.fleet import SimReport, SimSpec, run
 from wow_vessel.sim.harness import FaultWatcher, TruthLog
 from wow_vessel.sim.lte import LteEmulator, LteProfile, LteThread
 from wow_vessel.sim.scenario import SCENARIOS, load_scenario
+
+EX_CONFIG = 78
+"""A device is missing or the configuration is wrong: restarting cannot fix either, and the unit's
+RestartPreventExitStatus keeps systemd from hammering it."""
 
 log = logging.getLogger("wow_vessel")
 
@@ -99,11 +104,11 @@ def cmd_run(args: argparse.Namespace) -> int:
         conf = _file_config(args)
     except (ValueError, OSError) as exc:
         print(f"wow-vessel: bad configuration: {exc}", file=sys.stderr)
-        return 2
+        return EX_CONFIG
     key = conf.secret(conf.fleet_key_file, os.environ.get("WOW_FLEET_KEY"))
     if not key:
         print("wow-vessel: no fleet signing key (fleet_key_file or WOW_FLEET_KEY)", file=sys.stderr)
-        return 2
+        return EX_CONFIG
     agent = VesselAgent(
         AgentConfig(vessel_id=conf.vessel_id, home_x_m=conf.home_x_m, home_y_m=conf.home_y_m),
         REFERENCE_VESSEL,
@@ -115,7 +120,7 @@ def cmd_run(args: argparse.Namespace) -> int:
             PiBackend()
         except HardwareUnavailableError as exc:
             print(f"wow-vessel: {exc}", file=sys.stderr)
-            return 3
+            return EX_CONFIG
     fleet = SitlFleet(
         load_scenario(conf.scenario),
         REFERENCE_VESSEL,
@@ -279,18 +284,35 @@ def _print_table(r: SimReport) -> None:
         )
 
 
+def _neutral_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--device-root", type=Path, default=Path("/"), help="where /sys lives (/ on the boat)")
+    p.add_argument("--chip", type=int, default=0, help="PWM chip of the ESCs")
+    p.add_argument("--channels", default="0,1,2,3", help="PWM channels of the ESCs, comma-separated")
+
+
+def cmd_neutral(args: argparse.Namespace) -> int:
+    """Neutral to every ESC that exists: the unit's ExecStopPost, when the agent may already be gone."""
+    channels = [Channel(args.chip, int(c)) for c in args.channels.split(",") if c.strip()]
+    failed = neutral_all(args.device_root, channels)
+    for f in failed:
+        print(f"wow-vessel neutral: {f}", file=sys.stderr)
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wow-vessel", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     _run_args(sub.add_parser("run", help="run one agent, as on a boat"))
     _sim_args(sub.add_parser("sim", help="fly a fleet in SITL and score it against ground truth"))
+    _neutral_args(sub.add_parser("neutral", help="write neutral to every thruster ESC (ExecStopPost)"))
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     args = build_parser().parse_args(argv)
-    return cmd_run(args) if args.command == "run" else cmd_sim(args)
+    commands = {"run": cmd_run, "sim": cmd_sim, "neutral": cmd_neutral}
+    return commands[args.command](args)
 
 
 if __name__ == "__main__":
