@@ -50,7 +50,10 @@ def test_the_pump_follows_the_height_and_stops_with_the_valve(tmp_path: Path) ->
     channel_dir(tmp_path, ch).mkdir(parents=True)
     (channel_dir(tmp_path, ch).parent / "export").write_text("")
     jet = JetPump(SysfsPwm(tmp_path, ch, period_ns=PUMP_PERIOD_NS))
-    duty = lambda: int((channel_dir(tmp_path, ch) / "duty_cycle").read_text())  # noqa: E731
+
+    def duty() -> int:
+        return int((channel_dir(tmp_path, ch) / "duty_cycle").read_text())
+
     assert jet.set(True, 3.0) == pytest.approx(0.5) and duty() == PUMP_PERIOD_NS // 2
     assert jet.set(False, 3.0) == 0.0 and duty() == 0
     assert jet.set(True, float("nan")) == 0.0 and jet.set(True, 9.0) == 1.0
