@@ -147,6 +147,14 @@ class Curves:
         c, d = 3 * delta - 2 * r0 - r1, r0 + r1 - 2 * delta
         return _quadratic_abs_max(r0, 2 * c, 3 * d) / self.dt_s
 
+    def chord_speed_mps(self) -> F64:
+        """Straight-line speed over each interval [m/s], shape (N, K−1): what tells a jump from speeding."""
+        return _norm(np.diff(self.pos_m, axis=1)) / self.dt_s
+
+    def jumps(self, max_speed_mps: float) -> npt.NDArray[np.bool_]:
+        """Intervals whose chord alone is faster than TELEPORT_FACTOR × the limit: discontinuities."""
+        return np.asarray(self.chord_speed_mps() > max_speed_mps * TELEPORT_FACTOR)
+
     def bow_m(self) -> F64:
         """How far each interval's curve can stray from its chord [m], shape (N, K−1)."""
         return self.accel_max_mps2() * self.dt_s**2 / 8.0
@@ -364,8 +372,7 @@ def verdict(show: Show, max_problems: int = 20) -> Verdict:
     curves = Curves.of(show)
     m = measure(curves, lim.vessel, near_m=max(NEAR_M, 2 * lim.separation_m))
     ids = show.vessel_ids
-    chord = _norm(np.diff(curves.pos_m, axis=1)) / curves.dt_s
-    jump = chord > lim.max_speed_mps * TELEPORT_FACTOR
+    chord, jump = curves.chord_speed_mps(), curves.jumps(lim.max_speed_mps)
     problems: list[str] = []
     tests: list[tuple[str, F64, float, str, npt.NDArray[np.bool_] | None]] = [
         ("jump", chord, lim.max_speed_mps * TELEPORT_FACTOR, "m/s", jump),

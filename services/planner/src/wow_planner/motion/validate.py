@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.flight import NEAR_M, TELEPORT_FACTOR, Measured, measure, summarize
+from wow_proto.flight import NEAR_M, Measured, measure, summarize
 from wow_proto.rest import ValidationReport, Violation, ViolationType
 
 from wow_planner.motion.area import area_field
@@ -120,11 +120,6 @@ def _norm(v: F64) -> F64:
     return np.asarray(np.hypot(v[..., 0], v[..., 1]), dtype=np.float64)
 
 
-def _jumps(traj: Trajectory, lim: Limits) -> npt.NDArray[np.bool_]:
-    """Intervals whose chord alone is faster than TELEPORT_FACTOR × the limit: discontinuities, (N, K−1)."""
-    return np.asarray(_norm(np.diff(traj.pos_m, axis=1)) / traj.dt_s > lim.max_speed_mps * TELEPORT_FACTOR)
-
-
 def _motion_checks(c: _Collector, m: Measured, lim: Limits, jump: npt.NDArray[np.bool_]) -> None:
     """Speed, acceleration (as thrust when the hull is known) and yaw rate, per interval of the curve."""
     speed = m.speed_mps
@@ -200,8 +195,9 @@ def validate(
     the report's figures are wow_proto.flight's, the same every other tool prints."""
     t0 = clock()
     collector = _Collector(traj, vessel_ids, ClipIndex(spans), [])
-    measured = measure(traj.curves(), lim.vessel, near_m=max(NEAR_M, 2 * lim.separation_m))
-    jump = _jumps(traj, lim)
+    curves = traj.curves()
+    measured = measure(curves, lim.vessel, near_m=max(NEAR_M, 2 * lim.separation_m))
+    jump = curves.jumps(lim.max_speed_mps)
     _motion_checks(collector, measured, lim, jump)
     _boundary_check(collector, measured, lim, jump)
     _separation_check(collector, measured, lim)
