@@ -1,10 +1,9 @@
-"""The Pi backend's pure conversions, and its refusal to start anywhere but a wired boat."""
+"""The wiring's pure conversions: thrust to ESC pulse, light zones to the LED byte stream."""
 
 from __future__ import annotations
 
 import numpy as np
-import pytest
-from wow_vessel.hardware import HardwareUnavailableError, PiBackend, esc_pulse_us, led_frame
+from wow_vessel.hardware import esc_pulse_us, led_frame
 
 
 def test_esc_pulses_are_linear_about_neutral_and_clamped() -> None:
@@ -19,8 +18,3 @@ def test_led_frame_is_grb_per_led_with_intensity() -> None:
     assert frame[:3] == bytes([0, 255, 0])  # red is G=0, R=255, B=0
     assert frame[24 * 3 : 24 * 3 + 3] == bytes([128, 0, 0])
     assert frame[-3:] == bytes(3)
-
-
-def test_refuses_to_start_without_the_boat() -> None:
-    with pytest.raises(HardwareUnavailableError, match="sitl"):
-        PiBackend()

@@ -29,6 +29,7 @@ from wow_proto.fleet import (
     VesselView,
 )
 from wow_proto.grid import GridBeats, GridMap
+from wow_proto.hil import BusReply, BusRequestEnvelope, HilScore
 from wow_proto.operator import (
     Assignment,
     AssignRequest,
@@ -157,5 +158,8 @@ MODELS: dict[str, type[BaseModel]] = {
         RunReport,
         SimFaults,
         TruthSample,
+        BusRequestEnvelope,
+        BusReply,
+        HilScore,
     )
 }

@@ -48,6 +48,20 @@ class VesselFault(StrEnum):
     """The estimator has not yet found its heading: only the probing manoeuvre runs."""
     DARKENED = "darkened"
     """Lights and jet switched off by the operator."""
+    GNSS_NO_FIX = "gnss_no_fix"
+    """No usable GNSS fix for over 2 s (fix lost, or the receiver silent or sending garbage): the
+    estimator dead-reckons and the vessel holds."""
+    GNSS_RTK_FLOAT = "gnss_rtk_float"
+    """The receiver's RTK solution is float, not fixed (decimetres, not centimetres): a show does not start;
+    a running one goes on and the operator is told."""
+    IMU_FAULT = "imu_fault"
+    """The IMU does not answer (a bus reading all ones, a failed read): the vessel stops its thrusters."""
+    BATTERY_MONITOR = "battery_monitor"
+    """No pack reading for over 5 s (an I²C NACK, a dead monitor): the charge is unknown, so the vessel
+    returns to shore."""
+    THRUST_FAULT = "thrust_fault"
+    """The ESC outputs cannot be written, or thrust is commanded and no current drawn (an ESC that never
+    armed, its power off): the vessel stops its thrusters."""
 
 
 class PoseState(WowModel):

@@ -35,8 +35,13 @@ def _read(root: Path, ch: Channel, name: str) -> int:
 
 def test_escs_arm_at_neutral_follow_rate_limited_and_stop_at_neutral(tmp_path: Path) -> None:
     _tree(tmp_path)
-    thrusters = Thrusters([SysfsPwm(tmp_path, ch) for ch in CHANNELS], max_thrust_n=20.0)
+    now = [0.0]
+    thrusters = Thrusters(
+        [SysfsPwm(tmp_path, ch) for ch in CHANNELS], max_thrust_n=20.0, clock=lambda: now[0]
+    )
     assert all(_read(tmp_path, ch, "period") == PERIOD_NS == 2_500_000 for ch in CHANNELS)
+    assert thrusters.command(np.array([20.0, -20.0, 5.0, 1.0])).tolist() == [1500.0] * 4  # arming: neutral
+    now[0] = 3.0
     assert all(_read(tmp_path, ch, "duty_cycle") == 1_500_000 for ch in CHANNELS)
     assert all(_read(tmp_path, ch, "enable") == 1 for ch in CHANNELS)
     pulses = [thrusters.command(np.array([20.0, -20.0, 5.0, np.nan])) for _ in range(6)]
@@ -83,7 +88,11 @@ def test_a_missing_boat_or_a_bad_config_exits_78_so_systemd_does_not_restart_loo
     key.chmod(0o600)
     config.write_text(f'vessel_id = "vessel-01"\nbackend = "pi"\nfleet_key_file = "{key}"\n')
     assert vessel_main(["run", "--config", str(config)]) == EX_CONFIG == 78  # no broker: a bad config
-    config.write_text(
-        f'vessel_id = "vessel-01"\nbroker = "mqtt://127.0.0.1:1"\nbackend = "pi"\nfleet_key_file = "{key}"\n'
-    )
-    assert vessel_main(["run", "--config", str(config)]) == EX_CONFIG  # no boat here
+    base = f'vessel_id = "vessel-01"\nbroker = "mqtt://127.0.0.1:1"\nfleet_key_file = "{key}"\n'
+    config.write_text(base + 'backend = "pi"\n')
+    assert vessel_main(["run", "--config", str(config)]) == EX_CONFIG  # the pi backend needs site_origin
+    config.write_text(base + 'backend = "pi"\nsite_origin = { lat_deg = 46.0, lon_deg = 8.95, alt_m = 0.0 }\n')
+    argv = ["run", "--config", str(config), "--device-root", str(tmp_path / "no-boat")]
+    assert vessel_main(argv) == EX_CONFIG  # no boat here: the GNSS UART is the first device missing
+    argv = ["run", "--id", "vessel-01", "--broker", "mqtt://127.0.0.1:1"]
+    assert vessel_main(argv) == EX_CONFIG  # no backend named anywhere: never a silent choice

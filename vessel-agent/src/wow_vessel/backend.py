@@ -2,8 +2,8 @@
 
 In: an RTK-GPS fix at 10 Hz (position and velocity, stamped with its measurement epoch) and an IMU at
 100 Hz. Out: four thruster commands, three light zones and the jet. GPS time and its quality come from the
-GNSS receiver as well. ``wow_vessel.sim.backend`` simulates all of it; ``wow_vessel.hardware`` documents
-the Raspberry Pi wiring.
+GNSS receiver as well. ``wow_vessel.sim.backend`` simulates all of it; ``wow_vessel.pi`` drives the
+Raspberry Pi's devices.
 """
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.telemetry import ClockStatus
+from wow_proto.telemetry import ClockStatus, VesselFault
 from wow_proto.timebase import GpsSeconds
 
 F64 = npt.NDArray[np.float64]
@@ -88,4 +88,8 @@ class Backend(Protocol):
 
     def rtcm(self, frame: bytes) -> None:
         """Hand an RTCM3 correction frame to the GNSS receiver."""
+        ...
+
+    def device_faults(self) -> frozenset[VesselFault]:
+        """What is wrong with the devices now (the agent applies the failsafes)."""
         ...

@@ -1,7 +1,9 @@
 """``wow-vessel``: the agent's own entry point, installed on the Pi without any shore package.
 
-wow-vessel run --id vessel-01 --broker mqtt://shore:1883 [--backend sitl] [--config agent.toml]
+wow-vessel run --id vessel-01 --broker mqtt://shore:1883 [--backend pi|sitl] [--config agent.toml]
 wow-vessel sim --vessels 24 --scenario lake-moderate [--show SHOW] [--duration S] [--json]
+wow-vessel hil --device-root DIR --scenario lake-moderate [--broker URL] [--fault NAME[@S]]
+wow-vessel selftest [--config agent.toml] [--device-root DIR] [--spin]
 """
 
 from __future__ import annotations
@@ -16,6 +18,7 @@ import sys
 import threading
 import time
 import zlib
+from collections.abc import Callable
 from pathlib import Path
 from urllib.parse import urlsplit
 
@@ -28,8 +31,11 @@ from wow_vessel.agent.core import AgentConfig, VesselAgent
 from wow_vessel.agent.gate import REPLAY_FILE, FileReplayStore
 from wow_vessel.config import DEFAULT_CONFIG, AgentFile
 from wow_vessel.drivers.pwm import Channel, neutral_all
-from wow_vessel.hardware import HardwareUnavailableError, PiBackend
+from wow_vessel.hil.cli import add_hil_args, cmd_hil
 from wow_vessel.link import LinkConfig, VesselLink
+from wow_vessel.pi.boat import PiBoat, ThrustWatch
+from wow_vessel.pi.devices import open_devices
+from wow_vessel.pi.selftest import run_all, spin, table
 from wow_vessel.runtime import AgentRuntime
 from wow_vessel.sim.backend import SIM_GPS_EPOCH_S, SitlFleet, SitlSource
 from wow_vessel.sim.fleet import SimReport, SimSpec, run
@@ -48,7 +54,13 @@ def _run_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--id", dest="vessel_id", help="vessel id (overrides the config file)")
     p.add_argument("--broker", help="mqtt://[user:password@]host:port (overrides the config file)")
     p.add_argument("--config", type=Path, help=f"agent config file (default {DEFAULT_CONFIG} if present)")
-    p.add_argument("--backend", choices=("pi", "sitl"), help="hardware or simulation")
+    p.add_argument("--backend", choices=("pi", "sitl"), help="hardware or simulation (default: the config's)")
+    p.add_argument(
+        "--device-root",
+        type=Path,
+        default=Path("/"),
+        help="pi only: where /dev and /sys are (a HIL's directory)",
+    )
     p.add_argument("--scenario", choices=SCENARIOS, help="SITL environment")
     p.add_argument("--speed", type=float, default=1.0, help="SITL only: × real time (0 = flat out)")
     p.add_argument("--x", type=float, default=0.0, help="SITL only: start east [m; local ENU]")
@@ -93,7 +105,10 @@ def _file_config(args: argparse.Namespace) -> AgentFile:
             base[key] = value
     if args.scenario:
         base["scenario"] = args.scenario
-    base.setdefault("backend", "sitl" if args.scenario else "pi")
+    if "backend" not in base:
+        if not args.scenario:
+            raise ValueError("say which backend: --backend pi (the boat) or sitl, or backend in agent.toml")
+        base["backend"] = "sitl"
     if "show_dir" not in base:
         base["show_dir"] = Path(os.environ.get("WOW_VESSEL_SHOW_DIR", ".wow-vessel/shows"))
     return AgentFile.model_validate(base)
@@ -115,12 +130,26 @@ def cmd_run(args: argparse.Namespace) -> int:
         key.encode(),
         FileReplayStore(conf.state_dir() / REPLAY_FILE),
     )
+    password = conf.secret(conf.mqtt_password_file, os.environ.get("WOW_MQTT_PASSWORD"))
     if conf.backend == "pi":
         try:
-            PiBackend()
-        except HardwareUnavailableError as exc:
+            assert conf.site_origin is not None  # the config's validator asks for it with the pi backend
+            dev = open_devices(
+                args.device_root, conf.devices, conf.site_origin, REFERENCE_VESSEL.thruster_max_n
+            )
+        except OSError as exc:
             print(f"wow-vessel: {exc}", file=sys.stderr)
             return EX_CONFIG
+        boat = PiBoat(dev, ThrustWatch(REFERENCE_VESSEL.thruster_max_n, conf.devices.esc_amps_at_max))
+        link = _link(conf, conf.broker, password)
+        runtime = AgentRuntime(agent, boat, boat, link, show_dir=conf.show_dir)
+        log.info(
+            "vessel %s running on its devices (%s) against %s", conf.vessel_id, args.device_root, conf.broker
+        )
+        try:
+            return _loop(runtime, link, args.duration, None, None)
+        finally:
+            boat.close()
     fleet = SitlFleet(
         load_scenario(conf.scenario),
         REFERENCE_VESSEL,
@@ -128,9 +157,21 @@ def cmd_run(args: argparse.Namespace) -> int:
         seed=zlib.crc32(conf.vessel_id.encode()),  # stable across runs, unlike hash()
         gps_epoch_s=float(gps_from_unix(time.time())) if args.speed == 1.0 else SIM_GPS_EPOCH_S,
     )
-    password = conf.secret(conf.mqtt_password_file, os.environ.get("WOW_MQTT_PASSWORD"))
     broker, lte = _through_lte(conf.broker, args, fleet) if args.lte == "on" else (conf.broker, None)
-    link = VesselLink(
+    link = _link(conf, broker, password)
+    runtime = AgentRuntime(
+        agent, fleet.backends[0], SitlSource(fleet, speed=args.speed), link, show_dir=conf.show_dir
+    )
+    log.info("vessel %s running (SITL %s) against %s", conf.vessel_id, conf.scenario, conf.broker)
+    try:
+        return _loop(runtime, link, args.duration, _harness(fleet, lte, conf.show_dir), lambda: fleet.t_s)
+    finally:
+        if lte is not None:
+            lte.__exit__(None, None, None)
+
+
+def _link(conf: AgentFile, broker: str, password: str | None) -> VesselLink:
+    return VesselLink(
         LinkConfig(
             broker,
             conf.vessel_id,
@@ -138,32 +179,35 @@ def cmd_run(args: argparse.Namespace) -> int:
             password=password,
         )
     )
-    runtime = AgentRuntime(
-        agent, fleet.backends[0], SitlSource(fleet, speed=args.speed), link, show_dir=conf.show_dir
-    )
-    harness = _harness(fleet, lte, conf.show_dir)
+
+
+def _loop(
+    runtime: AgentRuntime,
+    link: VesselLink,
+    duration_s: float | None,
+    harness: _Harness | None,
+    sim_t: Callable[[], float] | None,
+) -> int:
+    """The agent's loop until SIGTERM/SIGINT (or duration_s of agent time), pinging systemd's watchdog."""
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
     signal.signal(signal.SIGINT, lambda *_: stop.set())
     link.start()
-    log.info("vessel %s running (SITL %s) against %s", conf.vessel_id, conf.scenario, conf.broker)
     _notify_systemd("READY=1")
-    max_steps = None if args.duration is None else round(args.duration * 100)
+    max_steps = None if duration_s is None else round(duration_s * 100)
     steps = 0
     try:
         while not stop.is_set() and (max_steps is None or steps < max_steps):
             runtime.step()
             steps += 1
-            if harness is not None:
-                harness.step(fleet.t_s)
+            if harness is not None and sim_t is not None:
+                harness.step(sim_t())
             if steps % 100 == 0:  # once a second: the unit's WatchdogSec restarts a stuck loop
                 _notify_systemd("WATCHDOG=1")
     finally:
         link.stop()
         if harness is not None:
             harness.close()
-        if lte is not None:
-            lte.__exit__(None, None, None)
     return 0
 
 
@@ -299,19 +343,59 @@ def cmd_neutral(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+def _selftest_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--config", type=Path, help=f"agent config file (default {DEFAULT_CONFIG} if present)")
+    p.add_argument("--device-root", type=Path, default=Path("/"), help="where /dev and /sys are")
+    p.add_argument("--spin", action="store_true", help="also blip each thruster (asks for a typed SPIN)")
+
+
+def cmd_selftest(args: argparse.Namespace) -> int:
+    """One row per device; exit 1 when any is missing or failed, 2 when the spin was not confirmed."""
+    path = args.config or (DEFAULT_CONFIG if DEFAULT_CONFIG.exists() else None)
+    try:
+        conf = AgentFile.load(path) if path else None
+    except (ValueError, OSError) as exc:
+        print(f"wow-vessel selftest: bad configuration: {exc}", file=sys.stderr)
+        return EX_CONFIG
+    if conf is None or conf.site_origin is None:
+        print("wow-vessel selftest: needs an agent.toml with site_origin and [devices]", file=sys.stderr)
+        return EX_CONFIG
+    checks = run_all(args.device_root, conf.devices, conf.site_origin)
+    if args.spin:
+        print(
+            "The four thrusters will spin one after another. Clear the propellers, then type SPIN: ", end=""
+        )
+        sys.stdout.flush()
+        if sys.stdin.readline().strip() != "SPIN":
+            print("\nwow-vessel selftest: not confirmed; nothing spun", file=sys.stderr)
+            print(table(checks))
+            return 2
+        checks += spin(args.device_root, conf.devices)
+    print(table(checks))
+    return 0 if all(c.ok for c in checks) else 1
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="wow-vessel", description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest="command", required=True)
     _run_args(sub.add_parser("run", help="run one agent, as on a boat"))
     _sim_args(sub.add_parser("sim", help="fly a fleet in SITL and score it against ground truth"))
     _neutral_args(sub.add_parser("neutral", help="write neutral to every thruster ESC (ExecStopPost)"))
+    add_hil_args(sub.add_parser("hil", help="emulate this boat's devices at the wire, fed by SITL physics"))
+    _selftest_args(sub.add_parser("selftest", help="probe every device at the dock (and blip the thrusters)"))
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
     args = build_parser().parse_args(argv)
-    commands = {"run": cmd_run, "sim": cmd_sim, "neutral": cmd_neutral}
+    commands = {
+        "run": cmd_run,
+        "sim": cmd_sim,
+        "neutral": cmd_neutral,
+        "hil": cmd_hil,
+        "selftest": cmd_selftest,
+    }
     return commands[args.command](args)
 
 

@@ -6,7 +6,10 @@ import tomllib
 from pathlib import Path
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+from wow_proto.geo import GeoPoint
+
+from wow_vessel.pi.devices import DeviceMap
 
 DEFAULT_CONFIG = Path("/etc/wow-vessel/agent.toml")
 
@@ -26,6 +29,18 @@ class AgentFile(BaseModel):
     scenario: str = Field(default="calm", description="SITL only: the environment")
     home_x_m: float = Field(default=0.0, description="Home point east [m; local ENU]")
     home_y_m: float = Field(default=0.0, description="Home point north [m; local ENU]")
+    site_origin: GeoPoint | None = Field(
+        default=None,
+        description="The lake's local ENU origin, the same as its shows' (the pi backend needs it: GNSS "
+        "positions are turned into metres about it)",
+    )
+    devices: DeviceMap = Field(default_factory=DeviceMap, description="Where the boat's devices are")
+
+    @model_validator(mode="after")
+    def _pi_needs_an_origin(self) -> AgentFile:
+        if self.backend == "pi" and self.site_origin is None:
+            raise ValueError("backend 'pi' needs site_origin (lat_deg, lon_deg, alt_m of the show origin)")
+        return self
 
     def state_dir(self) -> Path:
         """The agent's own storage: beside the show directory (the replay window lives here)."""

@@ -103,7 +103,7 @@ class AgentRuntime:
     def _control(self) -> None:
         clock = self.backend.clock()
         self._finish_fetches(clock.gps_s)
-        self.agent.control(clock, self.backend.battery_soc())
+        self.agent.control(clock, self.backend.battery_soc(), self.backend.device_faults())
 
     def _report(self, clock: ClockReading, out: Actuation) -> None:
         assert self.link is not None

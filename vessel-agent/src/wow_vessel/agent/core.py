@@ -49,6 +49,19 @@ GEOFENCE_EVERY = 5
 """Control ticks between geofence checks: at 0.6 m/s a boat moves 0.3 m in that time [1]."""
 LATE_START_S = 1.0
 """A start time further in the past than this is refused: the boat would join mid-show [s]."""
+DEVICE_FAULTS = frozenset(
+    {
+        VesselFault.GNSS_NO_FIX,
+        VesselFault.GNSS_RTK_FLOAT,
+        VesselFault.IMU_FAULT,
+        VesselFault.BATTERY_MONITOR,
+        VesselFault.THRUST_FAULT,
+    }
+)
+"""The faults the backend reports about its devices; the agent only reacts to them."""
+STOPPING_FAULTS = frozenset({VesselFault.IMU_FAULT, VesselFault.THRUST_FAULT})
+"""Without an IMU the estimate is blind, without thrust the MPC's commands are fiction: stop the thrusters."""
+NO_START_FAULTS = frozenset({VesselFault.GNSS_NO_FIX, VesselFault.GNSS_RTK_FLOAT}) | STOPPING_FAULTS
 
 
 @dataclass
@@ -165,7 +178,9 @@ class VesselAgent:
 
     def actuation(self, t_s: float) -> Actuation:
         """What to drive until the next IMU sample: the plan's wrench plus the wave correction."""
-        if self._plan.pose is None or not self.nav.ready:
+        if self.mode is VesselMode.FAULT:
+            self._thrust = np.zeros(4)
+        elif self._plan.pose is None or not self.nav.ready:
             self._thrust = self._probe(t_s) if self._wants_control() else np.zeros(4)
         else:
             cx, cy = self.wave.correction(float(self.nav.heading_rad))
@@ -185,11 +200,21 @@ class VesselAgent:
         return allocate(wrench, self.mpc.b_pinv, self.vessel.thruster_max_n)
 
     # ---- 10 Hz control -----------------------------------------------------------------------------
-    def control(self, clock: ClockReading, battery_soc: float) -> None:
+    def control(
+        self,
+        clock: ClockReading,
+        battery_soc: float,
+        device_faults: frozenset[VesselFault] = frozenset(),
+    ) -> None:
+        """One 10 Hz tick; device_faults: what the backend says of its devices now."""
         self._last_gps = clock.gps_s
         self.faults.discard(VesselFault.SOLVER_FALLBACK)
         self._check_clock(clock)
+        self._check_devices(device_faults)
         self._check_battery(battery_soc)
+        if self.mode is VesselMode.FAULT:
+            self._payload_now = self._payload()
+            return
         if not self.nav.ready:
             self.faults.add(VesselFault.HEADING_UNCONVERGED)
             self._payload_now = self._payload()
@@ -232,6 +257,18 @@ class VesselAgent:
         else:
             self.faults.discard(VesselFault.GPS_TIME_INVALID)
 
+    def _check_devices(self, now: frozenset[VesselFault]) -> None:
+        """The failsafe for each device fault as it appears (see VesselFault for which is which)."""
+        new = (now & DEVICE_FAULTS) - self.faults
+        self.faults = (self.faults - DEVICE_FAULTS) | (now & DEVICE_FAULTS)
+        if new & STOPPING_FAULTS and self.mode is not VesselMode.IDLE:
+            self.mode = VesselMode.FAULT
+            self._plan = _Plan(None, "fault")
+        elif VesselFault.GNSS_NO_FIX in new and self.mode in (VesselMode.RUNNING, VesselMode.ARMED):
+            self._enter_hold()
+        elif VesselFault.BATTERY_MONITOR in new and self.mode not in (VesselMode.IDLE, VesselMode.RETURNING):
+            self._enter_return(0.4)
+
     def _check_battery(self, soc: float) -> None:
         low = soc < self.cfg.battery_return_soc
         if (
@@ -241,6 +278,7 @@ class VesselAgent:
             not in (
                 VesselMode.IDLE,
                 VesselMode.RETURNING,
+                VesselMode.FAULT,
             )
         ):
             self._enter_return(0.4)
@@ -324,7 +362,7 @@ class VesselAgent:
     def _payload(self) -> tuple[npt.NDArray[np.uint8], bool, float]:
         if self.darkened:
             return DARK, False, 0.0
-        if self.mode is VesselMode.ABORTED or VesselFault.GEOFENCE in self.faults:
+        if self.mode in (VesselMode.ABORTED, VesselMode.FAULT) or VesselFault.GEOFENCE in self.faults:
             return SAFE_LIGHTS, False, 0.0
         t_show = self.show_time_s()
         if self.player is None or t_show is None or self.mode is not VesselMode.RUNNING:
@@ -403,6 +441,9 @@ class VesselAgent:
             return AckResult.REJECTED, f"start time {start:.3f} has passed (GPS now {now:.3f})"
         if VesselFault.GPS_TIME_INVALID in self.faults:
             return AckResult.REJECTED, "GPS time is not valid"
+        blocking = sorted(f.value for f in self.faults & NO_START_FAULTS)
+        if blocking:
+            return AckResult.REJECTED, f"not starting with {', '.join(blocking)}"
         self.start_gps_s = start
         return AckResult.ACCEPTED, f"starting at GPS {start:.3f}"
 

@@ -70,6 +70,13 @@ class GpsClock:
             return ClockStatus.SYNCED
         return ClockStatus.HOLDOVER if since <= HOLDOVER_S else ClockStatus.INVALID
 
+    def coarse_gps_s(self, now_mono_s: float) -> float | None:
+        """The receiver's last stated time carried forward (no PPS: good to the message latency, tens of
+        ms), or None before it has said anything; for stamping samples while the clock is not yet valid."""
+        if self._time_gps_s is None:
+            return None
+        return self._time_gps_s + (now_mono_s - self._time_mono_s)
+
     def gps_s(self, now_mono_s: float) -> float | None:
         """GPS time at a monotonic time [s], or None while the clock is invalid."""
         edge_mono, edge_gps = self._edge_mono_s, self._edge_gps_s

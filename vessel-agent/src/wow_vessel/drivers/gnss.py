@@ -234,13 +234,13 @@ class GnssState:
 class GnssReceiver:
     """The driver: configure once, then poll the port for fixes and hand it RTCM."""
 
-    def __init__(self, port: SerialPort, origin: GeoPoint, read_size: int = 4096) -> None:
-        self.port, self.origin, self.read_size = port, origin, read_size
+    def __init__(self, port: SerialPort, origin: GeoPoint, read_size: int = 4096, uart: int = 1) -> None:
+        self.port, self.origin, self.read_size, self.uart = port, origin, read_size, uart
         self.framer = UbxFramer()
         self.state = GnssState()
 
     def configure(self) -> None:
-        self.port.write(configuration())
+        self.port.write(configuration(self.uart))
 
     def write_rtcm(self, frame: bytes) -> None:
         """An RTCM3 correction frame, as received from the link, to the receiver."""

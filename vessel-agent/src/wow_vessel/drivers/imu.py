@@ -176,6 +176,8 @@ class Bmi088:
             self.check_ids()
         a = self._acc_read(ACC_REG_DATA, 6)
         g = self._gyro_read(GYRO_REG_DATA, 6)
+        if all(b == 0xFF for b in a + g):  # gravity alone keeps a live accelerometer's z far from -1
+            raise ImuError("IMU not answering: the SPI bus reads all ones (unplugged?)")
         ax, ay, az = (acc_mps2(_int16(a[i], a[i + 1]), self.acc_range) for i in (0, 2, 4))
         gz = gyro_radps(_int16(g[4], g[5]), self.gyro_range)
         return ImuReading(gyro_z_radps=gz, accel_xy_mps2=(ax, ay), accel_z_mps2=az)

@@ -53,7 +53,7 @@ class LightZones:
 
 class JetPump:
     """Nozzle height as pump duty (the pressure a column of height h needs grows linearly with h). The
-    laminar valve's GPIO line (libgpiod on the boat) is not driven here yet (issue 18)."""
+    laminar valve is its own GPIO line (``drivers.valve``)."""
 
     def __init__(self, pump: SysfsPwm, max_height_m: float = JET_MAX_M) -> None:
         self.pump, self.max_height_m = pump, max_height_m

@@ -1,7 +1,8 @@
 """Hardware PWM through the kernel's sysfs interface: the four thruster ESCs (and the jet pump).
 
-Works the same on a Pi 4 and a Pi 5 under Raspberry Pi OS Bookworm with the `pwm-2chan` overlay (the Pi 5's
-PWM sits behind RP1, where pigpio cannot reach it; the kernel driver can). Each channel lives at
+Works the same on a Pi 4 and a Pi 5 under Raspberry Pi OS Bookworm: the Pi 4 has only two PWM channels of
+its own, so the four ESCs hang off a PCA9685 on I²C whose kernel driver (``dtoverlay=i2c-pwm-pca9685a``)
+is a sysfs PWM chip like the SoC's (deploy/vessel/README.md has the wiring). Each channel lives at
 ``{root}/sys/class/pwm/pwmchip{N}/pwm{C}/`` with ``period``, ``duty_cycle`` and ``enable`` in nanoseconds;
 ``root`` is ``/`` on the boat and a directory of the emulator's in the hardware-in-the-loop run.
 
@@ -12,6 +13,8 @@ runs when the process is already gone.
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -26,6 +29,8 @@ PERIOD_NS = round(1e9 / ESC_HZ)
 MIN_US, MAX_US = NEUTRAL_US - SPAN_US, NEUTRAL_US + SPAN_US
 MAX_STEP_US = 80.0
 """Largest change of one ESC's pulse per update (10 ms at 100 Hz: full range in 0.1 s) [µs]."""
+ARM_S = 3.0
+"""Neutral held after enabling before any thrust: the ESCs' arming sequence (their beeps) [s]."""
 
 
 class PwmError(OSError):
@@ -69,7 +74,13 @@ class SysfsPwm:
 class Thrusters:
     """Four ESCs: armed at neutral, pulses rate-limited, neutral on close."""
 
-    def __init__(self, outputs: list[SysfsPwm], max_thrust_n: float) -> None:
+    def __init__(
+        self,
+        outputs: list[SysfsPwm],
+        max_thrust_n: float,
+        arm_s: float = ARM_S,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         if len(outputs) != 4:
             raise ValueError("four ESCs: front-left, front-right, rear-left, rear-right")
         self.outputs, self.max_thrust_n = outputs, max_thrust_n
@@ -77,10 +88,18 @@ class Thrusters:
         for out in outputs:
             out.duty_us(NEUTRAL_US)
             out.enable(True)
+        self._clock = clock
+        self._armed_at = clock() + arm_s
+
+    @property
+    def armed(self) -> bool:
+        """The arming hold at neutral is over."""
+        return self._clock() >= self._armed_at
 
     def command(self, thrust_n: F64) -> F64:
-        """Drive the ESCs towards these thrusts [N]; returns the pulses written [µs]."""
-        want = esc_pulse_us(np.nan_to_num(np.asarray(thrust_n, dtype=np.float64)), self.max_thrust_n)
+        """Drive the ESCs towards these thrusts [N] (neutral while arming); returns the pulses [µs]."""
+        wanted = np.nan_to_num(np.asarray(thrust_n, dtype=np.float64)) if self.armed else np.zeros(4)
+        want = esc_pulse_us(wanted, self.max_thrust_n)
         step = np.clip(want - self.pulse_us, -MAX_STEP_US, MAX_STEP_US)
         self.pulse_us = np.clip(self.pulse_us + step, MIN_US, MAX_US)
         for out, us in zip(self.outputs, self.pulse_us, strict=True):
@@ -94,6 +113,12 @@ class Thrusters:
             out.duty_us(NEUTRAL_US)
         for out in self.outputs:
             out.enable(False)
+
+
+def expected_current_a(thrust_n: F64, max_thrust_n: float, amps_at_max: float) -> float:
+    """What the thrusters should draw for these thrusts [A]: a propeller's power grows as thrust^1.5."""
+    frac = np.clip(np.abs(np.nan_to_num(np.asarray(thrust_n, dtype=np.float64))) / max_thrust_n, 0.0, 1.0)
+    return float(amps_at_max * np.sum(frac**1.5))
 
 
 def neutral_all(root: Path, channels: list[Channel]) -> list[str]:

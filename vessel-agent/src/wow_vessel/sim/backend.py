@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.telemetry import ClockStatus
+from wow_proto.telemetry import ClockStatus, VesselFault
 from wow_proto.timebase import GpsSeconds
 from wow_proto.vessel import VesselConstants
 
@@ -71,6 +71,8 @@ class SitlBackend:
         self.clock_status = ClockStatus.SYNCED
         self.out: Actuation = _IDLE
         self.rtcm_frames = 0
+        self.faults: frozenset[VesselFault] = frozenset()
+        """Device faults injected by a test (the simulated devices never fail by themselves)."""
 
     @property
     def clock_offset_s(self) -> float:
@@ -96,6 +98,9 @@ class SitlBackend:
 
     def rtcm(self, frame: bytes) -> None:
         self.rtcm_frames += 1
+
+    def device_faults(self) -> frozenset[VesselFault]:
+        return self.faults
 
     def truth(self) -> Truth:
         """Ground truth, for scoring only: the agent never sees it."""

@@ -1,0 +1,1 @@
+"""``wow-vessel hil``: the boat's devices emulated at the wire, fed by the SITL physics."""
