@@ -121,6 +121,7 @@ from wow_proto.rest import (
 from wow_proto.rtk import RtkCorrection, rtcm3_frame
 from wow_proto.show import PackedArray, ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
+from wow_proto.hil import BusReply, BusRequestEnvelope, HilScore, I2cRead
 from wow_proto.sim import SimFaults, TruthSample
 from wow_proto.store import (
     BundleManifest,
@@ -458,6 +459,20 @@ def all_examples() -> dict[str, BaseModel]:
         **_flow_examples(),
         "SimFaults": SimFaults(clock_skew_s=0.5, link_cut_until_unix_s=1_797_000_060.0),
         "TruthSample": TruthSample(gps_time_s=1_450_000_042.0, x_m=3.21, y_m=-1.49, heading_rad=1.571),
+        "BusRequestEnvelope": BusRequestEnvelope(request=I2cRead(address=0x40, reg=0x02, length=2)),
+        "BusReply": BusReply(data=[0x2F, 0xA8]),
+        "HilScore": HilScore(
+            scenario="lake-moderate",
+            show_s=90.0,
+            samples=901,
+            pos_rmse_m=0.0204,
+            heading_rmse_deg=0.71,
+            max_pos_err_m=0.064,
+            ubx_frames=2280,
+            rtcm_frames=108,
+            pwm_reads=11_400,
+            faults_seen=["heading_unconverged"],
+        ),
     }
 
 

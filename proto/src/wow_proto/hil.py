@@ -20,7 +20,7 @@ class SpiTransfer(WowModel):
     """spidev ``xfer2``: the bytes clocked out; the reply holds as many clocked in."""
 
     op: Literal["xfer2"] = "xfer2"
-    data: list[Byte] = Field(max_length=4096)
+    data: list[Byte] = Field(max_length=4096, description="Bytes clocked out [1; 0–255 each]")
 
 
 class SpiWrite(WowModel):
@@ -34,25 +34,25 @@ class I2cRead(WowModel):
     """smbus2 ``read_i2c_block_data``."""
 
     op: Literal["i2c_read"] = "i2c_read"
-    address: int = Field(ge=0, le=0x7F)
-    reg: Byte
-    length: int = Field(ge=1, le=32)
+    address: int = Field(ge=0, le=0x7F, description="7-bit device address [1]")
+    reg: Byte = Field(description="Register number [1]")
+    length: int = Field(ge=1, le=32, description="Bytes to read [1]")
 
 
 class I2cWrite(WowModel):
     """smbus2 ``write_i2c_block_data``."""
 
     op: Literal["i2c_write"] = "i2c_write"
-    address: int = Field(ge=0, le=0x7F)
-    reg: Byte
-    data: list[Byte] = Field(max_length=32)
+    address: int = Field(ge=0, le=0x7F, description="7-bit device address [1]")
+    reg: Byte = Field(description="Register number [1]")
+    data: list[Byte] = Field(max_length=32, description="Bytes written [1; 0–255 each]")
 
 
 class GpioSet(WowModel):
     """A libgpiod output line set active or inactive."""
 
     op: Literal["gpio_set"] = "gpio_set"
-    line: int = Field(ge=0, le=511)
+    line: int = Field(ge=0, le=511, description="Line offset on the chip [1]")
     active: bool
 
 
@@ -68,8 +68,8 @@ class BusRequestEnvelope(WowModel):
 class BusReply(WowModel):
     """One reply line: the bytes read, or the error the kernel driver would have raised."""
 
-    data: list[Byte] = Field(default_factory=list)
-    errno: int | None = Field(default=None, description="An OSError errno (121 EREMOTEIO: an I²C NACK)")
+    data: list[Byte] = Field(default_factory=list, description="Bytes read [1; 0–255 each]")
+    errno: int | None = Field(default=None, description="An OSError errno (121 EREMOTEIO: an I²C NACK) [1]")
     error: str | None = Field(default=None, max_length=200)
 
 
@@ -78,10 +78,10 @@ class HilScore(WowModel):
 
     scenario: str
     show_s: float = Field(description="Show seconds scored [s; show time]")
-    samples: int
-    pos_rmse_m: float
-    heading_rmse_deg: float
-    max_pos_err_m: float
+    samples: int = Field(description="Ground-truth samples scored, 10 Hz [1]")
+    pos_rmse_m: float = Field(description="Position RMSE against the show [m]")
+    heading_rmse_deg: float = Field(description="Heading RMSE against the show [°]")
+    max_pos_err_m: float = Field(description="Largest position error [m]")
     ubx_frames: int = Field(description="UBX frames sent to the receiver's port [1]")
     rtcm_frames: int = Field(description="RTCM3 frames the receiver got from the agent [1]")
     pwm_reads: int = Field(description="Thrust readings taken from the PWM tree [1]")

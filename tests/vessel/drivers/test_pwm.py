@@ -91,7 +91,9 @@ def test_a_missing_boat_or_a_bad_config_exits_78_so_systemd_does_not_restart_loo
     base = f'vessel_id = "vessel-01"\nbroker = "mqtt://127.0.0.1:1"\nfleet_key_file = "{key}"\n'
     config.write_text(base + 'backend = "pi"\n')
     assert vessel_main(["run", "--config", str(config)]) == EX_CONFIG  # the pi backend needs site_origin
-    config.write_text(base + 'backend = "pi"\nsite_origin = { lat_deg = 46.0, lon_deg = 8.95, alt_m = 0.0 }\n')
+    config.write_text(
+        base + 'backend = "pi"\nsite_origin = { lat_deg = 46.0, lon_deg = 8.95, alt_m = 0.0 }\n'
+    )
     argv = ["run", "--config", str(config), "--device-root", str(tmp_path / "no-boat")]
     assert vessel_main(argv) == EX_CONFIG  # no boat here: the GNSS UART is the first device missing
     argv = ["run", "--id", "vessel-01", "--broker", "mqtt://127.0.0.1:1"]

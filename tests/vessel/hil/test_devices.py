@@ -14,7 +14,7 @@ import pytest
 from wow_proto.telemetry import ClockStatus, VesselFault
 from wow_vessel.backend import DARK, Actuation
 from wow_vessel.pi.boat import PiBoat
-from wow_vessel.pi.devices import DeviceMissingError, DeviceMap, open_devices
+from wow_vessel.pi.devices import DeviceMap, DeviceMissingError, open_devices
 
 from tests.vessel.hil.conftest import ORIGIN, Bench
 
@@ -80,8 +80,9 @@ def test_an_esc_that_never_arms_draws_no_current_and_is_a_thrust_fault(bench_fac
 
 
 def test_the_gps_week_rolls_over_under_a_running_loop(bench_factory: MakeBench) -> None:
-    from wow_proto.timebase import gps_from_unix
     import time
+
+    from wow_proto.timebase import gps_from_unix
 
     week = 604_800
     now = float(gps_from_unix(time.time()))
@@ -93,9 +94,11 @@ def test_the_gps_week_rolls_over_under_a_running_loop(bench_factory: MakeBench) 
     assert boat.clock().status is ClockStatus.SYNCED
 
 
-def test_a_device_that_is_not_there_is_named(bench_factory: MakeBench, tmp_path_factory: pytest.TempPathFactory) -> None:
+def test_a_device_that_is_not_there_is_named(
+    bench_factory: MakeBench, tmp_path_factory: pytest.TempPathFactory
+) -> None:
     with pytest.raises(DeviceMissingError, match="ttyAMA0"):
         open_devices(tmp_path_factory.mktemp("empty"), DeviceMap(), ORIGIN, 20.0)
     bench = bench_factory()
-    with pytest.raises(DeviceMissingError, match="spidev3.0"):
+    with pytest.raises(DeviceMissingError, match=r"spidev3\.0"):
         open_devices(bench.root, DeviceMap(imu_spi_bus=3), ORIGIN, 20.0)

@@ -362,10 +362,9 @@ def cmd_selftest(args: argparse.Namespace) -> int:
         return EX_CONFIG
     checks = run_all(args.device_root, conf.devices, conf.site_origin)
     if args.spin:
-        print(
-            "The four thrusters will spin one after another. Clear the propellers, then type SPIN: ", end=""
-        )
-        sys.stdout.flush()
+        # The prompt goes to stderr: stdout is the table, for the crew's log.
+        prompt = "The four thrusters will spin one after another. Clear the propellers, then type SPIN: "
+        print(prompt, end="", file=sys.stderr, flush=True)
         if sys.stdin.readline().strip() != "SPIN":
             print("\nwow-vessel selftest: not confirmed; nothing spun", file=sys.stderr)
             print(table(checks))

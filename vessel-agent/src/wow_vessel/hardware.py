@@ -5,13 +5,13 @@ Wiring (Raspberry Pi 4 or 5, Raspberry Pi OS Bookworm; deploy/vessel/README.md h
   through ``dtoverlay=i2c-pwm-pca9685a``), channels 0–3 (front-left, front-right, rear-left, rear-right),
   400 Hz, 1100–1900 µs with 1500 µs neutral. The Pi 4 has only two PWM channels of its own, so one board
   serves both models the same way.
-- Lights: three WS2812 strips (internal, waterline, submersible) on SPI0 MOSI (GPIO 10) through a level
+- Lights: three WS2812 strips (internal, waterline, submersible) on SPI1 MOSI (GPIO 20) through a level
   shifter, chained; each zone is one colour, so a frame is three GRB triples repeated per LED.
-- Jet: the pump on the SoC's PWM (GPIO 18, 20 kHz; height ∝ pressure, calibrated per nozzle) and the
-  laminar valve on GPIO 20 through libgpiod.
+- Jet: the pump on the SoC's PWM (GPIO 12, 20 kHz; height ∝ pressure, calibrated per nozzle) and the
+  laminar valve on GPIO 26 through libgpiod.
 - GNSS: u-blox ZED-F9P on UART0 (/dev/ttyAMA0, 460800 baud): UBX NAV-PVT and NAV-TIMEGPS at 10 Hz in,
   RTCM3 out; its time pulse on GPIO 4 (``dtoverlay=pps-gpio,gpiopin=4``) disciplines the clock.
-- IMU: BMI088 on SPI1 (accelerometer CE0, gyroscope CE1) at 100 Hz.
+- IMU: BMI088 on SPI0 (accelerometer CE0 = GPIO 8, gyroscope CE1 = GPIO 7) at 100 Hz.
 - Battery: INA226 on I²C 1 (0x40) for pack voltage and current.
 ``wow_vessel.pi`` opens all of it; ``wow-vessel hil`` emulates all of it.
 """

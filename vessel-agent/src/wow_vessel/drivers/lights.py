@@ -1,4 +1,4 @@
-"""The three WS2812 light zones on SPI0 MOSI, and the jet's pump on PWM.
+"""The three WS2812 light zones on SPI1 MOSI, and the jet's pump on PWM.
 
 WS2812 timing from SPI: at 2.4 MHz each SPI bit lasts 417 ns, so a data bit of the LEDs is three SPI bits,
 100 for a 0 (0.42 µs high) and 110 for a 1 (0.83 µs high), inside the LEDs' ±150 ns tolerance. A frame is

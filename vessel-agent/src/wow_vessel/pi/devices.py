@@ -44,10 +44,10 @@ class DeviceMap(BaseModel):
     gnss_baud: int = Field(default=460_800, gt=0)
     gnss_uart: int = Field(default=1, ge=1, le=2, description="Which of the receiver's UARTs is wired")
     pps: str = Field(default="/sys/class/pps/pps0/assert", description="pps-gpio's edge file")
-    imu_spi_bus: int = Field(default=1, ge=0)
+    imu_spi_bus: int = Field(default=0, ge=0, description="SPI0: accelerometer on CE0, gyroscope on CE1")
     imu_acc_cs: int = Field(default=0, ge=0)
     imu_gyro_cs: int = Field(default=1, ge=0)
-    lights_spi_bus: int = Field(default=0, ge=0)
+    lights_spi_bus: int = Field(default=1, ge=0, description="SPI1 MOSI (GPIO 20) drives the strips")
     lights_spi_cs: int = Field(default=0, ge=0)
     battery_i2c_bus: int = Field(default=1, ge=0)
     battery_address: int = Field(default=0x40, ge=0x03, le=0x77)
@@ -59,12 +59,12 @@ class DeviceMap(BaseModel):
     )
     esc_channels: list[int] = Field(default=[0, 1, 2, 3], min_length=4, max_length=4)
     esc_amps_at_max: float = Field(default=20.0, gt=0, description="One thruster's draw at full thrust [A]")
-    pump_pwm_chip: int | str = Field(default=0, description="The SoC's own PWM (GPIO 18)")
+    pump_pwm_chip: int | str = Field(default=0, description="The SoC's own PWM (GPIO 12)")
     pump_channel: int = Field(default=0, ge=0)
     valve_gpio_chip: str = Field(
         default="/dev/gpiochip0", description="gpiochip4 on a Pi 5 before kernel 6.6.45"
     )
-    valve_line: int = Field(default=20, ge=0)
+    valve_line: int = Field(default=26, ge=0, description="GPIO 26")
 
 
 def under(root: Path, path: str) -> Path:
