@@ -59,6 +59,7 @@ from wow_proto.fleet import (
 )
 from wow_proto.geo import GeoPoint, Polygon
 from wow_proto.grid import GridAnchor, GridBeats, GridMap, GridSegment
+from wow_proto.hil import BusReply, BusRequestEnvelope, HilScore, I2cRead
 from wow_proto.operator import (
     Assignment,
     AssignRequest,
@@ -121,7 +122,6 @@ from wow_proto.rest import (
 from wow_proto.rtk import RtkCorrection, rtcm3_frame
 from wow_proto.show import PackedArray, ShowFile, ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show
-from wow_proto.hil import BusReply, BusRequestEnvelope, HilScore, I2cRead
 from wow_proto.sim import SimFaults, TruthSample
 from wow_proto.store import (
     BundleManifest,

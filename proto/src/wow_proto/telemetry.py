@@ -52,8 +52,8 @@ class VesselFault(StrEnum):
     """No usable GNSS fix for over 2 s (fix lost, or the receiver silent or sending garbage): the
     estimator dead-reckons and the vessel holds."""
     GNSS_RTK_FLOAT = "gnss_rtk_float"
-    """The receiver's solution is not RTK-fixed (float, or no corrections: decimetres, not centimetres): a show
-    does not start; a running one goes on and the operator is told."""
+    """The receiver's solution is not RTK-fixed (float, or no corrections: decimetres, not centimetres): a
+    show does not start; a running one goes on and the operator is told."""
     IMU_FAULT = "imu_fault"
     """The IMU does not answer (a bus reading all ones, a failed read): the vessel stops its thrusters."""
     BATTERY_MONITOR = "battery_monitor"
