@@ -8,6 +8,7 @@ band ≤ 5 ms through REST; a 30-minute track in ≤ 2 GB RSS. Results must matc
 from __future__ import annotations
 
 import json
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -19,7 +20,7 @@ import soundfile as sf
 from wow_audio.analysis.pipeline import analyze, mono_from_file
 
 from bench.audio_reference import reference_analyze
-from bench.common import report, timeit
+from bench.common import REPEAT, Timing, interleaved, report, report_pair
 from tests.support.audio import click_track
 
 FRESH = """
@@ -59,12 +60,13 @@ def f_measure(ref: np.ndarray, est: np.ndarray, window_s: float = 0.07) -> float
 
 
 def bench_pipeline(path: Path) -> dict[str, object]:
+    """Warm, interleaved, five rounds each: decode plus the whole analysis on both sides."""
+
     def ours() -> object:
         mono, sr = mono_from_file(path)
         return analyze(mono, sr)
 
-    ours_t = timeit(ours, repeat=3, warmup=1)
-    ref_t = timeit(lambda: reference_analyze(path), repeat=2, warmup=1)
+    t = interleaved({"ours": ours, "reference": lambda: reference_analyze(path)})
     mono, sr = mono_from_file(path)
     feats = analyze(mono, sr)
     ref = reference_analyze(path)
@@ -78,19 +80,21 @@ def bench_pipeline(path: Path) -> dict[str, object]:
             "onset_envelope",
         )
     )
-    return report(
+    return report_pair(
         "audio_full_analysis_5min_48k_stereo",
-        ours_t["median_s"],
-        ref_t["median_s"],
+        t["ours"],
+        t["reference"],
+        "uv run python -m bench audio",
         tempo_diff_bpm=round(abs(feats.tempo_bpm - ref["tempo_bpm"]), 4),
-        beat_f_measure=round(f_measure(ref["beats_s"], feats.beats_s), 4),
+        beat_f_measure_vs_reference=round(f_measure(ref["beats_s"], feats.beats_s), 4),
         features_allclose=close,
-        goal="speedup >= 4",
+        goal="ratio >= 4",
     )
 
 
 SERVICE = """
 import json, sys, time, tempfile
+t0 = time.perf_counter()
 from pathlib import Path
 from fastapi.testclient import TestClient
 from wow_audio.app import create_app
@@ -98,40 +102,67 @@ from wow_audio.settings import AudioSettings
 
 def analyse(client, path):
     with open(path, "rb") as fh:
-        t0 = time.perf_counter()
+        t = time.perf_counter()
         info = client.post("/v1/audio", files={"file": (Path(path).name, fh)},
                            headers={"Authorization": "Bearer wow-dev-token"}).json()
     while client.get("/v1/audio/" + info["audio_id"]).json()["status"] not in ("ready", "failed"):
         time.sleep(0.01)
-    return time.perf_counter() - t0
+    return time.perf_counter() - t
 
 with tempfile.TemporaryDirectory() as data:
     settings = AudioSettings(dev_mode=True, mqtt_url=None, data_dir=Path(data), redis_prefix="wowbench-fresh")
     with TestClient(create_app(settings)) as client:
-        svc = client.app.state.audio
-        while svc.analyzer._lock.locked():   # the start-up warm-up
-            time.sleep(0.05)
-        first = analyse(client, sys.argv[1])
+        first = analyse(client, sys.argv[1])   # at once: the start-up warm-up may still be running
+        total = time.perf_counter() - t0
         second = analyse(client, sys.argv[2])
-print(json.dumps({"first_s": first, "warm_s": second}))
+print(json.dumps({"first_s": first, "warm_s": second, "process_s": total}))
+"""
+
+COLD_REFERENCE = """
+import json, sys, time
+t0 = time.perf_counter()
+from pathlib import Path
+from bench.audio_reference import reference_analyze
+reference_analyze(Path(sys.argv[1]))
+print(json.dumps({"process_s": time.perf_counter() - t0}))
 """
 
 
-def bench_fresh(path: Path, other: Path) -> dict[str, object]:
-    """A fresh service process (it warms its kernels at start-up) analyses one track, then another of the
-    same length: the first may be at most 2 s slower than the warm second."""
+def _fresh(code: str, *args: Path) -> dict[str, float]:
     out = subprocess.run(
-        [sys.executable, "-c", SERVICE, str(path), str(other)], capture_output=True, text=True, check=True
+        [sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, check=True
     )
-    data = json.loads(out.stdout.strip().splitlines()[-1])
-    return report(
+    data: dict[str, float] = json.loads(out.stdout.strip().splitlines()[-1])
+    return data
+
+
+def bench_fresh(path: Path, other: Path) -> list[dict[str, object]]:
+    """Cold, both sides: a fresh process each time, nothing pre-warmed, five rounds interleaved.
+
+    Ours is the service from start-up to the first track's analysis ready (it is uploaded at once, not
+    after the service's own warm-up); the reference is a process that imports librosa and analyses the
+    track. Also: in the same fresh service, the first analysis against a second, warm one (goal ≤ +2 s)."""
+    ours: list[dict[str, float]] = []
+    ref: list[float] = []
+    for _ in range(REPEAT):
+        ours.append(_fresh(SERVICE, path, other))
+        ref.append(_fresh(COLD_REFERENCE, path)["process_s"])
+    cold = report_pair(
+        "audio_cold_process_to_first_analysis",
+        Timing(tuple(o["process_s"] for o in ours)),
+        Timing(tuple(ref)),
+        "uv run python -m bench audio",
+    )
+    extra = [o["first_s"] - o["warm_s"] for o in ours]
+    first = report(
         "audio_first_analysis_fresh_service",
-        data["first_s"],
+        statistics.median(o["first_s"] for o in ours),
         None,
-        warm_s=round(data["warm_s"], 3),
-        extra_s=round(data["first_s"] - data["warm_s"], 3),
+        warm_s=round(statistics.median(o["warm_s"] for o in ours), 3),
+        extra_s=f"{statistics.median(extra):.3f} ({min(extra):.3f}–{max(extra):.3f})",
         goal="extra <= 2 s",
     )
+    return [cold, first]
 
 
 def bench_rss(tmp: Path) -> dict[str, object]:
@@ -199,7 +230,7 @@ def run() -> list[dict[str, object]]:
         tmp = Path(tmp_name)
         track = song(tmp / "song.wav", 5.0)
         rows = [bench_pipeline(track)]
-        rows.append(bench_fresh(track, song(tmp / "other.wav", 5.0, seed=1)))
+        rows += bench_fresh(track, song(tmp / "other.wav", 5.0, seed=1))
         rows += bench_bands(track)
         rows.append(bench_rss(tmp))
     return rows

@@ -10,25 +10,26 @@
 from __future__ import annotations
 
 import copy
-import statistics
 import time
 import uuid
 from pathlib import Path
 from tempfile import TemporaryDirectory
 from typing import Any
 
+import numpy as np
 from fastapi.testclient import TestClient
 from wow_planner.app import create_app
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import Compiler
 from wow_planner.settings import PlannerSettings
 from wow_proto.project import Project
-from wow_proto.show_codec import encode_show
+from wow_proto.show_codec import decode_show, encode_show, unpack
 
-from bench.common import report
+from bench.common import Timing, interleaved, report_pair
 from bench.compile_reference import compile_reference
 
 TOKEN = {"Authorization": "Bearer bench-token-0123"}
+COMMAND = "uv run python -m bench compile"
 SIZE_BOUND_MB = 5.0
 """The foundation's bound for a 24-vessel, 5-minute show file [MB]."""
 
@@ -83,20 +84,29 @@ def _clip(start: float, duration: float, params: dict[str, Any]) -> dict[str, An
 
 
 def full(n: int, goal_s: float) -> dict[str, object]:
+    """Both compilers from the project to the encoded show file, the same warm-up, five interleaved rounds;
+    both validate before they encode. The light tracks of the two must agree."""
     proj = bench_project(n)
     audio = AudioContext.silence()
-    ours = []
-    for _ in range(3):
-        t0 = time.perf_counter()
-        raw = encode_show(Compiler().compile(proj, audio).show)
-        ours.append(time.perf_counter() - t0)
-    t0 = time.perf_counter()
-    compile_reference(proj)
-    ref = time.perf_counter() - t0
-    extra: dict[str, object] = {"goal": f"<= {goal_s} s", "size_mb": round(len(raw) / 1e6, 3)}
+    t = interleaved(
+        {
+            "ours": lambda: encode_show(Compiler().compile(proj, audio).show),
+            "reference": lambda: compile_reference(proj),
+        }
+    )
+    raw = encode_show(Compiler().compile(proj, audio).show)
+    ours_lights = np.stack([unpack(v.lights_rgbi) for v in decode_show(raw).vessels])
+    ref_lights = np.stack([unpack(v.lights_rgbi) for v in decode_show(compile_reference(proj)).vessels])
+    extra: dict[str, object] = {
+        "goal": f"<= {goal_s} s",
+        "size_mb": round(len(raw) / 1e6, 3),
+        # Ours commands each light its driver latency early (the reference does not): compare shapes of
+        # agreement, not bytes.
+        "light_samples_equal": f"{float(np.mean(np.all(ours_lights == ref_lights, axis=(2, 3)))):.3f}",
+    }
     if n == 24:
         extra["size_goal"] = f"<= {SIZE_BOUND_MB} MB"
-    return report(f"compile_full_{n}v_5min", statistics.median(ours), ref, **extra)
+    return report_pair(f"compile_full_{n}v_5min", t["ours"], t["reference"], COMMAND, **extra)
 
 
 def _edit_roundtrip(client: TestClient, body: dict[str, Any], k: int) -> float:
@@ -124,24 +134,55 @@ def edit_through_rest(redis_url: str = "redis://127.0.0.1:6379/0") -> dict[str, 
             redis_prefix=f"wowbench-{uuid.uuid4().hex[:8]}",
         )
         with TestClient(create_app(settings)) as client:
-            _edit_roundtrip(client, body, 0)  # the first compile fills the caches
-            ours = [_edit_roundtrip(client, body, k) for k in range(1, 16)]
             svc = client.app.state.planner  # type: ignore[attr-defined]
-            cold = []
-            for k in range(3):
+            warm = svc.compiler
+            ours: list[float] = []
+            cold: list[float] = []
+            for k in range(16):  # round 0 is the warm-up of both sides
+                svc.compiler = warm
+                t_ours = _edit_roundtrip(client, body, 2 * k)
                 svc.compiler = Compiler()  # cold caches: what a planner without incremental compile does
-                cold.append(_edit_roundtrip(client, body, 100 + k))
-    return report(
+                t_cold = _edit_roundtrip(client, body, 2 * k + 1)
+                if k:
+                    ours.append(t_ours)
+                    cold.append(t_cold)
+    return report_pair(
         "compile_edit_rest_24v_5min",
-        statistics.median(ours),
-        statistics.median(cold),
-        p90_s=round(sorted(ours)[int(0.9 * len(ours))], 4),
-        goal="<= 0.2 s",
+        Timing(tuple(ours)),
+        Timing(tuple(cold)),
+        COMMAND,
+        ours_p90_s=round(sorted(ours)[int(0.9 * len(ours))], 4),
+        goal="ours <= 0.2 s",
     )
 
 
+def edit_in_process() -> dict[str, object]:
+    """One motion clip's scale edited, recompiled in process: ours incremental (its caches warm, as in the
+    planner service) against a full compile of the same edited project by a fresh compiler. Each round
+    edits to a new value, so nothing is served from a cache of the result itself."""
+    proj = bench_project(24)
+    audio = AudioContext.silence()
+    warm = Compiler()
+    warm.compile(proj, audio)
+    edits = iter(range(1, 10_000))
+
+    def edited() -> Project:
+        k = next(edits)
+        doc = proj.model_dump(mode="json")
+        doc["tracks"]["motion"][1]["params"]["scale_m"] = 20.0 + 0.01 * k
+        return Project.model_validate(doc)
+
+    t = interleaved(
+        {
+            "ours": lambda: warm.compile(edited(), audio),
+            "reference": lambda: Compiler().compile(edited(), audio, incremental=False),
+        }
+    )
+    return report_pair("compile_one_motion_edit_in_process_24v", t["ours"], t["reference"], COMMAND)
+
+
 def run() -> list[dict[str, object]]:
-    return [full(24, 1.0), full(200, 10.0), edit_through_rest()]
+    return [full(24, 1.0), full(200, 10.0), edit_in_process(), edit_through_rest()]
 
 
 if __name__ == "__main__":

@@ -1,96 +1,112 @@
-"""The straightforward show compiler: sample by sample, vessel by vessel, clip by clip, in plain Python.
+"""The reference show compiler: what a competent numpy user writes, vectorised over samples and vessels.
 
-It renders the light and jet tracks the way a first version would (the motion plan and validation are
-shared with ours, so the comparison is about the payload tracks and the packing). It gives the same values
-for the effects it covers (solid, fade, strobe, pulse, rainbow, gradient by index), enough for the benchmark
-project, which uses only those.
+Each light clip is rendered for all its samples and all vessels at once (one array expression per effect),
+clips are composited in layer order by masked assignment, the jet track by masks, and the show is then
+validated with the sample-wise numpy validator (bench/validation_reference.py) before it is encoded, as
+ours validates before it encodes. The motion plan is ours (`plan_motion`), shared: the comparison is about
+rendering, validation and packing. It covers the effects the benchmark project uses (solid, fade, strobe,
+pulse, rainbow, gradient by index) and raises on others.
+
+What it leaves out against ours: the flown-curve validation (it checks the samples only), the actuator
+lead times, audio-driven envelopes, and every cache (each compile starts from nothing, as ours does in a
+full compile).
 """
 
 from __future__ import annotations
 
-import colorsys
-import math
-
 import numpy as np
+from matplotlib.colors import hsv_to_rgb
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import JET_HZ, LIGHT_HZ, MOTION_HZ, grid
 from wow_planner.compile.light import rgb
 from wow_planner.compile.motion import plan_motion
+from wow_planner.motion.limits import limits_for
 from wow_proto.clips import FadeEffect, GradientEffect, PulseEffect, RainbowEffect, SolidEffect, StrobeEffect
 from wow_proto.ids import vessel_ids
 from wow_proto.project import LightClip, Project
 from wow_proto.show import ShowHeader
 from wow_proto.show_codec import VesselArrays, build_show, encode_show
 
-Rgb = tuple[float, float, float]
+from bench.validation_reference import reference_validate
 
 
-def _pixel(clip: LightClip, t: float, i: int, n: int) -> tuple[Rgb, float]:
+class InvalidShowError(ValueError):
+    """The reference's own validator found breaches: it did not produce a show."""
+
+
+def render_clip(clip: LightClip, t: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(colour (n, T, 3) in 0–1, level (n, T)) of one clip over the samples t [s; show time]."""
     e, rel, base = clip.params.effect, t - clip.start_s, clip.params.intensity
+    ones = np.ones((n, len(t)))
     if isinstance(e, SolidEffect):
-        return _tuple(rgb(e.color)), base
+        return np.broadcast_to(rgb(e.color), (n, len(t), 3)), base * ones
     if isinstance(e, FadeEffect):
-        u = min(max(rel / clip.duration_s, 0.0), 1.0)
-        return _tuple((1 - u) * rgb(e.from_color) + u * rgb(e.to_color)), base
+        u = np.clip(rel / clip.duration_s, 0.0, 1.0)[:, None]
+        color = (1 - u) * rgb(e.from_color) + u * rgb(e.to_color)
+        return np.broadcast_to(color, (n, len(t), 3)), base * ones
     if isinstance(e, StrobeEffect):
-        return _tuple(rgb(e.color)), base * float((rel * e.rate_hz) % 1.0 < e.duty)
+        on = ((rel * e.rate_hz) % 1.0 < e.duty).astype(np.float64)
+        return np.broadcast_to(rgb(e.color), (n, len(t), 3)), base * on * ones
     if isinstance(e, PulseEffect):
-        return _tuple(rgb(e.color)), base * (
-            e.floor + (1 - e.floor) * 0.5 * (1 + math.cos(2 * math.pi * rel * e.rate_hz))
-        )
+        level = e.floor + (1 - e.floor) * 0.5 * (1 + np.cos(2 * np.pi * rel * e.rate_hz))
+        return np.broadcast_to(rgb(e.color), (n, len(t), 3)), base * level * ones
     if isinstance(e, RainbowEffect):
-        return colorsys.hsv_to_rgb((rel * e.speed_hz + e.spread * i / n) % 1.0, 1.0, 1.0), base
+        hue = (rel[None, :] * e.speed_hz + e.spread * np.arange(n)[:, None] / n) % 1.0
+        hsv = np.stack([hue, np.ones_like(hue), np.ones_like(hue)], axis=-1)
+        return hsv_to_rgb(hsv), base * ones
     if isinstance(e, GradientEffect):
-        stops, key = [rgb(c) for c in e.colors], i / max(n - 1, 1)
+        stops = np.array([rgb(c) for c in e.colors])
+        key = np.arange(n) / max(n - 1, 1)
         where = np.linspace(0, 1, len(stops))
-        return _tuple(np.array([np.interp(key, where, [s[ch] for s in stops]) for ch in range(3)])), base
+        per_vessel = np.stack([np.interp(key, where, stops[:, ch]) for ch in range(3)], axis=-1)
+        return np.broadcast_to(per_vessel[:, None, :], (n, len(t), 3)), base * ones
     raise ValueError(f"the reference does not render {e.kind}")
 
 
-def _tuple(v: np.ndarray) -> Rgb:
-    return float(v[0]), float(v[1]), float(v[2])
+def render_lights(project: Project, t: np.ndarray) -> np.ndarray:
+    """(n, T, 3 zones, r g b i) uint8, clips composited in layer order (a later one covers an earlier)."""
+    n = project.fleet.vessel_count
+    lights = np.zeros((n, len(t), 3, 4), dtype=np.uint8)
+    for clip in sorted(project.tracks.light, key=lambda c: (c.layer, c.start_s, c.id)):
+        mask = (t >= clip.start_s) & (t < clip.end_s)
+        if not mask.any():
+            continue
+        color, level = render_clip(clip, t[mask], n)
+        lights[:, mask, :, :3] = np.round(color * 255).astype(np.uint8)[:, :, None, :]
+        lights[:, mask, :, 3] = np.round(level * 255).astype(np.uint8)[:, :, None]
+    return lights
 
 
 def compile_reference(project: Project) -> bytes:
     n = project.fleet.vessel_count
-    t_m, t_l, t_j = (
-        grid(project.duration_s, MOTION_HZ),
-        grid(project.duration_s, LIGHT_HZ),
-        grid(project.duration_s, JET_HZ),
-    )
+    t_m, t_l, t_j = (grid(project.duration_s, hz) for hz in (MOTION_HZ, LIGHT_HZ, JET_HZ))
     plan = plan_motion(
         project.tracks.motion, project.tracks.transition, project.fleet, t_m, AudioContext.silence()
     )
-    clips = sorted(project.tracks.light, key=lambda c: (c.layer, c.start_s, c.id))
-    tracks = []
-    for i, vid in enumerate(vessel_ids(n)):
-        lights = np.zeros((len(t_l), 3, 4), dtype=np.uint8)
-        for k, t in enumerate(t_l):
-            for clip in clips:
-                if clip.start_s <= t < clip.end_s:
-                    color, level = _pixel(clip, float(t), i, n)
-                    for zone in range(3):
-                        lights[k, zone] = [round(c * 255) for c in color] + [round(level * 255)]
-        jet = np.zeros(len(t_j))
-        for k, t in enumerate(t_j):
-            for jc in project.tracks.jet:
-                if jc.start_s <= t < jc.end_s:
-                    jet[k] = jc.params.height_m
-        vel = np.gradient(plan.pos_m[i], 1 / MOTION_HZ, axis=0)
-        tracks.append(
-            VesselArrays(
-                vid,
-                plan.pos_m[i, :, 0],
-                plan.pos_m[i, :, 1],
-                plan.heading_rad[i],
-                vel[:, 0],
-                vel[:, 1],
-                np.gradient(plan.heading_rad[i], 1 / MOTION_HZ),
-                lights,
-                jet,
-                jet > 0,
-            )
+    breaches = reference_validate(plan.pos_m, plan.heading_rad, 1 / MOTION_HZ, limits_for(project.fleet))
+    if breaches:
+        raise InvalidShowError(f"{breaches} breaches")
+    lights = render_lights(project, t_l)
+    jet = np.zeros(len(t_j))
+    for jc in project.tracks.jet:
+        jet[(t_j >= jc.start_s) & (t_j < jc.end_s)] = jc.params.height_m
+    vel = np.gradient(plan.pos_m, 1 / MOTION_HZ, axis=1)
+    yaw = np.gradient(plan.heading_rad, 1 / MOTION_HZ, axis=1)
+    tracks = [
+        VesselArrays(
+            vid,
+            plan.pos_m[i, :, 0],
+            plan.pos_m[i, :, 1],
+            plan.heading_rad[i],
+            vel[i, :, 0],
+            vel[i, :, 1],
+            yaw[i],
+            lights[i],
+            jet,
+            jet > 0,
         )
+        for i, vid in enumerate(vessel_ids(n))
+    ]
     header = ShowHeader(
         show_id="00000000-0000-4000-8000-0000000000be",
         vessel_ids=vessel_ids(n),

@@ -20,6 +20,7 @@ import os
 import queue
 import re
 import socket
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -44,7 +45,7 @@ from wow_proto.store import ShowUpload
 from wow_proto.timebase import gps_from_unix
 from wow_vessel.sim import testshow
 
-from bench.common import private_broker, report
+from bench.common import REPEAT, machine, private_broker, report
 from bench.ingest_reference import NaiveIngest
 
 
@@ -158,7 +159,8 @@ def _handled(urls: list[str]) -> int:
     total = 0
     for url in urls:
         text = httpx.get(f"{url}/metrics", timeout=10).text
-        m = re.search(r'wow_mqtt_received_total\{route="telemetry"\} ([0-9.e+]+)', text)
+        # Stored, not received: a sample counts once it was validated, scored against the show and written.
+        m = re.search(r"wow_telemetry_samples_stored_total ([0-9.e+]+)", text)
         total += int(float(m.group(1))) if m else 0
     return total
 
@@ -260,18 +262,45 @@ def ingest_ours(n: int, duration_s: float, workers: int = 2) -> dict[str, float]
     return {"offered": sent, "handled": handled, "rate": handled / duration_s, "offered_rate": sent / wall}
 
 
-def ingest_reference(n: int, duration_s: float) -> dict[str, float]:
+def ingest_reference(n: int, duration_s: float, workers: int = 2) -> dict[str, float]:
+    """The reference in `workers` processes on one shared subscription, with the same show to score."""
+    from bench.ingest_reference import worker
+
+    show_raw = testshow.build(n, SHOW_S)
     addr = urlsplit(_mqtt())
-    naive = NaiveIngest(
-        addr.hostname or "127.0.0.1", addr.port or 1883, REDIS, f"bench-naive-{uuid.uuid4().hex[:6]}"
-    )
-    naive.ready.wait(10)
+    ctx = mp.get_context("spawn")
+    stop = ctx.Event()
+    readies = [ctx.Event() for _ in range(workers)]
+    counts = [ctx.Value("q", 0) for _ in range(workers)]
+    prefix = f"bench-naive-{uuid.uuid4().hex[:6]}"
+    procs = [
+        ctx.Process(
+            target=worker,
+            args=(
+                addr.hostname or "127.0.0.1",
+                addr.port or 1883,
+                REDIS,
+                f"{prefix}-{k}",
+                show_raw,
+                r,
+                stop,
+                c,
+            ),
+        )
+        for k, (r, c) in enumerate(zip(readies, counts, strict=True))
+    ]
+    for proc in procs:
+        proc.start()
+    for r in readies:
+        r.wait(60)
     time.sleep(0.5)
-    before = naive.count
-    sent, wall = _offer(n, duration_s, None)
+    before = sum(int(c.value) for c in counts)
+    sent, wall = _offer(n, duration_s, show_raw)
     time.sleep(2.0)
-    handled = naive.count - before
-    naive.close()
+    stop.set()
+    for proc in procs:
+        proc.join(30)
+    handled = sum(int(c.value) for c in counts) - before
     return {"offered": sent, "handled": handled, "rate": handled / duration_s, "offered_rate": sent / wall}
 
 
@@ -378,21 +407,35 @@ def run() -> None:
         _run()
 
 
+def _spread(values: list[float]) -> str:
+    return f"{statistics.median(values):,.0f} ({min(values):,.0f}–{max(values):,.0f})"
+
+
 def _run() -> None:
     n, duration = int(os.environ.get("WOW_BENCH_VESSELS", "3000")), float(os.environ.get("WOW_BENCH_S", "15"))
-    ref = ingest_reference(n, duration)
-    print("reference", ref, flush=True)
-    ours = ingest_ours(n, duration)
-    print("ours", ours, flush=True)
-    report(
-        f"ingest, {n} vessels at 10 Hz ({n * 10} msg/s offered), {duration:.0f} s",
-        1.0 / max(ours["rate"], 1e-9),
-        1.0 / max(ref["rate"], 1e-9),
-        ours_msg_per_s=round(ours["rate"]),
-        reference_msg_per_s=round(ref["rate"]),
-        ours_handled_fraction=round(ours["handled"] / max(ours["offered"], 1), 4),
-        reference_handled_fraction=round(ref["handled"] / max(ref["offered"], 1), 4),
-        offered_msg_per_s=round(ours["offered_rate"]),
+    rounds = max(REPEAT, int(os.environ.get("WOW_BENCH_ROUNDS", str(REPEAT))))
+    refs, ours = [], []
+    for _ in range(rounds):  # interleaved: the machine's drift hits both
+        refs.append(ingest_reference(n, duration))
+        print("reference", refs[-1], flush=True)
+        ours.append(ingest_ours(n, duration))
+        print("ours", ours[-1], flush=True)
+    ours_rate, ref_rate = [o["rate"] for o in ours], [r["rate"] for r in refs]
+    print(
+        {
+            "bench": f"ingest, {n} vessels at 10 Hz ({n * 10} msg/s), {duration:.0f} s, 2 processes a side",
+            "ours_msg_per_s": _spread(ours_rate),
+            "reference_msg_per_s": _spread(ref_rate),
+            "ratio": round(statistics.median(ours_rate) / max(statistics.median(ref_rate), 1e-9), 2),
+            "ours_stored_fraction": _spread([100 * o["handled"] / max(o["offered"], 1) for o in ours]) + " %",
+            "reference_stored_fraction": _spread([100 * r["handled"] / max(r["offered"], 1) for r in refs])
+            + " %",
+            "rounds": rounds,
+            "command": "uv run python -m bench ingest",
+            "date": time.strftime("%Y-%m-%d"),
+            "machine": machine(),
+        },
+        flush=True,
     )
     flips = int(os.environ.get("WOW_BENCH_FLIPS", "200"))
     lat_ref = alerts_reference(flips, 200)

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
-import time
+from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
@@ -26,11 +26,13 @@ from wow_planner.motion.validate import ClipSpan, validate
 from wow_proto.clips import CircleShape, GridShape, MotionParams
 from wow_proto.ids import vessel_ids
 
-from bench.common import report, timeit
+from bench.common import interleaved, report, report_pair
+from bench.validation_reference import reference_validate
 
 F64 = npt.NDArray[np.float64]
 AREA = np.array([[-500.0, -500.0], [500.0, -500.0], [500.0, 500.0], [-500.0, 500.0]])
 LIM = Limits(0.8, 1.0, 1.0, 0.75, AREA, 1.0)
+COMMAND = "uv run python -m bench planner"
 
 
 def _swap(n: int) -> tuple[float, dict[str, object]]:
@@ -45,29 +47,47 @@ def _swap(n: int) -> tuple[float, dict[str, object]]:
     }
 
 
-def _reference_swap(n: int) -> tuple[float, dict[str, object]]:
+def _reference_check(n: int) -> dict[str, object]:
+    """The reference's plan, certified as ours is (continuous-time separation, speed, acceleration)."""
     from bench.planner_reference import reference_scp
 
     sc = antipodal_swap(n)
-    t0 = time.perf_counter()
     knots, iters = reference_scp(sc.start_m, sc.end_m, sc.duration_s)
-    elapsed = time.perf_counter() - t0
     t = np.linspace(0, sc.duration_s, knots.shape[1])
     cert = certify(Trajectory.from_positions(t, knots))
-    return elapsed, {"reference_min_sep_m": round(cert.min_separation_m, 3), "reference_iterations": iters}
+    ok = cert.min_separation_m >= 1.0 - 1e-3 and cert.max_speed_mps <= 0.8 + 1e-3
+    return {
+        "reference_verified": ok,
+        "reference_min_sep_m": round(cert.min_separation_m, 3),
+        "reference_max_speed_mps": round(cert.max_speed_mps, 3),
+        "reference_iterations": iters,
+    }
+
+
+def _ours_swap(n: int) -> Callable[[], object]:
+    sc = antipodal_swap(n)
+    return lambda: plan_transition(sc.start_m, sc.end_m, sc.duration_s, ScpConfig())
+
+
+def _reference_swap(n: int) -> Callable[[], object]:
+    from bench.planner_reference import reference_scp
+
+    sc = antipodal_swap(n)
+    return lambda: reference_scp(sc.start_m, sc.end_m, sc.duration_s)
 
 
 def bench_swaps(reference_sizes: tuple[int, ...]) -> list[dict[str, object]]:
+    """Ours at N = 24, 50, 100, 500; against the cvxpy reference (interleaved, five rounds) where asked."""
     rows = []
-    anchors = {24: 7.0, 50: 20.6, 100: 77.0}
     for n in (24, 50, 100, 500):
-        ours, info = _swap(n)
-        if n in reference_sizes:
-            ref, rinfo = _reference_swap(n)
-            rows.append(report(f"scp_swap_{n}", ours, ref, **info, **rinfo))
-        else:
-            extra = {"anchor_s_from_issue": anchors[n]} if n in anchors else {}
-            rows.append(report(f"scp_swap_{n}", ours, None, **info, **extra))
+        _, info = _swap(n)
+        if n not in reference_sizes:
+            t = interleaved({"ours": _ours_swap(n)})["ours"]
+            rows.append(report(f"scp_swap_{n}", t.median_s, None, spread=t.text(), **info, command=COMMAND))
+            continue
+        both = interleaved({"ours": _ours_swap(n), "reference": _reference_swap(n)})
+        check = _reference_check(n)
+        rows.append(report_pair(f"scp_swap_{n}", both["ours"], both["reference"], COMMAND, **info, **check))
     return rows
 
 
@@ -88,30 +108,28 @@ def _ours_lsap_validate(start: F64, end: F64, ids: list[str]) -> object:
     return validate(traj, LIM, ids, [ClipSpan(0, 300, "tr-1")])
 
 
-def _reference_lsap_validate(start: F64, end: F64) -> float:
-    """Same LSAP, then validation the straightforward way: every pair at every sample."""
+def _reference_lsap_validate(start: F64, end: F64) -> int:
+    """The same LSAP (scipy's, on squared distances), then the sample-wise numpy validator."""
     from scipy.optimize import linear_sum_assignment
 
     cost = ((start[:, None, :] - end[None, :, :]) ** 2).sum(-1)
     _, cols = linear_sum_assignment(cost)
     t = np.linspace(0.0, 300.0, 301)
-    pos = LineTransition(start, end[cols], 300.0).sample(t)
-    worst = np.inf
-    for k in range(len(t)):
-        d = pos[:, None, k] - pos[None, :, k]
-        dist = np.hypot(d[..., 0], d[..., 1])
-        np.fill_diagonal(dist, np.inf)
-        worst = min(worst, float(dist.min()))
-    return worst
+    traj = Trajectory.from_positions(t, LineTransition(start, end[cols], 300.0).sample(t))
+    return _reference_validate(traj)
 
 
 def bench_lsap() -> dict[str, object]:
     n = 1000
     start, end = _lsap_case(n)
     ids = vessel_ids(n)
-    ours = timeit(lambda: _ours_lsap_validate(start, end, ids), repeat=3)
-    ref = timeit(lambda: _reference_lsap_validate(start, end), repeat=1, warmup=0)
-    return report("lsap_plus_validation_1000", ours["median_s"], ref["median_s"], goal="<= 1.0 s")
+    t = interleaved(
+        {
+            "ours": lambda: _ours_lsap_validate(start, end, ids),
+            "reference": lambda: _reference_lsap_validate(start, end),
+        }
+    )
+    return report_pair("lsap_plus_validation_1000", t["ours"], t["reference"], COMMAND, goal="ours <= 1.0 s")
 
 
 def _show_24() -> Trajectory:
@@ -125,45 +143,23 @@ def _show_24() -> Trajectory:
 
 
 def _reference_validate(traj: Trajectory) -> int:
-    """The straightforward vectorised validator a competent numpy user writes: per step, chord speed,
-    second-difference acceleration and yaw rate against the limits, the show area as the square's bounds
-    less the margin, and every pair's distance at every sample (broadcast in blocks of 200 samples).
-    Leaves out what ours adds: the curve between samples (exact speed and acceleration of the flown
-    Hermite, the chords' closest approach and the curve's bow), thrust by body direction with drag, and
-    naming spans and clips. Returns the number of breaches."""
-    pos, dt = traj.pos_m, traj.dt_s
-    step = np.diff(pos, axis=1) / dt
-    speed = np.hypot(step[..., 0], step[..., 1])
-    acc = np.diff(step, axis=1) / dt
-    yaw = np.abs(np.diff(traj.heading_rad, axis=1)) / dt
-    bad = int(
-        (speed > LIM.max_speed_mps).sum() + (np.hypot(acc[..., 0], acc[..., 1]) > LIM.max_accel_mps2).sum()
-    )
-    bad += int((yaw > LIM.max_yaw_rate_radps).sum())
-    inner = np.abs(AREA).max() - LIM.area_margin_m
-    bad += int((np.abs(pos) > inner).any(axis=-1).sum())
-    n = pos.shape[0]
-    upper = np.triu(np.ones((n, n), dtype=bool), 1)
-    for k in range(0, pos.shape[1], 200):
-        blk = pos[:, k : k + 200]
-        d = blk[:, None] - blk[None, :]
-        close = np.hypot(d[..., 0], d[..., 1]) < LIM.separation_m
-        bad += int((close & upper[..., None]).sum())
-    return bad
+    return reference_validate(traj.pos_m, traj.heading_rad, traj.dt_s, LIM)
 
 
 def bench_validate() -> dict[str, object]:
     traj = _show_24()
     ids = vessel_ids(24)
     spans = [ClipSpan(0, 300, "m-1")]
-    ours = timeit(lambda: validate(traj, LIM, ids, spans), repeat=7)
-    ref = timeit(lambda: _reference_validate(traj), repeat=7)
+    t = interleaved(
+        {"ours": lambda: validate(traj, LIM, ids, spans), "reference": lambda: _reference_validate(traj)}
+    )
     checked = validate(traj, LIM, ids, spans)
-    return report(
+    return report_pair(
         "validate_24v_5min",
-        ours["median_s"],
-        ref["median_s"],
-        goal="<= 0.100 s",
+        t["ours"],
+        t["reference"],
+        COMMAND,
+        goal="ours <= 0.100 s",
         ours_ok=checked.ok,
         reference_breaches=_reference_validate(traj),
     )

@@ -10,12 +10,15 @@ each hull on its own (a fleet of one per vessel) instead of the fleet as arrays.
 from __future__ import annotations
 
 import dataclasses
+import statistics
 import sys
 
 from wow_vessel.sim.fleet import SimSpec
 from wow_vessel.sim.fleet import run as fly
 
-from bench.common import report
+from bench.common import REPEAT, Timing, report, report_pair
+
+COMMAND = "uv run python -m bench vessel_sim"
 
 N_ACCURACY = 24
 
@@ -37,30 +40,38 @@ def accuracy(scenario: str) -> dict[str, object]:
     )
 
 
-def scale(vessels: int, workers: int, duration_s: float = 60.0) -> dict[str, object]:
+def scale(vessels: int, workers: int, *, with_reference: bool, duration_s: float = 20.0) -> dict[str, object]:
+    """Real-time factor over five interleaved rounds (20 s of show plus the 30 s pre-roll each)."""
     spec = SimSpec(vessels=vessels, scenario="lake-moderate", duration_s=duration_s, workers=workers)
-    ours = fly(spec)
-    plain = fly(dataclasses.replace(spec, vectorised=False))
-    return report(
-        f"vessel_sim_scale_{vessels}v_{workers}cores",
-        1.0 / ours.realtime_factor,
-        1.0 / plain.realtime_factor,
-        unit="wall seconds per simulated second (≤ 1 is real time)",
-        realtime_factor=round(ours.realtime_factor, 3),
-        pos_rmse_m=round(ours.pos_rmse_m, 4),
-        tick_p99_ms=round(ours.tick_p99_ms, 3),
-    )
+    ours: list[float] = []
+    plain: list[float] = []
+    last = None
+    for _ in range(REPEAT):
+        last = fly(spec)
+        ours.append(1.0 / last.realtime_factor)
+        if with_reference:
+            plain.append(1.0 / fly(dataclasses.replace(spec, vectorised=False)).realtime_factor)
+    assert last is not None
+    name = f"vessel_sim_scale_{vessels}v_{workers}cores"
+    extra = {
+        "unit": "wall seconds per simulated second (≤ 1 is real time)",
+        "realtime_factor_median": round(1.0 / statistics.median(ours), 3),
+        "pos_rmse_m": round(last.pos_rmse_m, 4),
+    }
+    if with_reference:
+        return report_pair(name, Timing(tuple(ours)), Timing(tuple(plain)), COMMAND, **extra)
+    return report(name, statistics.median(ours), None, spread=Timing(tuple(ours)).text(), **extra)
 
 
 def run() -> list[dict[str, object]]:
     rows = [accuracy("lake-moderate"), accuracy("calm")]
-    rows += [scale(24, 1), scale(200, 2)]
+    rows += [scale(24, 1, with_reference=True), scale(200, 2, with_reference=False)]
     return rows
 
 
 if __name__ == "__main__":
     if sys.argv[1:] == ["scale"]:
-        scale(24, 1)
-        scale(200, 2)
+        scale(24, 1, with_reference=True)
+        scale(200, 2, with_reference=False)
     else:
         run()

@@ -1,31 +1,64 @@
-"""Control tick of the real agent (EKF + wave compensation + MPC + allocation, for one 0.1 s period)
-against a plain cvxpy MPC rebuilt every tick.
+"""The MPC solve of the agent against cvxpy with Parameters built once (DPP) and warm-started OSQP, on the
+same 40 ticks of the same plan; and the agent's whole control tick (EKF + wave compensation + MPC +
+allocation, per 0.1 s) from a SITL flight.
 
-Goal (issue 5): tick p99 ≤ 2 ms on this machine; the issue measured a plain cvxpy MPC at ~74 ms median.
+Goal (issue 5): tick p99 ≤ 2 ms on this machine.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from wow_proto.vessel import REFERENCE_VESSEL as V
+from wow_vessel.control.mpc import Mpc
 from wow_vessel.sim.fleet import SimSpec
 from wow_vessel.sim.fleet import run as fly
 
-from bench.common import report
-from bench.vessel_reference import reference
+from bench.common import Timing, interleaved, report, report_pair
+from bench.vessel_reference import CvxpyMpc, ticks
+
+COMMAND = "uv run python -m bench vessel_tick"
+
+
+def bench_mpc() -> dict[str, object]:
+    inputs = ticks()
+    ours, ref = Mpc(V), CvxpyMpc(Mpc(V))
+
+    def run_ours() -> list[np.ndarray]:
+        return [ours._solve(x0, xr, tr, None).wrench for x0, xr, tr in inputs]
+
+    def run_ref() -> list[np.ndarray]:
+        return [ref.solve(x0, xr, tr) for x0, xr, tr in inputs]
+
+    t = interleaved({"ours": run_ours, "reference": run_ref})
+    diff = max(float(np.max(np.abs(a - b))) for a, b in zip(run_ours(), run_ref(), strict=True))
+    scale = max(float(np.max(np.abs(a))) for a in run_ref())
+
+    def per_tick(side: Timing) -> Timing:
+        return Timing(tuple(s / len(inputs) for s in side.samples))
+
+    return report_pair(
+        "vessel_mpc_solve_per_tick",
+        per_tick(t["ours"]),
+        per_tick(t["reference"]),
+        COMMAND,
+        first_wrench_max_diff=f"{diff:.3g} of {scale:.3g}",
+    )
+
+
+def bench_tick() -> dict[str, object]:
+    sim = fly(SimSpec(vessels=1, scenario="lake-moderate", duration_s=90.0))
+    return report(
+        "vessel_control_tick",
+        sim.tick_p50_ms / 1e3,
+        None,
+        p99_s=round(sim.tick_p99_ms / 1e3, 5),
+        goal="p99 <= 0.002 s",
+        command=COMMAND,
+    )
 
 
 def run() -> list[dict[str, object]]:
-    sim = fly(SimSpec(vessels=1, scenario="lake-moderate", duration_s=90.0))
-    ref = reference()
-    return [
-        report(
-            "vessel_control_tick",
-            sim.tick_p50_ms / 1e3,
-            float(np.median(ref)),
-            p99_s=round(sim.tick_p99_ms / 1e3, 5),
-            goal="p99 <= 0.002 s",
-        )
-    ]
+    return [bench_mpc(), bench_tick()]
 
 
 if __name__ == "__main__":

@@ -67,6 +67,10 @@ class TelemetryService:
         self._dirty: set[str] = set()
         self._active_raw: bytes | None = None
         self._flushes = 0
+        self.stored = ctx.metrics.counter(
+            "wow_telemetry_samples_stored_total",
+            "Telemetry samples validated, checked against the show and written to Redis",
+        )
 
     def now_gps(self) -> float:
         return float(gps_from_unix(self.ctx.clock.wall_s()))
@@ -158,6 +162,7 @@ class TelemetryService:
             if trim:
                 pipe.ltrim(key, 0, self.settings.history - 1)
         await pipe.execute()
+        self.stored.inc(sum(len(rows) for rows in history.values()))
         self.changed.set()
 
     async def flush_forever(self) -> None:

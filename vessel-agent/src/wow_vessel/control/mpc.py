@@ -142,20 +142,26 @@ class Mpc:
         self._ab_idx = where[idx]
 
     # ---- per tick ----------------------------------------------------------------------------------
+    def augment(self, x0: F64, x_ref: F64, tau_ref: F64) -> tuple[F64, F64]:
+        """The plan's state and reference: the hull's six plus the delivered wrench (the lag's state)."""
+        x0 = np.concatenate([x0, self.delivered])
+        x_ref = np.concatenate([x_ref, np.vstack([tau_ref, tau_ref[-1:]])], axis=1)
+        return x0, x_ref
+
     def solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None = None) -> MpcResult:
         """x0 (6,), x_ref (N+1, 6) with heading unwrapped near x0, tau_ref (N, 3) feedforward, and the
         estimated external force [N; ENU], held over the horizon (offset-free tracking)."""
-        x0 = np.concatenate([x0, self.delivered])
-        x_ref = np.concatenate([x_ref, np.vstack([tau_ref, tau_ref[-1:]])], axis=1)
+        x0, x_ref = self.augment(x0, x_ref, tau_ref)
         result = self._solve(x0, x_ref, tau_ref, force_w)
         # The thrusters lag: what they deliver over the next tick relaxes towards the command.
         decay = math.exp(-self.cfg.dt_s / self.lag_s)
         self.delivered = result.wrench + (self.delivered - result.wrench) * decay
         return result
 
-    def _solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None) -> MpcResult:
+    def linearise(self, x_ref: F64, tau_ref: F64, force_w: F64 | None) -> tuple[F64, F64, F64]:
+        """The plan's dynamics about the reference, x_{k+1} = A_k x_k + B_k u_k + c_k: (A (N, 9, 9),
+        B (N, 9, 3), c (N, 9)), with the augmented reference x_ref (N+1, 9)."""
         n, dt = self.cfg.horizon, self.cfg.dt_s
-        data = self._a.data
         xs, taus = x_ref[:n, :NS], x_ref[:n, NS:]
         a_c, b_c = self.model.jacobians(xs, force_w)
         a9 = np.zeros((n, NX, NX))
@@ -165,7 +171,6 @@ class Mpc:
         a_dt = a9 * dt
         a_d = self._eye + a_dt + a_dt @ a_dt / 2
         b_d = (self._eye + a_dt / 2) @ self._lag_b * dt
-        ab = np.concatenate([a_d, b_d], axis=2)
         f = np.zeros((n, NX))
         f[:, :NS] = self.model.f(xs, taus, force_w)
         c = (
@@ -174,7 +179,13 @@ class Mpc:
             - np.einsum("kij,kj->ki", a_d, x_ref[:n])
             - np.einsum("kij,kj->ki", b_d, tau_ref)
         )
-        data[self._ab_idx] = ab
+        return a_d, b_d, c
+
+    def _solve(self, x0: F64, x_ref: F64, tau_ref: F64, force_w: F64 | None) -> MpcResult:
+        n = self.cfg.horizon
+        data = self._a.data
+        a_d, b_d, c = self.linearise(x_ref, tau_ref, force_w)
+        data[self._ab_idx] = np.concatenate([a_d, b_d], axis=2)
         self.l[:NX] = self.u[:NX] = -x0
         self.l[NX : NX * (n + 1)] = self.u[NX : NX * (n + 1)] = -c.ravel()
         self.q_vec[: self.n_x] = -self._p_diag[: self.n_x] * x_ref.ravel()
