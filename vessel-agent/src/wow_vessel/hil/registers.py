@@ -32,12 +32,18 @@ class ImuState:
     lock: threading.Lock = field(default_factory=threading.Lock)
 
 
-class AccDie:
-    """The BMI088 accelerometer: a read returns a dummy byte before the data."""
+class _Die:
+    """One BMI088 die on its chip select: bit 7 of the first byte reads, else writes; `dummy` bytes come
+    back before a read's data (one on the accelerometer, none on the gyroscope)."""
+
+    dummy = 0
 
     def __init__(self, state: ImuState) -> None:
         self.state = state
-        self.regs = {0x41: 0x01, 0x6D: 0x00}
+        self.regs: dict[int, int] = self.reset()
+
+    def reset(self) -> dict[int, int]:
+        raise NotImplementedError
 
     def xfer2(self, data: list[int]) -> list[int]:
         if self.state.unplugged:
@@ -45,19 +51,34 @@ class AccDie:
         reg = data[0] & 0x7F
         if not data[0] & 0x80:
             if len(data) > 1:
-                self.regs[reg] = data[1]
-                if reg == 0x7E and data[1] == 0xB6:
-                    self.regs = {0x41: 0x01, 0x6D: 0x00}
+                self.write(reg, data[1])
             return [0] * len(data)
-        n = len(data) - 2
-        return [0, 0, *self._read(reg, n)]
+        return [0] * (1 + self.dummy) + self.read(reg, len(data) - 1 - self.dummy)
 
-    def _read(self, reg: int, n: int) -> list[int]:
+    def write(self, reg: int, value: int) -> None:
+        self.regs[reg] = value
+
+    def read(self, reg: int, n: int) -> list[int]:
+        return [self.regs.get(reg + k, 0) for k in range(n)]
+
+
+class AccDie(_Die):
+    """The BMI088 accelerometer."""
+
+    dummy = 1
+
+    def reset(self) -> dict[int, int]:
+        return {0x41: 0x01, 0x6D: 0x00}
+
+    def write(self, reg: int, value: int) -> None:
+        self.regs = self.reset() if reg == 0x7E and value == 0xB6 else {**self.regs, reg: value}
+
+    def read(self, reg: int, n: int) -> list[int]:
         if reg == 0x00:
             return [ACC_ID] + [0] * (n - 1)
         if reg == 0x12:
             return self._data()[:n]
-        return [self.regs.get(reg + k, 0) for k in range(n)]
+        return super().read(reg, n)
 
     def _data(self) -> list[int]:
         lsb_per_mps2 = 32768.0 / (1.5 * 2.0 ** (self.regs[0x41] + 1) * G)
@@ -72,28 +93,22 @@ class AccDie:
         return [*_le16(ax * lsb_per_mps2), *_le16(ay * lsb_per_mps2), *_le16(az * lsb_per_mps2)]
 
 
-class GyroDie:
-    """The BMI088 gyroscope: data straight after the address byte."""
+class GyroDie(_Die):
+    """The BMI088 gyroscope."""
 
-    def __init__(self, state: ImuState) -> None:
-        self.state = state
-        self.regs = {0x0F: 0x00, 0x3C: 0x10}
+    def reset(self) -> dict[int, int]:
+        return {0x0F: 0x00, 0x3C: 0x10}
 
-    def xfer2(self, data: list[int]) -> list[int]:
-        if self.state.unplugged:
-            return [0xFF] * len(data)
-        reg = data[0] & 0x7F
-        if not data[0] & 0x80:
-            if len(data) > 1:
-                # BIST: trigger bit 0 reads back as ready (bit 1), passed (bit 2 clear), rate ok (bit 4).
-                self.regs[reg] = 0x12 if reg == 0x3C and data[1] & 0x01 else data[1]
-            return [0] * len(data)
-        n = len(data) - 1
+    def write(self, reg: int, value: int) -> None:
+        # BIST: trigger bit 0 reads back as ready (bit 1), passed (bit 2 clear), rate ok (bit 4).
+        self.regs[reg] = 0x12 if reg == 0x3C and value & 0x01 else value
+
+    def read(self, reg: int, n: int) -> list[int]:
         if reg == 0x00:
-            return [0, GYRO_ID] + [0] * (n - 1)
+            return [GYRO_ID] + [0] * (n - 1)
         if reg == 0x02:
-            return [0, *self._data()[:n]]
-        return [0, *(self.regs.get(reg + k, 0) for k in range(n))]
+            return self._data()[:n]
+        return super().read(reg, n)
 
     def _data(self) -> list[int]:
         full_dps = 2000.0 / 2 ** self.regs[0x0F]
