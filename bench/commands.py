@@ -22,7 +22,7 @@ from wow_kit.settings import DEV_SIGNING_KEY
 from wow_proto.commands import LightsOffArgs, LightsOnArgs
 from wow_proto.operator import CommandRecord, CommandRequest
 
-from bench.common import private_broker, report
+from bench.common import REPEAT, private_broker, report
 from bench.ingest import TOKEN, _free_port, _mqtt, _ready, _serve, _stop
 
 VESSEL = "bench-01"
@@ -92,9 +92,13 @@ def _run() -> None:
             _ready(url)
             time.sleep(3.0)  # the agent connects and subscribes
             with httpx.Client(timeout=10) as client:
-                ours(client, url, 20)  # warm both paths
-                ref = reference(client, url, n)
-                mine = ours(client, url, n)
+                ours(client, url, 20)  # the same warm-up for both paths
+                reference(client, url, 20)
+                ref: list[float] = []
+                mine: list[float] = []
+                for _ in range(REPEAT):  # interleaved rounds: drift on the machine hits both
+                    ref += reference(client, url, n // REPEAT)
+                    mine += ours(client, url, n // REPEAT)
         finally:
             _stop(procs)
     p99 = float(np.percentile(mine, 99))
