@@ -30,6 +30,16 @@ def test_every_good_frame_comes_out_whatever_the_noise_and_chunking(noise: list[
     assert out == good
 
 
+def test_a_false_preamble_waiting_for_bytes_at_the_end_of_the_stream_costs_no_frame() -> None:
+    frames = _frames(3)
+    noise = bytes([0xD3, 0x03, 0xFF])  # reserved bits clear, a 1023-byte length: it waits for more
+    stream = Rtcm3Stream()
+    got = stream.feed(noise + b"".join(frames))
+    assert got == []  # mid-stream it may still be a frame
+    assert stream.drain() == frames
+    assert Rtcm3Stream().feed(bytes([0xD3, 0x40, 0x00]) + frames[0]) == frames[:1]  # reserved bits set: noise
+
+
 def test_damaged_frames_are_dropped_not_forwarded() -> None:
     good = _frames(3)
     bad = bytearray(good[1])

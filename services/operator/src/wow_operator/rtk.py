@@ -32,6 +32,14 @@ class Rtcm3Stream:
 
     def feed(self, data: bytes) -> list[bytes]:
         self.buffer += data
+        return self._frames(at_end=False)
+
+    def drain(self) -> list[bytes]:
+        """The source ended: a preamble still waiting for its length's worth of bytes was noise, so step
+        past it and recover the frames behind it."""
+        return self._frames(at_end=True)
+
+    def _frames(self, *, at_end: bool) -> list[bytes]:
         out: list[bytes] = []
         while True:
             start = self.buffer.find(RTCM3_PREAMBLE)
@@ -42,12 +50,18 @@ class Rtcm3Stream:
             if start:
                 self.skipped_bytes += start
                 del self.buffer[:start]
-            if len(self.buffer) < 6:
-                return out
-            length = ((self.buffer[1] & 0x03) << 8) | self.buffer[2]
+            if len(self.buffer) >= 2 and self.buffer[1] & 0xFC:  # the six reserved bits are zero in RTCM3
+                self.skipped_bytes += 1
+                del self.buffer[:1]
+                continue
+            length = ((self.buffer[1] & 0x03) << 8) | self.buffer[2] if len(self.buffer) >= 3 else 0
             end = 3 + length + 3
-            if len(self.buffer) < end:
-                return out
+            if len(self.buffer) < max(end, 6):
+                if not at_end:
+                    return out
+                self.skipped_bytes += 1
+                del self.buffer[:1]
+                continue
             frame = bytes(self.buffer[:end])
             if crc24q(frame[:-3]) == int.from_bytes(frame[-3:], "big"):
                 out.append(frame)
@@ -74,18 +88,26 @@ class RtkRelay:
     _last_flush_s: float = 0.0
 
     def feed(self, data: bytes, now_unix_s: float) -> None:
-        self._refill(now_unix_s)
-        for frame in self.stream.feed(data):
-            if len(frame) > self._tokens:
-                self.dropped_frames += 1
-                continue
-            self._tokens -= len(frame)
-            self._pending.append(frame)
+        self._take(self.stream.feed(data), now_unix_s)
         if (
             now_unix_s - self._last_flush_s >= self.flush_s
             or sum(map(len, self._pending)) > MAX_BATCH_BYTES // 2
         ):
             self.flush(now_unix_s)
+
+    def _take(self, frames: list[bytes], now_unix_s: float) -> None:
+        self._refill(now_unix_s)
+        for frame in frames:
+            if len(frame) > self._tokens:
+                self.dropped_frames += 1
+                continue
+            self._tokens -= len(frame)
+            self._pending.append(frame)
+
+    def end(self, now_unix_s: float) -> None:
+        """The source ended: what the stream still holds, then the last batch."""
+        self._take(self.stream.drain(), now_unix_s)
+        self.flush(now_unix_s)
 
     def _refill(self, now: float) -> None:
         if self._last_s is None:
@@ -191,5 +213,5 @@ async def relay(
     r = RtkRelay(name, publish, max_bytes_per_s=max_bytes_per_s)
     async for chunk in open_source(url):
         r.feed(chunk, clock())
-    r.flush(clock())
+    r.end(clock())
     return r
