@@ -280,10 +280,11 @@ def _kill_everything_once(data: Path, victim: str) -> None:
         if httpx.get(f"{urls['showstore']}/v1/projects/{p}", headers=auth, timeout=10).status_code != 200
     ]
     fleet = telemetry(data, "/v1/fleet", FleetView)
+    # A slow machine can get here after the show's end: a boat that finished it did not leave it.
     flying = [
         v.vessel_id
         for v in fleet.vessels
-        if v.telemetry is not None and v.telemetry.mode is VesselMode.RUNNING
+        if v.telemetry is not None and v.telemetry.mode in (VesselMode.RUNNING, VesselMode.FINISHED)
     ]
     audit = httpx.get(f"{urls['operator']}/v1/audit?limit=10000", headers=auth, timeout=10).json()["entries"]
     done: dict[tuple[str, str], int] = {}
@@ -296,7 +297,9 @@ def _kill_everything_once(data: Path, victim: str) -> None:
     figure("acknowledged writes across the kills", len(written), len(lost))
     figure("commands completed once", len(done), len(twice))
     assert not lost and not twice
-    assert len(flying) >= VESSELS - 1, flying  # only the killed agent left the show
+    assert len(flying) >= VESSELS - 1, [
+        (v.vessel_id, v.telemetry and v.telemetry.mode) for v in fleet.vessels
+    ]
 
 
 def _back_since(v: VesselView, since_gps_s: float) -> bool:

@@ -68,31 +68,52 @@ class Fault:
         return cls(name, float(at) if at else 0.0)
 
 
-class Esc:
-    """A bidirectional ESC on a PWM channel: off until it has seen neutral for ESC_ARM_S."""
+class PwmReadback:
+    """One PWM channel of the tree, read back. sysfs stores a write whole; a plain file is truncated first,
+    so a read can land between the two and see nothing: the output then keeps its last value, as a PWM
+    output does."""
 
-    def __init__(self, channel: Path, max_thrust_n: float) -> None:
-        self.dir, self.max_thrust_n = channel, max_thrust_n
+    def __init__(self, channel: Path) -> None:
+        self.dir = channel
+        self._last = {"period": 0, "duty_cycle": 0, "enable": 0}
+
+    def read(self, name: str) -> int:
+        try:
+            text = (self.dir / name).read_text().strip()
+            if text:
+                self._last[name] = int(text)
+        except (OSError, ValueError):
+            pass
+        return self._last[name]
+
+    def duty_fraction(self) -> float:
+        period, duty = self.read("period"), self.read("duty_cycle")
+        return float(np.clip(duty / period, 0.0, 1.0)) if period > 0 and self.read("enable") else 0.0
+
+
+class Esc:
+    """A bidirectional ESC on a PWM channel: off until it has seen neutral for ESC_ARM_S of wall time (an
+    ESC counts real seconds, whatever the simulation's pace)."""
+
+    def __init__(
+        self, channel: Path, max_thrust_n: float, clock: Callable[[], float] = time.monotonic
+    ) -> None:
+        self.pwm, self.max_thrust_n, self._clock = PwmReadback(channel), max_thrust_n, clock
         self.neutral_since: float | None = None
         self.armed = False
         self.never_arms = False
 
-    def _read(self, name: str) -> int:
-        try:
-            return int((self.dir / name).read_text().strip() or 0)
-        except (OSError, ValueError):
-            return 0
-
-    def thrust_n(self, t_s: float) -> float:
-        period, duty, enabled = self._read("period"), self._read("duty_cycle"), self._read("enable")
+    def thrust_n(self) -> float:
+        period, duty, enabled = self.pwm.read("period"), self.pwm.read("duty_cycle"), self.pwm.read("enable")
         if not enabled or period <= 0:
             self.armed, self.neutral_since = False, None
             return 0.0
         pulse_us = duty / 1000.0
         if not self.armed:
+            now = self._clock()
             if abs(pulse_us - NEUTRAL_US) <= 25.0:
-                self.neutral_since = t_s if self.neutral_since is None else self.neutral_since
-                self.armed = not self.never_arms and t_s - self.neutral_since >= ESC_ARM_S
+                self.neutral_since = now if self.neutral_since is None else self.neutral_since
+                self.armed = not self.never_arms and now - self.neutral_since >= ESC_ARM_S
             else:
                 self.neutral_since = None
             return 0.0
@@ -181,7 +202,7 @@ class HilBoat:
             Esc(pwm / f"pwmchip{esc_chip}" / f"pwm{c}", self.vessel.thruster_max_n)
             for c in devices.esc_channels
         ]
-        self.pump_dir = pwm / f"pwmchip{pump_chip}" / f"pwm{devices.pump_channel}"
+        self.pump = PwmReadback(pwm / f"pwmchip{pump_chip}" / f"pwm{devices.pump_channel}")
         self.pps_path = build_pps(root, devices)
         self.uart = Pty(root, devices.gnss_port)
         self.uart_in = UartIn()
@@ -238,9 +259,9 @@ class HilBoat:
     # ---- one tick ----------------------------------------------------------------------------------
     def step(self) -> None:
         assert self.fleet is not None
-        thrust = np.array([esc.thrust_n(self.t_s) for esc in self.escs])
+        thrust = np.array([esc.thrust_n() for esc in self.escs])
         self.pwm_reads += 1
-        pump = self._pump_fraction()
+        pump = self.pump.duty_fraction()
         self.fleet.backends[0].actuate(Actuation(thrust, DARK, pump > 0, pump * 6.0))
         batch = self.fleet.step()[0]
         self.t_s = self.fleet.t_s
@@ -258,14 +279,6 @@ class HilBoat:
         if round(self.t_s * 100) % 10 == 0:
             tr = self.fleet.backends[0].truth()
             self.truth.append((self.gps_s, tr.x_m, tr.y_m, tr.heading_rad))
-
-    def _pump_fraction(self) -> float:
-        try:
-            period = int((self.pump_dir / "period").read_text().strip() or 0)
-            duty = int((self.pump_dir / "duty_cycle").read_text().strip() or 0)
-        except (OSError, ValueError):
-            return 0.0
-        return float(np.clip(duty / period, 0.0, 1.0)) if period > 0 else 0.0
 
     def _gnss(self, fixes: list[GnssFix]) -> None:
         if self._active("gnss-silent"):
