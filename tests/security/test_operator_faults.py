@@ -141,6 +141,7 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
     }
     done = threading.Event()
     results: dict[str, object] = {}
+    idle = _round_trips(shore, 20)  # the same round trips with nothing heavy running: this machine's own
 
     def heavy() -> None:
         for _ in range(3):
@@ -151,25 +152,39 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
     worker = threading.Thread(target=heavy)
     worker.start()
     time.sleep(0.5)
-    rtts = []
+    rtts: list[float] = []
     while not done.is_set():
-        # The operator's round trip: signed, recorded, and taken by the broker (its PUBACK). What the
-        # simulated boat then takes to answer is its own (it shares these 2 cores), checked below.
-        t0 = time.monotonic()
-        resp = _command(shore, "hold", wait_s=0.0)
-        rtts.append(time.monotonic() - t0)
-        assert resp.status_code == 202 and resp.json()["delivered"] is True
-        t0 = time.monotonic()
-        assert httpx.get(f"{shore.url}/healthz", timeout=5).status_code == 200
-        rtts.append(time.monotonic() - t0)
+        rtts += _round_trips(shore, 1)
     worker.join()
-    worst = max(rtts)
+    worst, slowest_idle = max(rtts), max(idle)
     figure(
-        f"hold and /healthz under a {n} × {n} assign (worst {worst * 1000:.0f} ms)",
+        f"hold and /healthz under a {n} × {n} assign (worst {worst * 1000:.0f} ms, "
+        f"idle worst {slowest_idle * 1000:.0f} ms)",
         len(rtts),
         sum(r > 0.1 for r in rtts),
     )
-    assert results["assign"] == 200 and len(rtts) >= 6 and worst < 0.1, sorted(rtts)[-5:]
+    # The heavy work must cost the hold nothing it can feel: the worst loaded round trip within 50 ms of
+    # the worst idle one, and under 100 ms wherever the idle machine itself answers in under 50 ms.
+    bound = max(0.1, slowest_idle + 0.05)
+    assert results["assign"] == 200 and len(rtts) >= 6 and worst < bound, (
+        sorted(rtts)[-5:],
+        sorted(idle)[-3:],
+    )
+
+
+def _round_trips(shore: Shore, count: int) -> list[float]:
+    """A hold (signed, recorded, taken by the broker: its PUBACK) and a /healthz, `count` times each. What
+    the simulated boat then takes to answer is its own (it shares these 2 cores)."""
+    out = []
+    for _ in range(count):
+        t0 = time.monotonic()
+        resp = _command(shore, "hold", wait_s=0.0)
+        out.append(time.monotonic() - t0)
+        assert resp.status_code == 202 and resp.json()["delivered"] is True
+        t0 = time.monotonic()
+        assert httpx.get(f"{shore.url}/healthz", timeout=5).status_code == 200
+        out.append(time.monotonic() - t0)
+    return out
     answered = _command(shore, "hold", wait_s=5.0).json()["outcomes"]
     assert [o["state"] for o in answered] == ["rejected"]  # the boat heard every hold (idle: refused)
 

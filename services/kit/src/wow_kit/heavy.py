@@ -2,8 +2,8 @@
 
 A handler that computes for a second must not stall /healthz, commands or the broker's client, and on a
 small machine it must not starve what runs beside it (a SITL fleet, the broker). Its work goes to a small
-pool of threads that lower their own scheduling priority (Linux nice applies per thread), and numpy and
-scipy release the GIL while they compute, so the event loop keeps answering.
+pool of threads that lower their own scheduling priority (Linux's SCHED_IDLE, or nice, applies per
+thread), and numpy and scipy release the GIL while they compute, so the event loop keeps answering.
 """
 
 from __future__ import annotations
@@ -24,8 +24,14 @@ NICE = 10
 
 
 def _lower_priority() -> None:
+    """SCHED_IDLE where Linux has it: the thread runs only on a core nothing else wants, so a busy small
+    machine (a SITL fleet, the broker) never waits on it; otherwise nice. Either needs no privilege."""
+    tid = threading.get_native_id()
+    with contextlib.suppress(OSError, AttributeError):
+        os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
+        return
     with contextlib.suppress(OSError, AttributeError):  # not Linux, or not allowed: run at normal priority
-        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), NICE)
+        os.setpriority(os.PRIO_PROCESS, tid, NICE)
 
 
 @functools.cache
