@@ -2,9 +2,10 @@
 
 The same plan as the agent's (the nine-state model with the thrusters' lag, the same linearisation and
 second-order hold from ``Mpc.linearise``, the same weights, terminal factor, thrust rows |B⁺u| ≤ 0.95·T and
-OSQP tolerances), written as a cvxpy problem whose dynamics matrices, offsets, initial state and reference
-are ``cp.Parameter``s. The problem is DPP, so cvxpy compiles it once and each tick only sets the
-parameters and re-solves with OSQP warm-started (``warm_start=True``). What it leaves out: the agent's
+OSQP tolerances; up to 4000 iterations where ours allows 400), written as a cvxpy problem whose dynamics
+matrices, offsets, initial state and reference are ``cp.Parameter``s. The problem is DPP, so cvxpy
+compiles it once and each tick only sets the parameters and re-solves with OSQP warm-started
+(``warm_start=True``). What it leaves out: the agent's
 fallback on a failed solve and the allocation's saturation handling (both negligible in time).
 """
 
@@ -57,8 +58,10 @@ class CvxpyMpc:
         for k in range(self.mpc.cfg.horizon):
             self.a[k].value, self.b[k].value = a_d[k], b_d[k]
         self.c.value, self.x0.value, self.x_ref.value, self.u_ref.value = c, x0, x_ref, tau_ref
+        # cvxpy's canonical form scales the problem differently from ours, so OSQP may need more
+        # iterations for the same tolerance there: give it ten times ours rather than call it a failure.
         self.problem.solve(
-            solver=self.cp.OSQP, warm_start=True, eps_abs=1e-4, eps_rel=1e-4, polish=False, max_iter=400
+            solver=self.cp.OSQP, warm_start=True, eps_abs=1e-4, eps_rel=1e-4, polish=False, max_iter=4000
         )
         if self.problem.status not in ("optimal", "optimal_inaccurate") or self.u.value is None:
             raise RuntimeError(f"the cvxpy reference failed: {self.problem.status}")
