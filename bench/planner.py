@@ -47,12 +47,9 @@ def _swap(n: int) -> tuple[float, dict[str, object]]:
     }
 
 
-def _reference_check(n: int) -> dict[str, object]:
+def _certified(n: int, knots: F64, iters: int) -> dict[str, object]:
     """The reference's plan, certified as ours is (continuous-time separation, speed, acceleration)."""
-    from bench.planner_reference import reference_scp
-
     sc = antipodal_swap(n)
-    knots, iters = reference_scp(sc.start_m, sc.end_m, sc.duration_s)
     t = np.linspace(0, sc.duration_s, knots.shape[1])
     cert = certify(Trajectory.from_positions(t, knots))
     ok = cert.min_separation_m >= 1.0 - 1e-3 and cert.max_speed_mps <= 0.8 + 1e-3
@@ -69,11 +66,11 @@ def _ours_swap(n: int) -> Callable[[], object]:
     return lambda: plan_transition(sc.start_m, sc.end_m, sc.duration_s, ScpConfig())
 
 
-def _reference_swap(n: int) -> Callable[[], object]:
+def _reference_swap(n: int, keep: list[tuple[F64, int]]) -> Callable[[], object]:
     from bench.planner_reference import reference_scp
 
     sc = antipodal_swap(n)
-    return lambda: reference_scp(sc.start_m, sc.end_m, sc.duration_s)
+    return lambda: keep.append(reference_scp(sc.start_m, sc.end_m, sc.duration_s))
 
 
 def bench_swaps(reference_sizes: tuple[int, ...]) -> list[dict[str, object]]:
@@ -85,8 +82,11 @@ def bench_swaps(reference_sizes: tuple[int, ...]) -> list[dict[str, object]]:
             t = interleaved({"ours": _ours_swap(n)})["ours"]
             rows.append(report(f"scp_swap_{n}", t.median_s, None, spread=t.text(), **info, command=COMMAND))
             continue
-        both = interleaved({"ours": _ours_swap(n), "reference": _reference_swap(n)})
-        check = _reference_check(n)
+        # No warm-up on either side: one reference solve takes minutes here. The plan it returned last is
+        # the one certified.
+        kept: list[tuple[F64, int]] = []
+        both = interleaved({"ours": _ours_swap(n), "reference": _reference_swap(n, kept)}, warmup=0)
+        check = _certified(n, *kept[-1])
         rows.append(report_pair(f"scp_swap_{n}", both["ours"], both["reference"], COMMAND, **info, **check))
     return rows
 

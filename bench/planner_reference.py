@@ -2,9 +2,9 @@
 
 Every iteration linearises the separation of the pairs that can meet (the same spatial hash as ours,
 within R + 2√2·trust of each other at the previous iterate, so no pair outside can collide inside the trust
-region) into one vectorised constraint with an L1-penalised slack. The problem is built once per pair
-structure: the hyperplane normals and the trust centre are `cp.Parameter`s, and an iteration whose near
-(pair, step) set is the one before only updates them (DPP), so cvxpy does not recompile. Speed and
+region) into one vectorised constraint with an L1-penalised slack; the problem is built once per iteration
+(the near set changes from one to the next; with the normals as `cp.Parameter`s cvxpy's DPP
+canonicalisation of parameter × variable needed over 11 GB at N = 24, so constants it is). Speed and
 acceleration are second-order cones on one stacked position variable. The knots keep R plus the sagitta a
 chord can lose between knots at the relative speed 2·v_max, so the continuous-time separation holds.
 
@@ -35,34 +35,35 @@ def _differences(n: int, knots: int, order: int) -> sp.csr_matrix:
     return sp.block_diag([d] * n, format="csr")
 
 
-class _Structure:
-    """One cvxpy problem for one set of constrained (vessel, vessel, step) triples."""
-
-    def __init__(
-        self, n: int, knots: int, rows_i: I64, rows_j: I64, start: F64, end: F64, lim: dict[str, float]
-    ) -> None:
-        dt = lim["dt"]
-        self.p = cp.Variable((n * knots, 2))
-        self.normals = cp.Parameter((len(rows_i), 2))
-        self.centre = cp.Parameter((n * knots, 2))
-        vel = _differences(n, knots, 1) @ self.p
-        acc = _differences(n, knots, 2) @ self.p
-        first = np.arange(n) * knots
-        slack = cp.Variable(len(rows_i), nonneg=True)
-        rel = self.p[rows_i] - self.p[rows_j]
-        cons = [
-            self.p[first] == start,
-            self.p[first + 1] == start,
-            self.p[first + knots - 1] == end,
-            self.p[first + knots - 2] == end,
-            cp.norm(vel, axis=1) <= lim["v_max"] * dt,
-            cp.norm(acc, axis=1) <= lim["a_max"] * dt * dt,
-            cp.abs(self.p - self.centre) <= lim["trust"],
-            cp.sum(cp.multiply(self.normals, rel), axis=1) + slack >= lim["r_keep"],
-        ]
-        cost = cp.sum_squares(acc) / dt**3 + 1e3 * cp.sum(slack)
-        self.problem = cp.Problem(cp.Minimize(cost), cons)
-        assert self.problem.is_dpp()
+def _problem(
+    prev: F64, i: I64, j: I64, k: I64, start: F64, end: F64, lim: dict[str, float]
+) -> tuple[cp.Problem, cp.Variable]:
+    """One iteration's convex problem about the previous iterate `prev` (n, knots, 2): the near pairs'
+    separation linearised with constant normals, the dynamics as cones on one stacked variable."""
+    n, knots = prev.shape[:2]
+    dt = lim["dt"]
+    p = cp.Variable((n * knots, 2))
+    vel = _differences(n, knots, 1) @ p
+    acc = _differences(n, knots, 2) @ p
+    first = np.arange(n) * knots
+    d = prev[i, k] - prev[j, k]
+    normals = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-9)
+    cons = [
+        p[first] == start,
+        p[first + 1] == start,
+        p[first + knots - 1] == end,
+        p[first + knots - 2] == end,
+        cp.norm(vel, axis=1) <= lim["v_max"] * dt,
+        cp.norm(acc, axis=1) <= lim["a_max"] * dt * dt,
+        cp.abs(p - prev.reshape(-1, 2)) <= lim["trust"],
+    ]
+    cost = cp.sum_squares(acc) / dt**3
+    if len(i):
+        slack = cp.Variable(len(i), nonneg=True)
+        rel = p[i * knots + k] - p[j * knots + k]
+        cons.append(cp.sum(cp.multiply(normals, rel), axis=1) + slack >= lim["r_keep"])
+        cost = cost + 1e3 * cp.sum(slack)
+    return cp.Problem(cp.Minimize(cost), cons), p
 
 
 def reference_scp(
@@ -90,23 +91,15 @@ def reference_scp(
     )
     sagitta = (2 * v_max * dt) ** 2 / (8 * r_safe)
     lim = {"dt": dt, "v_max": v_max, "a_max": a_max, "trust": trust_m, "r_keep": r_safe + sagitta}
-    built: dict[bytes, tuple[_Structure, I64, I64, I64]] = {}
     it = 0
     for it in range(1, max_iter + 1):
         i, j, k = candidate_pairs(prev, r_safe + 2 * math.sqrt(2) * trust_m)
         inner = (k >= 2) & (k <= steps - 2)  # the end knots are fixed
-        i, j, k = i[inner], j[inner], k[inner]
-        key = np.stack([i, j, k]).tobytes()
-        if key not in built:
-            built = {key: (_Structure(n, knots, i * knots + k, j * knots + k, start, end, lim), i, j, k)}
-        s = built[key][0]
-        d = prev[i, k] - prev[j, k]
-        s.normals.value = d / np.maximum(np.linalg.norm(d, axis=1, keepdims=True), 1e-9)
-        s.centre.value = prev.reshape(-1, 2)
-        s.problem.solve(solver=cp.CLARABEL)
-        if s.problem.status not in ("optimal", "optimal_inaccurate") or s.p.value is None:
-            raise RuntimeError(f"reference SCP: {s.problem.status} at iteration {it}")
-        new = np.asarray(s.p.value).reshape(n, knots, 2)
+        problem, p = _problem(prev, i[inner], j[inner], k[inner], start, end, lim)
+        problem.solve(solver=cp.CLARABEL)
+        if problem.status not in ("optimal", "optimal_inaccurate") or p.value is None:
+            raise RuntimeError(f"reference SCP: {problem.status} at iteration {it}")
+        new = np.asarray(p.value).reshape(n, knots, 2)
         moved = float(np.max(np.abs(new - prev)))
         prev = new
         if moved < tol:
