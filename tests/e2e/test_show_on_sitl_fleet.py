@@ -41,7 +41,8 @@ from tests.support.campaign import figure
 from tests.support.projects import project
 from tests.support.stack import wow_up
 
-pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
+# 15 min on a quiet machine is plenty (about 4); a slow shared one has taken 13 and more.
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(1800)]
 VESSELS = 8
 M = TypeVar("M", bound=BaseModel)
 
