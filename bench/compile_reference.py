@@ -68,12 +68,12 @@ def render_lights(project: Project, t: np.ndarray) -> np.ndarray:
     n = project.fleet.vessel_count
     lights = np.zeros((n, len(t), 3, 4), dtype=np.uint8)
     for clip in sorted(project.tracks.light, key=lambda c: (c.layer, c.start_s, c.id)):
-        mask = (t >= clip.start_s) & (t < clip.end_s)
-        if not mask.any():
+        lo, hi = np.searchsorted(t, [clip.start_s, clip.end_s])  # a clip covers [start, end): one slice
+        if hi <= lo:
             continue
-        color, level = render_clip(clip, t[mask], n)
-        lights[:, mask, :, :3] = np.round(color * 255).astype(np.uint8)[:, :, None, :]
-        lights[:, mask, :, 3] = np.round(level * 255).astype(np.uint8)[:, :, None]
+        color, level = render_clip(clip, t[lo:hi], n)
+        lights[:, lo:hi, :, :3] = np.round(color * 255).astype(np.uint8)[:, :, None, :]
+        lights[:, lo:hi, :, 3] = np.round(level * 255).astype(np.uint8)[:, :, None]
     return lights
 
 
