@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import os
 import sys
+import time
 from collections.abc import Callable
 
 import numpy as np
@@ -165,7 +166,31 @@ def bench_validate() -> dict[str, object]:
     )
 
 
+def bench_reference_once(n: int) -> dict[str, object]:
+    """When five rounds of the reference do not fit (minutes each): one timed reference run, certified,
+    beside ours' five rounds, and no ratio (a ratio needs five rounds of both)."""
+    from bench.planner_reference import reference_scp
+
+    sc = antipodal_swap(n)
+    t0 = time.perf_counter()
+    knots, iters = reference_scp(sc.start_m, sc.end_m, sc.duration_s)
+    once = time.perf_counter() - t0
+    ours = interleaved({"ours": _ours_swap(n)})["ours"]
+    return report(
+        f"scp_swap_{n}_reference_once",
+        ours.median_s,
+        None,
+        ours_spread=ours.text(),
+        reference_one_run_s=round(once, 1),
+        **_certified(n, knots, iters),
+        command=COMMAND + " (WOW_BENCH_REFERENCE_ONCE=24)",
+    )
+
+
 def run() -> list[dict[str, object]]:
+    once = os.environ.get("WOW_BENCH_REFERENCE_ONCE")
+    if once:
+        return [bench_reference_once(int(once))]
     sizes = tuple(int(x) for x in os.environ.get("WOW_BENCH_REFERENCE_SIZES", "24,50").split(",") if x)
     return [*bench_swaps(sizes), bench_lsap(), bench_validate()]
 
