@@ -10,6 +10,7 @@ from __future__ import annotations
 import errno
 import math
 import threading
+from abc import ABC, abstractmethod
 from dataclasses import dataclass, field
 
 G = 9.80665
@@ -32,7 +33,7 @@ class ImuState:
     lock: threading.Lock = field(default_factory=threading.Lock)
 
 
-class _Die:
+class _Die(ABC):
     """One BMI088 die on its chip select: bit 7 of the first byte reads, else writes; `dummy` bytes come
     back before a read's data (one on the accelerometer, none on the gyroscope)."""
 
@@ -42,8 +43,9 @@ class _Die:
         self.state = state
         self.regs: dict[int, int] = self.reset()
 
+    @abstractmethod
     def reset(self) -> dict[int, int]:
-        raise NotImplementedError
+        """The die's registers after power-up or a soft reset."""
 
     def xfer2(self, data: list[int]) -> list[int]:
         if self.state.unplugged:
