@@ -136,3 +136,32 @@ def test_export_refuses_what_it_cannot_do(compiled: Path, tmp_path: Path) -> Non
     )
     assert bad_audio.exit_code == 2 and "MP3" in bad_audio.output
     assert not (tmp_path / "c.skyc").exists()
+
+
+def test_a_skyc_we_wrote_imports_and_compiles_again_with_its_music(compiled: Path) -> None:
+    from wow_proto.planner import ImportFileOutcome
+
+    skyc_file = compiled / "round.skyc"
+    export = ["show", "export", str(compiled / "s.wowshow"), "--skyc", str(skyc_file)]
+    assert runner.invoke(app, [*export, "--audio", str(compiled / "audio.wav")]).exit_code == 0
+    res = runner.invoke(app, ["import", "skyc", str(skyc_file), "-o", str(compiled / "round.json"), "--json"])
+    assert res.exit_code == 0, res.output
+    outcome = ImportFileOutcome.model_validate_json(res.output)
+    show = Show.from_bytes((compiled / "s.wowshow").read_bytes())
+    assert outcome.vessels == len(show.vessel_ids) and outcome.music is not None
+    back = runner.invoke(
+        app, ["compile", outcome.project, "--audio", outcome.music, "-o", str(compiled / "round.wowshow")]
+    )
+    assert back.exit_code == 0 and "valid" in back.output and "INVALID" not in back.output, back.output
+
+
+def test_import_refuses_bad_files_with_the_reason(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.skyc"
+    bad.write_bytes(b"PK not really")
+    res = runner.invoke(app, ["import", "skyc", str(bad)])
+    assert res.exit_code == 1 and "not a ZIP" in res.output
+    (tmp_path / "csv").mkdir()
+    (tmp_path / "csv" / "boat.csv").write_text("t,x,y\n0,0,0\n1,1,0\n1,2,0\n")
+    res = runner.invoke(app, ["import", "csv", str(tmp_path / "csv")])
+    assert res.exit_code == 1 and "times must increase" in res.output
+    assert not (tmp_path / "csv" / "project.json").exists()

@@ -6,9 +6,10 @@ Parameters named in a clip's ``curves`` are animated over the clip by keyframes.
 
 from __future__ import annotations
 
+import math
 from typing import Annotated, Literal
 
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from wow_proto.base import WowModel
 from wow_proto.curves import Curve
@@ -86,6 +87,63 @@ class SvgShape(WowModel):
     path_d: str = Field(min_length=1, max_length=200_000, description="SVG path data (the d attribute)")
 
 
+MAX_PATH_KEYS = 100_000
+"""Keys in one vessel's imported path: a 2-hour show at 10 Hz, with room to spare [1]."""
+
+
+class VesselPath(WowModel):
+    """One vessel's path, keyed by time, as another tool (Skybrush, a CSV per vehicle) planned it."""
+
+    t_s: list[float] = Field(
+        min_length=1,
+        max_length=MAX_PATH_KEYS,
+        description="Key times, strictly increasing [s; from the clip's start]",
+    )
+    x_m: list[float] = Field(
+        min_length=1, max_length=MAX_PATH_KEYS, description="East at each key [m; local ENU]"
+    )
+    y_m: list[float] = Field(
+        min_length=1, max_length=MAX_PATH_KEYS, description="North at each key [m; local ENU]"
+    )
+    heading_rad: list[float] | None = Field(
+        default=None,
+        max_length=MAX_PATH_KEYS,
+        description="Heading at each key [rad; ENU]; None: the clip's heading mode",
+    )
+
+    @model_validator(mode="after")
+    def _keys(self) -> VesselPath:
+        n = len(self.t_s)
+        if (
+            len(self.x_m) != n
+            or len(self.y_m) != n
+            or (self.heading_rad is not None and len(self.heading_rad) != n)
+        ):
+            raise ValueError("a path needs as many x_m, y_m (and heading_rad) values as key times")
+        values = [*self.t_s, *self.x_m, *self.y_m, *(self.heading_rad or [])]
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError("a path's times and positions must be finite numbers")
+        if self.t_s[0] < 0:
+            raise ValueError("a path's first key must not come before its clip starts")
+        for k in range(1, n):
+            if self.t_s[k] <= self.t_s[k - 1]:
+                raise ValueError(
+                    f"a path's key times must increase (key {k}, {self.t_s[k]} s, "
+                    f"follows {self.t_s[k - 1]} s)"
+                )
+        return self
+
+
+class PathsShape(WowModel):
+    """Imported paths, one per vessel in fleet order: the clip plays them as they are, moved by the clip's
+    x_m/y_m and turned by its rotation_rad about the origin; size, aspect and phase do not apply. Between
+    keys the path is a cubic spline (smooth velocity and acceleration); it holds its first and last key."""
+
+    kind: Literal["paths"] = "paths"
+    paths: list[VesselPath] = Field(min_length=1, max_length=2000)
+    source: str = Field(default="", max_length=255, description="Where the paths came from (a file name)")
+
+
 Shape = Annotated[
     CircleShape
     | EllipseShape
@@ -97,7 +155,8 @@ Shape = Annotated[
     | SpiralShape
     | HeartShape
     | FigureEightShape
-    | SvgShape,
+    | SvgShape
+    | PathsShape,
     Field(discriminator="kind"),
 ]
 

@@ -89,8 +89,11 @@ from wow_proto.planner import (
     CompileFileOutcome,
     CompileOutcome,
     CompileRequest,
+    CsvImportRequest,
     FormationPreview,
     FormationPreviewRequest,
+    ImportedProject,
+    ImportFileOutcome,
     PreviewPacked,
     PreviewRequest,
     PreviewResponse,
@@ -702,6 +705,19 @@ def _planner_examples() -> dict[str, BaseModel]:
             duration_s=180.0,
             elapsed_s=1.9,
             report=validation_report(),
+        ),
+        "CsvImportRequest": CsvImportRequest(
+            files={"boat-01.csv": "t,x,y\n0,0,0\n10,5,0\n", "boat-02.csv": "t,x,y\n0,0,3\n10,5,3\n"}, fleet=12
+        ),
+        "ImportedProject": ImportedProject(
+            project=proj, notes=["2 paths sampled at 5 Hz over 10.0 s"], music_filename="music.mp3"
+        ),
+        "ImportFileOutcome": ImportFileOutcome(
+            project="/home/artist/shows/lagoon.project.json",
+            vessels=12,
+            duration_s=180.0,
+            music="/home/artist/shows/music.mp3",
+            notes=["heights dropped: the file flies up to 80.0 m; the boats stay on the water"],
         ),
         "PreviewRequest": PreviewRequest(
             project=proj,

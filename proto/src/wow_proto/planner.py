@@ -214,3 +214,33 @@ class TransitionPreview(WowModel):
     formation: FormationPreview
     report: ValidationReport
     warnings: list[str] = Field(default_factory=list)
+
+
+class CsvImportRequest(WowModel):
+    """One CSV per vehicle, by file name: rows ``t,x,y[,z]`` [s; show time], [m; local ENU], or a header
+    naming t/t_s, x/x_m, y/y_m (and heading_rad)."""
+
+    files: dict[str, Annotated[str, Field(max_length=16_000_000)]] = Field(
+        min_length=1, max_length=2000, description="File name → CSV text, one vehicle each"
+    )
+    fleet: int | None = Field(default=None, ge=1, le=2000, description="Vessels in the fleet [1]")
+
+
+class ImportedProject(WowModel):
+    """A project made from another tool's file: one Motion clip of imported paths."""
+
+    project: Project
+    notes: list[str] = Field(default_factory=list, max_length=100, description="What was dropped or assumed")
+    music_filename: str | None = Field(
+        default=None, max_length=255, description="The music the file carries (upload it to hear the show)"
+    )
+
+
+class ImportFileOutcome(WowModel):
+    """What `wow import … --json` prints."""
+
+    project: str = Field(max_length=4096, description="The project file written (absolute path)")
+    vessels: int = Field(ge=1, description="Vessels in the project [1]")
+    duration_s: float = Field(gt=0, description="Show length [s; show time]")
+    music: str | None = Field(default=None, max_length=4096, description="The music written beside it")
+    notes: list[str] = Field(default_factory=list, max_length=100)

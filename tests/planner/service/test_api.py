@@ -279,3 +279,33 @@ def test_a_compiled_show_exports_as_skyc_and_vviz(client: TestClient) -> None:
     for bad in ({"zone": "deck"}, {"tolerance_m": 0}, {"tolerance_m": 5}, {"tolerance_m": "nan"}):
         resp = client.get(f"/v1/shows/{digest}/skyc", params=bad)
         assert resp.status_code == 422 and resp.headers["content-type"] == PROBLEM_JSON, bad
+
+
+def test_skyc_and_csv_import_as_projects(client: TestClient) -> None:
+    from wow_planner.interop.skyc_export import export_skyc
+    from wow_proto.planner import ImportedProject
+    from wow_proto.show_sampler import Show
+    from wow_vessel.sim import testshow
+
+    raw = export_skyc(Show.from_bytes(testshow.build(3)), title="three").raw
+    got = client.post("/v1/import/skyc", content=raw, params={"filename": "three.skyc"})
+    assert got.status_code == 200, got.text
+    imported = ImportedProject.model_validate(got.json())
+    assert imported.project.fleet.vessel_count == 3 and imported.project.name == "Imported from three.skyc"
+    validated = client.post("/v1/validate", json={"project": imported.project.model_dump(mode="json")})
+    assert validated.status_code == 200 and validated.json()["ok"]
+    too_many = client.post("/v1/import/skyc", content=raw, params={"fleet": 2})
+    assert too_many.status_code == 422 and "the fleet has 2" in too_many.json()["detail"]
+    assert client.post("/v1/import/skyc", content=b"not a zip").status_code == 422
+    csv = client.post(
+        "/v1/import/csv", json={"files": {"a.csv": "0,0,0\n10,4,0\n", "b.csv": "0,0,3\n10,4,3\n"}}
+    )
+    assert csv.status_code == 200 and csv.json()["project"]["fleet"]["vessel_count"] == 2
+    bad = client.post("/v1/import/csv", json={"files": {"a.csv": "0,0,0\n0,1,0\n"}})
+    assert bad.status_code == 422 and bad.headers["content-type"] == PROBLEM_JSON
+    assert "times must increase" in bad.json()["detail"]
+    assert client.post("/v1/import/csv", json={"files": {}}).status_code == 422
+    assert (
+        client.post("/v1/import/csv", json={"files": {"a.csv": "0,0,0\n"}}, headers=NO_AUTH).status_code
+        == 401
+    )

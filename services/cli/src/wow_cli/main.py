@@ -12,6 +12,7 @@ from wow_cli.analyze_cmd import analyze
 from wow_cli.console_cmd import console
 from wow_cli.demo_cmd import fault, report, stage
 from wow_cli.env_cmd import env
+from wow_cli.import_cmd import import_app
 from wow_cli.plan_cmd import plan_app
 from wow_cli.rtk_cmd import rtk_app
 from wow_cli.show_cmd import compile_cmd, example, show_app
@@ -25,6 +26,7 @@ app.command("analyze")(analyze)
 app.command("compile")(compile_cmd)
 app.command("example")(example)
 app.add_typer(show_app, name="show")
+app.add_typer(import_app, name="import")
 app.add_typer(rtk_app, name="rtk")
 app.command("console")(console)
 app.command("stage")(stage)

@@ -19,8 +19,10 @@ from wow_proto.ids import vessel_ids
 from wow_proto.planner import (
     CompileOutcome,
     CompileRequest,
+    CsvImportRequest,
     FormationPreview,
     FormationPreviewRequest,
+    ImportedProject,
     PreviewPacked,
     PreviewRequest,
     PreviewResponse,
@@ -37,6 +39,7 @@ from wow_planner.compile.audio import AudioContext, AudioFeatureError
 from wow_planner.compile.compiler import Rendered
 from wow_planner.compile.motion import UnplayableProjectError, plan_motion
 from wow_planner.interop.audio_asset import AudioAssetError, mp3_from_bytes
+from wow_planner.interop.paths_import import PathsImport, PathsImportError, import_csv, import_skyc
 from wow_planner.interop.skyc_export import export_skyc
 from wow_planner.interop.vviz_export import export_vviz
 from wow_planner.motion.formation import sample_formation
@@ -162,6 +165,43 @@ async def show_vviz(content_hash: ShowHash, request: Request, zone: ExportZone =
     done = await run_heavy(export_vviz, show, zone=zone, name=show.header.show_id)
     headers = {"Content-Disposition": f'attachment; filename="{content_hash[:12]}.vviz"'}
     return Response(done.raw, media_type="application/json", headers=headers)
+
+
+@router.post(
+    "/import/skyc",
+    response_model=ImportedProject,
+    openapi_extra={"requestBody": {"content": {"application/zip": {}}, "required": True}},
+)
+async def import_skyc_file(
+    request: Request,
+    filename: Annotated[
+        str, Query(max_length=255, description="The file's name, for the project")
+    ] = "show.skyc",
+    fleet: Annotated[int | None, Query(ge=1, le=2000, description="Vessels in the fleet [1]")] = None,
+) -> ImportedProject:
+    """A Skybrush .skyc show (the raw ZIP as the body) as a project of imported paths."""
+    raw = await request.body()
+    try:
+        done = await run_heavy(import_skyc, raw, filename, max_vessels=fleet)
+    except PathsImportError as exc:
+        raise ProblemError(422, "Cannot import", str(exc), slug="import") from exc
+    return _imported(done)
+
+
+@router.post("/import/csv", response_model=ImportedProject)
+async def import_csv_files(req: CsvImportRequest) -> ImportedProject:
+    """One CSV per vehicle as a project of imported paths."""
+    try:
+        done = await run_heavy(import_csv, req.files, max_vessels=req.fleet)
+    except PathsImportError as exc:
+        raise ProblemError(422, "Cannot import", str(exc), slug="import") from exc
+    return _imported(done)
+
+
+def _imported(done: PathsImport) -> ImportedProject:
+    music = done.music[0][:255] if done.music is not None else None
+    notes = [*done.notes, *([f"the music {music} is in the file: upload it in the Studio"] if music else [])]
+    return ImportedProject(project=done.project, notes=notes, music_filename=music)
 
 
 def _videos(request: Request) -> VideoJobs:

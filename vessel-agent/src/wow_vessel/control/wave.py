@@ -14,7 +14,8 @@ the heading estimate at all: a heading error rotates the estimate into the world
 The fast estimate is smoothed over a few samples on purpose: cancelling every last wobble leaves the boat so
 still that the filter, which has no compass, has no accelerations left to see its heading in. The smoothing
 lets the short, high-frequency part of the wave motion through, which costs millimetres of position and
-buys heading observability (measured in SITL: see bench/RESULTS.md).
+buys heading observability (measured in SITL: see bench/RESULTS.md). For the same reason only part of the
+fast force is cancelled (``WaveConfig.gain``).
 """
 
 from __future__ import annotations
@@ -38,8 +39,12 @@ class WaveConfig:
     """Time constant of the slow force handed to the MPC [s]."""
     lead_s: float = 0.1
     """Prediction horizon of the correction, the thruster lag [s]."""
-    gain: float = 1.0
-    """Fraction of the fast force cancelled [1]."""
+    gain: float = 0.75
+    """Fraction of the fast force cancelled [1]. Not all of it: the wave motion left over is the only
+    acceleration the compass-less filter sees its heading in. Measured in SITL (lake-moderate, 90 s, seeds
+    0–5): gain 1.0 gives 1.6–1.9 cm but 0.48–1.20° of heading RMSE, all of it estimation error; 0.75 gives
+    2.0–2.3 cm and 0.51–0.91°, and 0.7 gives 2.2–2.4 cm and 0.49–0.86°: 0.75 meets the 3 cm / 1° the boat
+    must meet on every seed, with a margin on both."""
     limit_n: float = 40.0
     """Bound on any force estimate and on the correction [N]."""
 

@@ -216,6 +216,8 @@ class HilBoat:
         self.fleet: SitlFleet | None = None
         self.gps_zero = 0.0
         self.t_s = 0.0
+        self._mono_zero = 0.0
+        """The monotonic time at which the simulation's zero is GPS time now [s]."""
 
     def _handlers(self) -> dict[Path, Callable]:  # type: ignore[type-arg]
         m, root = self.map, self.root
@@ -234,10 +236,19 @@ class HilBoat:
         self.lights = data
 
     def start(
-        self, now_unix: Callable[[], float] = time.time, sleep: Callable[[float], None] = time.sleep
+        self,
+        now_unix: Callable[[], float] = time.time,
+        sleep: Callable[[float], None] = time.sleep,
+        monotonic: Callable[[], float] = time.monotonic,
     ) -> None:
         self.buses.start()
-        self.gps_zero = _aligned_gps_zero(now_unix, sleep) + self.week_shift_s
+        zero = _aligned_gps_zero(now_unix, sleep)
+        # The anchor is taken here, not when run() begins: building the fleet and starting the thread
+        # take tens of ms on a busy machine, and physics that starts late runs that far behind the PPS
+        # edges it writes, which the agent's clock follows. An offset of 30 ms costs about a degree of
+        # heading while the show spins, yet almost nothing in position.
+        self._mono_zero = monotonic() - (now_unix() - unix_from_gps(zero))
+        self.gps_zero = zero + self.week_shift_s
         self.fleet = SitlFleet(
             load_scenario(self._scenario),
             self.vessel,
@@ -339,7 +350,7 @@ class HilBoat:
     # ---- real time ---------------------------------------------------------------------------------
     def run(self, stop: threading.Event, duration_s: float | None = None) -> None:
         """Step at wall-clock pace until stop is set (or duration_s of simulation has passed)."""
-        t0 = time.monotonic()
+        t0 = self._mono_zero
         late = 0
         while not stop.is_set() and (duration_s is None or self.t_s < duration_s):
             self.step()

@@ -50,7 +50,7 @@ class SimSpec:
     seed: int = 0
     workers: int = 1
     keep_truth: bool = False
-    wave_gain: float = 1.0
+    wave_gain: float = WaveConfig.gain
     """Fraction of the wave band the agents cancel (0 = plain MPC, for comparison) [1]."""
     vectorised: bool = True
     """Step all hulls of a process as arrays (False steps each hull on its own, for comparison)."""

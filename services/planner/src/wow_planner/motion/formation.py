@@ -13,10 +13,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.clips import MotionParams
+from scipy.interpolate import CubicSpline
+from wow_proto.clips import MotionParams, PathsShape, VesselPath
 
 from wow_planner.motion.curves import param_series
-from wow_planner.motion.shapes import ShapePath, build_path
+from wow_planner.motion.shapes import ShapeError, ShapePath, build_path
 
 F64 = npt.NDArray[np.float64]
 ANIMATABLE = ("x_m", "y_m", "rotation_rad", "scale_m", "aspect", "phase")
@@ -108,6 +109,8 @@ def sample_formation(
     """
     t = np.atleast_1d(np.asarray(t_s, dtype=np.float64))
     mod = modulation or {}
+    if isinstance(params.shape, PathsShape):
+        return _sample_paths(params, params.shape, n, t, mod)
     path = path or build_path(params.shape, n)
     v = {name: _series(params, name, t, mod) for name in ANIMATABLE}
     pts, tan = _normalised(path, n, v["phase"], np.maximum(v["aspect"], 1e-3))
@@ -117,6 +120,39 @@ def sample_formation(
     world = _rotated(cos, sin, pts) * scale[..., None] + centre
     heading = _headings(params, world, _rotated(cos, sin, tan), centre, t)
     return FormationSamples(t, np.transpose(world, (1, 0, 2)), heading.T)
+
+
+def _sample_paths(
+    params: MotionParams, shape: PathsShape, n: int, t: F64, mod: Mapping[str, F64]
+) -> FormationSamples:
+    """Imported paths: vessel k follows path k, moved by the clip's position and rotation."""
+    if len(shape.paths) != n:
+        raise ShapeError(
+            f"the clip holds {len(shape.paths)} paths for a fleet of {n}: it needs one per vessel"
+        )
+    local = np.stack([path_positions(p, t) for p in shape.paths], axis=1)  # (T, n, 2)
+    tangent = np.gradient(local, t, axis=0) if len(t) > 1 else np.zeros_like(local)
+    rot = _series(params, "rotation_rad", t, mod)
+    cos, sin = np.cos(rot)[:, None], np.sin(rot)[:, None]
+    centre = np.stack([_series(params, "x_m", t, mod), _series(params, "y_m", t, mod)], -1)[:, None, :]
+    world = _rotated(cos, sin, local) + centre
+    heading = _headings(params, world, _rotated(cos, sin, tangent), world.mean(axis=1, keepdims=True), t)
+    for k, p in enumerate(shape.paths):
+        if p.heading_rad is not None:
+            heading[:, k] = np.interp(t, p.t_s, np.unwrap(np.asarray(p.heading_rad))) + rot
+    return FormationSamples(t, np.transpose(world, (1, 0, 2)), heading.T)
+
+
+def path_positions(path: VesselPath, t: F64) -> F64:
+    """A path's positions (T, 2) at clip times [m; the path's frame]: a cubic spline through the keys
+    (continuous velocity and acceleration, so the validator's limits mean what they say), held before the
+    first key and after the last."""
+    keys = np.asarray(path.t_s)
+    xy = np.column_stack([path.x_m, path.y_m])
+    if len(keys) == 1:
+        return np.repeat(xy, len(t), axis=0)
+    spline = CubicSpline(keys, xy, axis=0, bc_type="natural" if len(keys) < 4 else "not-a-knot")
+    return np.asarray(spline(np.clip(t, keys[0], keys[-1])), dtype=np.float64)
 
 
 def _rotated(cos: F64, sin: F64, v: F64) -> F64:

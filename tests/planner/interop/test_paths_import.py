@@ -1,0 +1,232 @@
+"""Formations from other tools as projects: .skyc and CSV in, our validation and compiler after."""
+
+from __future__ import annotations
+
+import base64
+import io
+import json
+import math
+import zipfile
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from wow_planner.compile.audio import AudioContext
+from wow_planner.compile.compiler import Compiler
+from wow_planner.interop.paths_import import PathsImportError, import_csv, import_skyc
+from wow_planner.interop.skyc_export import export_skyc
+from wow_planner.motion.formation import path_positions, sample_formation
+from wow_planner.motion.shapes import ShapeError
+from wow_proto.clips import MotionParams, PathsShape, VesselPath
+from wow_proto.show_codec import encode_show
+from wow_proto.show_sampler import Show
+from wow_vessel.sim import testshow
+
+SHOW = Show.from_bytes(testshow.build(6))
+Json = dict[str, Any]
+
+
+def _zip(spec: Json, extra: dict[str, bytes] | None = None) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        z.writestr("show.json", json.dumps(spec))
+        for name, data in (extra or {}).items():
+            z.writestr(name, data)
+    return buf.getvalue()
+
+
+def _drone(points: list[Any], **settings: Any) -> Json:
+    return {"type": "generic", "settings": {"trajectory": {"version": 1, "points": points}, **settings}}
+
+
+def _skybrush_like() -> Json:
+    """Laid out as Skybrush Studio writes a show (and as its loader's test fixture is): a drone with a
+    takeoff time, cubic segments, a height, a light program and yaw; cameras; no location."""
+    lights = base64.b64encode(bytes([7, 50, 0])).decode()  # white for 50 frames, end
+    return {
+        "version": 1,
+        "swarm": {
+            "drones": [
+                _drone(
+                    [[0, [1.0, 2.0, 0.0], []], [10, [6.0, 2.0, 3.0], [[2.0, 2.0, 1.0], [5.0, 2.0, 3.0]]]],
+                    lights={"version": 1, "data": lights},
+                    yawControl={"version": 1, "setpoints": [[0, 42], [10, 42]]},
+                ),
+                _drone([[0, [1.0, 5.0, 0.0]], [10, [6.0, 5.0, 3.0]]]),
+            ]
+        },
+        "environment": {"cameras": [{"name": "Shore", "position": [0, -20, 2]}]},
+        "meta": {"title": "two drones"},
+    }
+
+
+def _compiled(project: Any) -> Show:
+    result = Compiler().compile(project, AudioContext.silence())
+    assert result.report.ok, result.report.violations[:3]
+    return Show.from_bytes(encode_show(result.show))
+
+
+def _max_error(a: Show, b: Show, times: Any) -> tuple[float, float]:
+    pos, head = 0.0, 0.0
+    for va, vb in zip(a.vessel_ids, b.vessel_ids, strict=True):
+        ma, mb = a.motion_at(va, times), b.motion_at(vb, times)
+        pos = max(pos, float(np.max(np.hypot(ma["x_m"] - mb["x_m"], ma["y_m"] - mb["y_m"]))))
+        dh = np.remainder(ma["heading_rad"] - mb["heading_rad"] + math.pi, 2 * math.pi) - math.pi
+        head = max(head, math.degrees(float(np.max(np.abs(dh)))))
+    return pos, head
+
+
+def test_our_show_comes_back_from_skyc_at_the_same_positions() -> None:
+    done = import_skyc(export_skyc(SHOW, title="six boats").raw, "six.skyc")
+    assert done.project.fleet.vessel_count == 6 and done.project.duration_s == SHOW.header.duration_s
+    back = _compiled(done.project)
+    pos, head = _max_error(SHOW, back, np.arange(0.0, SHOW.header.duration_s, 0.05))
+    assert pos <= 0.02 and head <= 1.0  # the 1 cm / 0.5° fit, then 5 Hz keys through a cubic spline
+
+
+def test_our_csv_export_comes_back_at_the_same_positions(tmp_path: Any) -> None:
+    from typer.testing import CliRunner
+    from wow_cli.main import app
+
+    show_file = tmp_path / "six.wowshow"
+    show_file.write_bytes(testshow.build(6))
+    assert (
+        CliRunner().invoke(app, ["show", "export", str(show_file), "--csv", str(tmp_path / "csv")]).exit_code
+        == 0
+    )
+    files = {p.name: p.read_text() for p in (tmp_path / "csv").glob("*.csv")}
+    back = _compiled(import_csv(files).project)
+    pos, head = _max_error(SHOW, back, np.arange(0.0, SHOW.header.duration_s, 0.05))
+    assert pos <= 0.01 and head <= 0.5
+
+
+def test_a_skybrush_show_imports_in_its_own_frame() -> None:
+    done = import_skyc(_zip(_skybrush_like()), "two.skyc")
+    p = done.project
+    assert p.fleet.vessel_count == 2 and p.duration_s == 10.0
+    shape = p.tracks.motion[0].params.shape
+    assert isinstance(shape, PathsShape) and shape.source == "two.skyc"
+    f = sample_formation(p.tracks.motion[0].params, 2, np.array([0.0, 10.0]))
+    assert f.pos_m[0, 0] == pytest.approx([1.0, 2.0]) and f.pos_m[0, 1] == pytest.approx([6.0, 2.0])
+    assert f.pos_m[1, 1] == pytest.approx([6.0, 5.0])
+    assert f.heading_rad[0, 0] == pytest.approx(math.radians(42), abs=1e-4)  # no location: X east, yaw is heading
+    assert any("heights dropped" in n for n in done.notes) and any("light" in n for n in done.notes)
+
+
+def test_a_located_show_turns_into_east_north() -> None:
+    spec = _skybrush_like()
+    spec["environment"]["location"] = {"origin": [47.0, 8.0, 400.0], "orientation": 0}  # X points North
+    p = import_skyc(_zip(spec)).project
+    f = sample_formation(p.tracks.motion[0].params, 2, np.array([0.0]))
+    assert f.pos_m[0, 0] == pytest.approx([-2.0, 1.0])  # X = North, Y = West
+    assert f.heading_rad[0, 0] == pytest.approx(math.radians(42 + 90), abs=1e-4)
+    assert p.fleet.origin.lat_deg == 47.0 and p.fleet.origin.lon_deg == 8.0
+
+
+def test_music_in_the_file_comes_out_beside_the_project() -> None:
+    spec = _skybrush_like()
+    spec["media"] = {"audio": {"data": {"$ref": "media/song.mp3"}, "mediaType": "audio/mpeg"}}
+    done = import_skyc(_zip(spec, {"media/song.mp3": b"ID3fake"}))
+    assert done.music == ("song.mp3", b"ID3fake")
+
+
+@pytest.mark.parametrize(
+    ("spec", "reason"),
+    [
+        ({"version": 1, "swarm": {"drones": [{"settings": {}}]}}, "no trajectory"),
+        ({"version": 2, "swarm": {"drones": [_drone([[0, [0, 0, 0]]])]}}, "version 1"),
+        ({"version": 1, "swarm": {"drones": []}}, "no drones"),
+        ({"version": 1, "swarm": {"drones": [_drone([[5, [0, 0, 0]], [1, [1, 0, 0]]])]}}, "backwards"),
+        ({"version": 1, "swarm": {"drones": [_drone([[0, [0, "x", 0]]])]}}, "finite"),
+        ({"version": 1, "swarm": {"drones": [_drone([[0, [0, 0, 0]], [9000, [1, 0, 0]]])]}}, "at most 7200"),
+        (
+            {
+                "version": 1,
+                "swarm": {"drones": [_drone([[0, [0, 0, 0]]])]},
+                "media": {"audio": {"data": {"$ref": "a.mp3"}}},
+            },
+            "a.mp3 not in the file",
+        ),
+    ],
+)
+def test_files_that_break_the_format_are_refused_with_the_reason(spec: Json, reason: str) -> None:
+    with pytest.raises(PathsImportError, match=reason):
+        import_skyc(_zip(spec))
+
+
+def test_more_vehicles_than_the_fleet_and_non_zips_are_refused() -> None:
+    with pytest.raises(PathsImportError, match="holds 2 vehicles; the fleet has 1"):
+        import_skyc(_zip(_skybrush_like()), max_vessels=1)
+    with pytest.raises(PathsImportError, match="not a ZIP"):
+        import_skyc(b"{}")
+    with pytest.raises(PathsImportError, match="no show.json|not a .skyc"):
+        import_skyc(_zip({}, {"other.txt": b""})[:0] + _only("readme.txt"))
+
+
+def _only(name: str) -> bytes:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w") as z:
+        z.writestr(name, "")
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize(
+    ("text", "reason"),
+    [
+        ("t,x,y\n0,0,0\n2,1,0\n1,2,0\n", "line 4: time 1 s does not come after 2 s"),
+        ("t,x,y\n", "no trajectory"),
+        ("0,0\n", "expected t,x,y"),
+        ("0,0,0\n1,nan,0\n", "finite"),
+        ("0,0,0\n1,a,0\n", "not numbers"),
+        ("time,east\n0,0\n", "must name t, x and y"),
+        ("-1,0,0\n", "before the show starts"),
+    ],
+)
+def test_bad_csv_is_refused_with_file_line_and_reason(text: str, reason: str) -> None:
+    with pytest.raises(PathsImportError, match=reason):
+        import_csv({"boat-1.csv": text, "boat-2.csv": "0,0,3\n10,5,3\n"})
+
+
+def test_csv_files_become_vessels_in_name_order_with_or_without_a_header() -> None:
+    files = {
+        "b.csv": "0,0,3,0\n10,5,3,0\n",
+        "a.csv": "# our own export\nt_s,x_m,y_m,heading_rad,jet_m\n0,0,0,1,2\n10,5,0,1,2\n",
+    }
+    p = import_csv(files).project
+    f = sample_formation(p.tracks.motion[0].params, 2, np.array([10.0]))
+    assert f.pos_m[0, 0] == pytest.approx([5.0, 0.0]) and f.pos_m[1, 0] == pytest.approx([5.0, 3.0])
+    assert f.heading_rad[0, 0] == pytest.approx(1.0)
+    with pytest.raises(PathsImportError, match="no CSV files"):
+        import_csv({})
+
+
+def test_a_path_clip_for_another_fleet_size_does_not_compile() -> None:
+    params = MotionParams(shape=PathsShape(paths=[VesselPath(t_s=[0.0], x_m=[0.0], y_m=[0.0])]))
+    with pytest.raises(ShapeError, match="1 paths for a fleet of 2"):
+        sample_formation(params, 2, np.array([0.0]))
+
+
+def test_a_path_refuses_keys_out_of_order() -> None:
+    with pytest.raises(ValueError, match="must increase"):
+        VesselPath(t_s=[0.0, 1.0, 1.0], x_m=[0.0] * 3, y_m=[0.0] * 3)
+    with pytest.raises(ValueError, match="as many"):
+        VesselPath(t_s=[0.0, 1.0], x_m=[0.0], y_m=[0.0, 1.0])
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    gaps=st.lists(st.floats(0.05, 5.0), min_size=1, max_size=30),
+    data=st.data(),
+)
+def test_a_path_passes_through_its_keys_and_holds_its_ends(gaps: list[float], data: st.DataObject) -> None:
+    t = np.concatenate([[0.0], np.cumsum(gaps)])
+    coords = st.floats(-100, 100, allow_nan=False)
+    x = data.draw(st.lists(coords, min_size=len(t), max_size=len(t)))
+    y = data.draw(st.lists(coords, min_size=len(t), max_size=len(t)))
+    path = VesselPath(t_s=t.tolist(), x_m=x, y_m=y)
+    at_keys = path_positions(path, t)
+    assert np.allclose(at_keys, np.column_stack([x, y]), atol=1e-6)
+    ends = path_positions(path, np.array([-5.0, t[-1] + 5.0]))
+    assert np.allclose(ends, [[x[0], y[0]], [x[-1], y[-1]]], atol=1e-9)
