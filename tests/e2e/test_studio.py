@@ -525,3 +525,26 @@ def test_8_the_show_exports_for_skybrush_and_finale(page: Page, tmp_path_factory
     vviz = out / vviz_dl.value.suggested_filename
     vviz_dl.value.save_as(vviz)
     assert len(VvizShow.model_validate_json(vviz.read_bytes()).performances) == 4
+    EXPORTED["skyc"] = skyc
+
+
+EXPORTED: dict[str, Path] = {}
+
+
+def test_9_a_skyc_file_imports_as_a_project_the_studio_previews(page: Page, tmp_path: Path) -> None:
+    skyc = EXPORTED.get("skyc")
+    assert skyc is not None, "test_8 exports the file this test imports"
+    page.evaluate("location.hash = '#/'")
+    bad = tmp_path / "boat.csv"
+    bad.write_text("t,x,y\n0,0,0\n2,1,0\n1,2,0\n")
+    page.get_by_test_id("import-files").set_input_files(str(bad))
+    refused = "document.querySelector('[data-testid=import-status]')?.textContent.includes('import refused')"
+    page.wait_for_function(refused, timeout=30_000)
+    assert "times must increase" in (page.get_by_test_id("import-status").text_content() or "")
+    page.get_by_test_id("import-files").set_input_files(str(skyc))
+    page.wait_for_selector("[data-testid=import-open]", timeout=60_000)
+    assert "imported 4 vessels" in (page.get_by_test_id("import-status").text_content() or "")
+    page.get_by_test_id("import-open").click()
+    page.wait_for_function("window.__wow?.studio?.metrics?.previewsApplied > 0", timeout=60_000)
+    clip = motion_clips(page)[0]
+    assert clip["params"]["shape"]["kind"] == "paths" and len(clip["params"]["shape"]["paths"]) == 4

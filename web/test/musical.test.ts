@@ -40,5 +40,7 @@ describe("musical time", () => {
     expect(plainTitle("transition", { mode: "lsap" })).toBe("Assigned transition");
     expect(plainTitle("motion", { shape: { kind: "circle" }, scale_m: 20 })).toBe("Circle, 20 m across");
     expect(plainTitle("jet", { mode: "pulse", height_m: 4 })).toBe("Jet pulse, 4 m");
+    const paths = { kind: "paths", paths: [{ t_s: [0], x_m: [0], y_m: [0] }, { t_s: [0], x_m: [1], y_m: [0] }] };
+    expect(plainTitle("motion", { shape: paths, scale_m: 10 })).toBe("Imported paths, 2 vessels");
   });
 });

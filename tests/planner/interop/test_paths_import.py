@@ -111,7 +111,7 @@ def test_a_skybrush_show_imports_in_its_own_frame() -> None:
     f = sample_formation(p.tracks.motion[0].params, 2, np.array([0.0, 10.0]))
     assert f.pos_m[0, 0] == pytest.approx([1.0, 2.0]) and f.pos_m[0, 1] == pytest.approx([6.0, 2.0])
     assert f.pos_m[1, 1] == pytest.approx([6.0, 5.0])
-    assert f.heading_rad[0, 0] == pytest.approx(math.radians(42), abs=1e-4)  # no location: X east, yaw is heading
+    assert f.heading_rad[0, 0] == pytest.approx(math.radians(42), abs=1e-4)  # no location: yaw is heading
     assert any("heights dropped" in n for n in done.notes) and any("light" in n for n in done.notes)
 
 
@@ -161,8 +161,8 @@ def test_more_vehicles_than_the_fleet_and_non_zips_are_refused() -> None:
         import_skyc(_zip(_skybrush_like()), max_vessels=1)
     with pytest.raises(PathsImportError, match="not a ZIP"):
         import_skyc(b"{}")
-    with pytest.raises(PathsImportError, match="no show.json|not a .skyc"):
-        import_skyc(_zip({}, {"other.txt": b""})[:0] + _only("readme.txt"))
+    with pytest.raises(PathsImportError, match=r"not a \.skyc file"):
+        import_skyc(_only("readme.txt"))
 
 
 def _only(name: str) -> bytes:

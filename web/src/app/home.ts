@@ -3,6 +3,7 @@
 import { api, apiToken, ok, setApiToken } from "../api/client";
 import type { Project } from "../model/doc";
 import { clear, h } from "../ui/dom";
+import { importFiles } from "./import-paths";
 import { createProject } from "./store";
 
 export async function renderHome(host: HTMLElement, open: (id: string, fresh: boolean) => void): Promise<void> {
@@ -36,6 +37,7 @@ export async function renderHome(host: HTMLElement, open: (id: string, fresh: bo
       { class: "home" },
       h("h1", { text: "Way of Water Studio" }),
       h("section", { class: "panel" }, h("h3", { text: "New project" }), h("div", { class: "row" }, name, h("label", {}, "vessels ", count), h("label", {}, "length [s] ", duration), create), err),
+      importSection(open),
       h("section", { class: "panel" }, h("h3", { text: "Projects" }), list),
       apiToken() ? null : h("section", { class: "panel" }, h("h3", { text: "Sign in" }), token),
     ),
@@ -50,4 +52,30 @@ export async function renderHome(host: HTMLElement, open: (id: string, fresh: bo
   } catch (e) {
     err.textContent = `the show store did not answer: ${e instanceof Error ? e.message : String(e)}`;
   }
+}
+
+/** Paths planned in another tool: a Skybrush .skyc, or one CSV per vehicle, become a new project. */
+function importSection(open: (id: string, fresh: boolean) => void): HTMLElement {
+  const input = h("input", { type: "file", accept: ".skyc,.csv", multiple: true, "data-testid": "import-files" });
+  const say = h("p", { class: "status", "data-testid": "import-status" });
+  input.onchange = async () => {
+    const files = [...(input.files ?? [])];
+    input.value = "";
+    say.className = "status";
+    say.textContent = `importing ${files.map((f) => f.name).join(", ")} …`;
+    try {
+      const done = await importFiles(files);
+      const doc: Project = { ...done.project, id: crypto.randomUUID() };
+      await createProject(doc);
+      say.textContent = `imported ${doc.fleet.vessel_count} vessels, ${doc.duration_s} s: ${(done.notes ?? []).join("; ")}`;
+      const go = h("button", { class: "primary", "data-testid": "import-open", text: `Open ${doc.name}` });
+      go.onclick = () => open(doc.id, false);
+      say.append(" ", go);
+    } catch (e) {
+      say.className = "status bad";
+      say.textContent = `import refused: ${e instanceof Error ? e.message : String(e)}`;
+    }
+  };
+  const hint = "A Skybrush .skyc show, or one CSV per vehicle (t,x,y in seconds and metres, local ENU)";
+  return h("section", { class: "panel" }, h("h3", { text: "Import paths" }), h("label", { title: hint }, "from .skyc or CSV ", input), say);
 }

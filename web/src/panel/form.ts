@@ -78,9 +78,21 @@ function union(ctx: Ctx, s: JSONSchema, v: NonNullable<ReturnType<typeof variant
   select.onchange = () => set(ctx, path, defaultFor(v.values[select.value] ?? {}), true);
   const variant = v.values[kind];
   const box = h("fieldset", { class: "union" }, h("legend", { text: labelOf(key || "kind", s) }), select);
+  // Imported paths are thousands of numbers: say what they are rather than draw a field for each.
+  if (kind === "paths") return box.appendChild(pathsSummary(cur)) && box;
   if (variant) box.append(object(ctx, variant, path, "", v.key));
   if (kind === "svg") box.append(svgImport(ctx, path));
   return box;
+}
+
+/** What an imported paths shape holds, in one line: vessels, keys, time span, source. */
+export function pathsSummary(shape: Record<string, unknown>): HTMLElement {
+  const paths = Array.isArray(shape["paths"]) ? (shape["paths"] as { t_s?: number[] }[]) : [];
+  const keys = paths.reduce((n, p) => n + (p.t_s?.length ?? 0), 0);
+  const end = paths.reduce((m, p) => Math.max(m, p.t_s?.[p.t_s.length - 1] ?? 0), 0);
+  const source = typeof shape["source"] === "string" && shape["source"] ? ` from ${shape["source"]}` : "";
+  const text = `${paths.length} imported paths${source}: ${keys} keys over ${end.toFixed(1)} s (re-import to change them)`;
+  return h("p", { class: "hint", "data-field": "paths.summary", text });
 }
 
 /** Pick an .svg file; its first path's d attribute becomes the shape. */

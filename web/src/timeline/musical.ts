@@ -117,6 +117,7 @@ const SHAPE_WORDS: Record<string, string> = {
   heart: "Heart",
   "figure-eight": "Figure eight",
   svg: "Drawn shape",
+  paths: "Imported paths",
 };
 const TRANSITION_WORDS: Record<string, string> = {
   lsap: "Assigned transition",
@@ -135,6 +136,11 @@ const LIGHT_WORDS: Record<string, string> = {
   trigger: "On the beat",
 };
 
+function pathCount(shape: unknown): number {
+  const paths = (shape as { paths?: unknown[] } | undefined)?.paths;
+  return Array.isArray(paths) ? paths.length : 0;
+}
+
 function kindOf(o: unknown): string | undefined {
   return o && typeof o === "object" ? String((o as { kind?: string }).kind ?? "") || undefined : undefined;
 }
@@ -144,7 +150,9 @@ export function plainTitle(type: string, params: Record<string, unknown> | undef
   const p = params ?? {};
   switch (type) {
     case "motion": {
-      const shape = SHAPE_WORDS[kindOf(p["shape"]) ?? "circle"] ?? "Shape";
+      const kind = kindOf(p["shape"]) ?? "circle";
+      if (kind === "paths") return `Imported paths, ${pathCount(p["shape"])} vessels`;
+      const shape = SHAPE_WORDS[kind] ?? "Shape";
       const size = typeof p["scale_m"] === "number" ? p["scale_m"] : 10;
       return `${shape}, ${size} m across`;
     }
