@@ -230,3 +230,16 @@ def test_a_path_passes_through_its_keys_and_holds_its_ends(gaps: list[float], da
     assert np.allclose(at_keys, np.column_stack([x, y]), atol=1e-6)
     ends = path_positions(path, np.array([-5.0, t[-1] + 5.0]))
     assert np.allclose(ends, [[x[0], y[0]], [x[-1], y[-1]]], atol=1e-9)
+
+
+def test_an_imported_skyc_show_flies_in_sitl() -> None:
+    from wow_vessel.sim.fleet import SimSpec, run
+
+    original = testshow.build(3)
+    imported = import_skyc(export_skyc(Show.from_bytes(original), title="three").raw, "three.skyc")
+    raw = encode_show(Compiler().compile(imported.project, AudioContext.silence()).show)
+    spec = SimSpec(vessels=3, scenario="lake-moderate", duration_s=40.0)
+    flown, reference = run(spec, raw), run(spec, original)
+    assert flown.pos_rmse_m <= 0.03 and flown.pos_rmse_m <= reference.pos_rmse_m + 0.005
+    assert flown.heading_rmse_deg <= reference.heading_rmse_deg + 0.3  # the import flies as the original
+    assert flown.min_separation_m >= imported.project.fleet.separation_m
