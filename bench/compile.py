@@ -25,8 +25,8 @@ from wow_planner.settings import PlannerSettings
 from wow_proto.project import Project
 from wow_proto.show_codec import decode_show, encode_show, unpack
 
-from bench.common import Timing, interleaved, report_pair
-from bench.compile_reference import compile_reference
+from bench.common import Timing, interleaved, machine, report_pair
+from bench.compile_reference import InvalidShowError, compile_reference
 
 TOKEN = {"Authorization": "Bearer bench-token-0123"}
 COMMAND = "uv run python -m bench compile"
@@ -88,6 +88,10 @@ def full(n: int, goal_s: float) -> dict[str, object]:
     both validate before they encode. The light tracks of the two must agree."""
     proj = bench_project(n)
     audio = AudioContext.silence()
+    try:
+        compile_reference(proj)
+    except InvalidShowError as exc:
+        return _reference_invalid(n, proj, audio, goal_s, str(exc))
     t = interleaved(
         {
             "ours": lambda: encode_show(Compiler().compile(proj, audio).show),
@@ -109,6 +113,30 @@ def full(n: int, goal_s: float) -> dict[str, object]:
     return report_pair(f"compile_full_{n}v_5min", t["ours"], t["reference"], COMMAND, **extra)
 
 
+def _reference_invalid(
+    n: int, proj: Project, audio: AudioContext, goal_s: float, why: str
+) -> dict[str, object]:
+    """The reference refuses a project its own validator breaks (it has no blending of the steps a hull
+    cannot fly): it is reported as invalid, not timed as a win, and ours is timed alone."""
+    t = interleaved({"ours": lambda: encode_show(Compiler().compile(proj, audio).show)})
+    report = Compiler().compile(proj, audio).report
+    row: dict[str, object] = {
+        "bench": f"compile_full_{n}v",
+        "ours": t["ours"].text(),
+        "ours_valid": report.ok,
+        "ours_violations": len(report.violations),
+        "reference": f"invalid show ({why}): not timed",
+        "ratio": None,
+        "rounds": len(t["ours"].samples),
+        "goal": f"<= {goal_s} s",
+        "command": COMMAND,
+        "date": time.strftime("%Y-%m-%d"),
+        "machine": machine(),
+    }
+    print(row, flush=True)
+    return row
+
+
 def _edit_roundtrip(client: TestClient, body: dict[str, Any], k: int) -> float:
     doc = copy.deepcopy(body)
     doc["project"]["tracks"]["light"][k % 10]["params"]["effect"] = {
@@ -117,7 +145,7 @@ def _edit_roundtrip(client: TestClient, body: dict[str, Any], k: int) -> float:
     }
     t0 = time.perf_counter()
     job = client.post("/v1/compile", json=doc, headers=TOKEN).json()["job_id"]
-    while client.get(f"/v1/jobs/{job}").json()["state"] not in ("done", "failed"):
+    while client.get(f"/v1/jobs/{job}", headers=TOKEN).json()["state"] not in ("done", "failed"):
         time.sleep(0.002)
     return time.perf_counter() - t0
 

@@ -411,6 +411,12 @@ def _spread(values: list[float]) -> str:
     return f"{statistics.median(values):,.0f} ({min(values):,.0f}–{max(values):,.0f})"
 
 
+def _fraction(rounds: list[dict[str, float]]) -> str:
+    """Stored as a share of offered, over the rounds whose publisher reported what it offered [%]."""
+    shares = [100 * r["handled"] / r["offered"] for r in rounds if r["offered"] > 0]
+    return _spread(shares) + " %" if shares else "n/a"
+
+
 def _run() -> None:
     n, duration = int(os.environ.get("WOW_BENCH_VESSELS", "3000")), float(os.environ.get("WOW_BENCH_S", "15"))
     rounds = max(REPEAT, int(os.environ.get("WOW_BENCH_ROUNDS", str(REPEAT))))
@@ -427,9 +433,10 @@ def _run() -> None:
             "ours_msg_per_s": _spread(ours_rate),
             "reference_msg_per_s": _spread(ref_rate),
             "ratio": round(statistics.median(ours_rate) / max(statistics.median(ref_rate), 1e-9), 2),
-            "ours_stored_fraction": _spread([100 * o["handled"] / max(o["offered"], 1) for o in ours]) + " %",
-            "reference_stored_fraction": _spread([100 * r["handled"] / max(r["offered"], 1) for r in refs])
-            + " %",
+            # A round whose publisher reported nothing offered has no fraction to give (it is counted).
+            "ours_stored_fraction": _fraction(ours),
+            "reference_stored_fraction": _fraction(refs),
+            "rounds_without_offered_count": sum(1 for r in [*ours, *refs] if r["offered"] == 0),
             "rounds": rounds,
             "command": "uv run python -m bench ingest",
             "date": time.strftime("%Y-%m-%d"),
