@@ -4,9 +4,7 @@ loader's refusals."""
 from __future__ import annotations
 
 import base64
-import io
 import json
-import zipfile
 from typing import Any
 
 import numpy as np
@@ -15,6 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
 from wow_proto import skyc
+
+from tests.support.skyc import skyc_zip
 
 
 @st.composite
@@ -93,15 +93,6 @@ def test_trajectories_that_break_the_format_are_refused(points: list[Any]) -> No
         skyc.Trajectory.model_validate({"version": 1, "points": points})
 
 
-def _zip(spec: Any, extra: dict[str, bytes] | None = None) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as z:
-        z.writestr("show.json", json.dumps(spec))
-        for name, data in (extra or {}).items():
-            z.writestr(name, data)
-    return buf.getvalue()
-
-
 GOOD = {
     "version": 1,
     "swarm": {"drones": [{"type": "generic", "settings": {
@@ -114,7 +105,7 @@ GOOD = {
 
 
 def test_the_loaders_rules_accept_a_good_file_and_the_models_read_it() -> None:
-    raw = _zip(GOOD, {"media/a.mp3": b"ID3"})
+    raw = skyc_zip(GOOD, {"media/a.mp3": b"ID3"})
     assert skyc.loader_problems(raw) == []
     show = skyc.SkycShow.model_validate(GOOD)
     assert show.swarm.drones[0].settings.yaw_control is not None
@@ -135,14 +126,14 @@ def _without(path: list[str]) -> dict[str, Any]:
     ("raw", "why"),
     [
         (b"PK not really", "not a .skyc"),
-        (_zip({**GOOD, "version": 2}, {"media/a.mp3": b""}), "version 1 files"),
-        (_zip({**GOOD, "swarm": {"drones": []}}, {"media/a.mp3": b""}), "no drones"),
+        (skyc_zip({**GOOD, "version": 2}, {"media/a.mp3": b""}), "version 1 files"),
+        (skyc_zip({**GOOD, "swarm": {"drones": []}}, {"media/a.mp3": b""}), "no drones"),
         (
-            _zip(_without(["swarm", "drones", "0", "settings", "trajectory"]), {"media/a.mp3": b""}),
+            skyc_zip(_without(["swarm", "drones", "0", "settings", "trajectory"]), {"media/a.mp3": b""}),
             "no trajectory",
         ),
-        (_zip(GOOD), "media/a.mp3 not in the file"),
-        (_zip({**GOOD, "environment": {"type": "underwater"}}, {"media/a.mp3": b""}), "environment type"),
+        (skyc_zip(GOOD), "media/a.mp3 not in the file"),
+        (skyc_zip({**GOOD, "environment": {"type": "underwater"}}, {"media/a.mp3": b""}), "environment type"),
     ],
 )
 def test_the_loaders_rules_refuse_broken_files(raw: bytes, why: str) -> None:

@@ -3,10 +3,7 @@
 from __future__ import annotations
 
 import base64
-import io
-import json
 import math
-import zipfile
 from typing import Any
 
 import numpy as np
@@ -24,17 +21,10 @@ from wow_proto.show_codec import encode_show
 from wow_proto.show_sampler import Show
 from wow_vessel.sim import testshow
 
+from tests.support.skyc import skyc_zip
+
 SHOW = Show.from_bytes(testshow.build(6))
 Json = dict[str, Any]
-
-
-def _zip(spec: Json, extra: dict[str, bytes] | None = None) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as z:
-        z.writestr("show.json", json.dumps(spec))
-        for name, data in (extra or {}).items():
-            z.writestr(name, data)
-    return buf.getvalue()
 
 
 def _drone(points: list[Any], **settings: Any) -> Json:
@@ -103,7 +93,7 @@ def test_our_csv_export_comes_back_at_the_same_positions(tmp_path: Any) -> None:
 
 
 def test_a_skybrush_show_imports_in_its_own_frame() -> None:
-    done = import_skyc(_zip(_skybrush_like()), "two.skyc")
+    done = import_skyc(skyc_zip(_skybrush_like()), "two.skyc")
     p = done.project
     assert p.fleet.vessel_count == 2 and p.duration_s == 10.0
     shape = p.tracks.motion[0].params.shape
@@ -118,7 +108,7 @@ def test_a_skybrush_show_imports_in_its_own_frame() -> None:
 def test_a_located_show_turns_into_east_north() -> None:
     spec = _skybrush_like()
     spec["environment"]["location"] = {"origin": [47.0, 8.0, 400.0], "orientation": 0}  # X points North
-    p = import_skyc(_zip(spec)).project
+    p = import_skyc(skyc_zip(spec)).project
     f = sample_formation(p.tracks.motion[0].params, 2, np.array([0.0]))
     assert f.pos_m[0, 0] == pytest.approx([-2.0, 1.0])  # X = North, Y = West
     assert f.heading_rad[0, 0] == pytest.approx(math.radians(42 + 90), abs=1e-4)
@@ -128,7 +118,7 @@ def test_a_located_show_turns_into_east_north() -> None:
 def test_music_in_the_file_comes_out_beside_the_project() -> None:
     spec = _skybrush_like()
     spec["media"] = {"audio": {"data": {"$ref": "media/song.mp3"}, "mediaType": "audio/mpeg"}}
-    done = import_skyc(_zip(spec, {"media/song.mp3": b"ID3fake"}))
+    done = import_skyc(skyc_zip(spec, {"media/song.mp3": b"ID3fake"}))
     assert done.music == ("song.mp3", b"ID3fake")
 
 
@@ -153,23 +143,16 @@ def test_music_in_the_file_comes_out_beside_the_project() -> None:
 )
 def test_files_that_break_the_format_are_refused_with_the_reason(spec: Json, reason: str) -> None:
     with pytest.raises(PathsImportError, match=reason):
-        import_skyc(_zip(spec))
+        import_skyc(skyc_zip(spec))
 
 
 def test_more_vehicles_than_the_fleet_and_non_zips_are_refused() -> None:
     with pytest.raises(PathsImportError, match="holds 2 vehicles; the fleet has 1"):
-        import_skyc(_zip(_skybrush_like()), max_vessels=1)
+        import_skyc(skyc_zip(_skybrush_like()), max_vessels=1)
     with pytest.raises(PathsImportError, match="not a ZIP"):
         import_skyc(b"{}")
     with pytest.raises(PathsImportError, match=r"not a \.skyc file"):
-        import_skyc(_only("readme.txt"))
-
-
-def _only(name: str) -> bytes:
-    buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w") as z:
-        z.writestr(name, "")
-    return buf.getvalue()
+        import_skyc(skyc_zip(None, {"readme.txt": b""}, show_json=False))
 
 
 @pytest.mark.parametrize(
