@@ -170,7 +170,13 @@ async def show_vviz(content_hash: ShowHash, request: Request, zone: ExportZone =
 @router.post(
     "/import/skyc",
     response_model=ImportedProject,
-    openapi_extra={"requestBody": {"content": {"application/zip": {}}, "required": True}},
+    openapi_extra={
+        "requestBody": {
+            "content": {"application/octet-stream": {"schema": {"type": "string", "format": "binary"}}},
+            "required": True,
+            "description": "The .skyc file's bytes (any content type is read as the raw ZIP)",
+        }
+    },
 )
 async def import_skyc_file(
     request: Request,
