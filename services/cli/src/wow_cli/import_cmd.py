@@ -66,13 +66,13 @@ def csv_dir(
 
 
 def _write(done: PathsImport, out: Path, as_json: bool) -> None:
+    from wow_proto.planner import ImportFileOutcome
+
     out.write_text(done.project.model_dump_json(indent=1))
     music = None
     if done.music is not None:
         music = out.with_name(Path(done.music[0]).name or "music.mp3")
         music.write_bytes(done.music[1])
-    from wow_proto.planner import ImportFileOutcome
-
     summary = ImportFileOutcome(
         project=str(out.resolve()),
         vessels=done.project.fleet.vessel_count,
