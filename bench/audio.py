@@ -8,6 +8,7 @@ band ≤ 5 ms through REST; a 30-minute track in ≤ 2 GB RSS. Results must matc
 from __future__ import annotations
 
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -100,13 +101,24 @@ from fastapi.testclient import TestClient
 from wow_audio.app import create_app
 from wow_audio.settings import AudioSettings
 
+AUTH = {"Authorization": "Bearer wow-dev-token"}
+
 def analyse(client, path):
     with open(path, "rb") as fh:
         t = time.perf_counter()
-        info = client.post("/v1/audio", files={"file": (Path(path).name, fh)},
-                           headers={"Authorization": "Bearer wow-dev-token"}).json()
-    while client.get("/v1/audio/" + info["audio_id"]).json()["status"] not in ("ready", "failed"):
+        reply = client.post("/v1/audio", files={"file": (Path(path).name, fh)}, headers=AUTH)
+    reply.raise_for_status()
+    url = "/v1/audio/" + reply.json()["audio_id"]
+    while True:
+        # An error reply is an error, not "not ready yet": a poll that cannot see the job must not spin.
+        status = client.get(url, headers=AUTH).raise_for_status().json()["status"]
+        if status in ("ready", "failed"):
+            break
+        if time.perf_counter() - t > 600:
+            raise SystemExit("the analysis never finished")
         time.sleep(0.01)
+    if status == "failed":
+        raise SystemExit("the analysis failed")
     return time.perf_counter() - t
 
 with tempfile.TemporaryDirectory() as data:
@@ -129,8 +141,14 @@ print(json.dumps({"process_s": time.perf_counter() - t0}))
 
 
 def _fresh(code: str, *args: Path) -> dict[str, float]:
+    """One fresh interpreter running `code`, as a deployed process starts: with its bytecode on disk.
+
+    PYTHONDONTWRITEBYTECODE (set on some machines, this one included) would make every fresh process compile
+    all of FastAPI, librosa and scipy from source, about 15 s that no installed service pays; so it is
+    dropped here, for both sides alike."""
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
     out = subprocess.run(
-        [sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, check=True
+        [sys.executable, "-c", code, *map(str, args)], capture_output=True, text=True, check=True, env=env
     )
     data: dict[str, float] = json.loads(out.stdout.strip().splitlines()[-1])
     return data
@@ -144,6 +162,9 @@ def bench_fresh(path: Path, other: Path) -> list[dict[str, object]]:
     track. Also: in the same fresh service, the first analysis against a second, warm one (goal ≤ +2 s)."""
     ours: list[dict[str, float]] = []
     ref: list[float] = []
+    # One discarded round a side writes the bytecode an install would have written (see `_fresh`).
+    _fresh(SERVICE, path, other)
+    _fresh(COLD_REFERENCE, path)
     for _ in range(REPEAT):
         ours.append(_fresh(SERVICE, path, other))
         ref.append(_fresh(COLD_REFERENCE, path)["process_s"])
@@ -196,21 +217,30 @@ def bench_bands(path: Path) -> list[dict[str, object]]:
                 headers={"Authorization": "Bearer wow-dev-token"},
             ).json()
             audio_id = info["audio_id"]
-            while client.get(f"/v1/audio/{audio_id}").json()["status"] not in ("ready", "failed"):
+            auth = {"Authorization": "Bearer wow-dev-token"}
+            while client.get(f"/v1/audio/{audio_id}", headers=auth).raise_for_status().json()[
+                "status"
+            ] not in ("ready", "failed"):
                 time.sleep(0.05)
             url = f"/v1/audio/{audio_id}/bands/bass"
             fresh = []
             for i in range(20):
                 t0 = time.perf_counter()
-                client.get(url, params={"height": 0.2 + i * 0.01, "distance": 0.2, "prominence": 0.05})
+                client.get(
+                    url,
+                    params={"height": 0.2 + i * 0.01, "distance": 0.2, "prominence": 0.05},
+                    headers=auth,
+                ).raise_for_status()
                 fresh.append(time.perf_counter() - t0)
             cached = []
             for _ in range(20):
                 t0 = time.perf_counter()
-                client.get(url, params={"height": 0.3})
+                client.get(url, params={"height": 0.3}, headers=auth).raise_for_status()
                 cached.append(time.perf_counter() - t0)
             t0 = time.perf_counter()
-            client.get(f"/v1/audio/{audio_id}/bands/custom", params={"lo": 100, "hi": 300})
+            client.get(
+                f"/v1/audio/{audio_id}/bands/custom", params={"lo": 100, "hi": 300}, headers=auth
+            ).raise_for_status()
             custom_first = time.perf_counter() - t0
     return [
         report(

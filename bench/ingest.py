@@ -15,6 +15,7 @@ Figures:
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import multiprocessing as mp
 import os
 import queue
@@ -26,7 +27,7 @@ import sys
 import tempfile
 import time
 import uuid
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 from urllib.parse import urlsplit
@@ -46,7 +47,6 @@ from wow_proto.timebase import gps_from_unix
 from wow_vessel.sim import testshow
 
 from bench.common import REPEAT, machine, private_broker, report
-from bench.ingest_reference import NaiveIngest
 
 
 def _mqtt() -> str:
@@ -188,19 +188,42 @@ def _payloads(n: int, show: Show | None) -> list[tuple[str, list[bytes]]]:
     return out
 
 
+def _ticks(n: int, show_raw: bytes | None) -> Path:
+    """The fleet's ten ticks, framed once and written to a file the fleet process reads.
+
+    Built in the parent, before any service starts, so the sampling and serialising of 30,000 payloads never
+    competes with the services during a measured window (it took longer than the window itself)."""
+    show = Show.from_bytes(show_raw) if show_raw else None
+    payloads = _payloads(n, show)
+    ticks = [b"".join(_publish_frame(topic, rows[k]) for topic, rows in payloads) for k in range(10)]
+    fd, name = tempfile.mkstemp(prefix=f"wow-fleet-{n}-", suffix=".bin")
+    with os.fdopen(fd, "wb") as fh:
+        for tick in ticks:
+            fh.write(len(tick).to_bytes(8, "big") + tick)
+    return Path(name)
+
+
+def _read_ticks(path: str) -> list[bytes]:
+    raw, ticks, at = Path(path).read_bytes(), [], 0
+    while at < len(raw):
+        size = int.from_bytes(raw[at : at + 8], "big")
+        ticks.append(raw[at + 8 : at + 8 + size])
+        at += 8 + size
+    return ticks
+
+
 def _fleet(
-    n: int, rate_hz: float, duration_s: float, show_raw: bytes | None, started: Any, sent: Any
+    ticks_path: str, n: int, rate_hz: float, duration_s: float, started: Any, sent: Any, window: Any
 ) -> None:
-    """The fleet: every vessel publishes at rate_hz, QoS 0.
+    """The fleet: every vessel publishes at rate_hz, QoS 0, for duration_s.
 
     A load generator must cost the machine as little as it can, or it measures itself: on two cores a paho
-    publisher offers about 18,000 msg/s and a gmqtt one 27,000 at half a core. So each tick's 3,000 PUBLISH
-    packets are framed once (MQTT 3.1.1, QoS 0: fixed header, topic, payload) and written to one socket.
-    Every payload is a real, pre-serialised ``Telemetry``."""
-    show = Show.from_bytes(show_raw) if show_raw else None
-    ticks = [
-        b"".join(_publish_frame(topic, rows[k]) for topic, rows in _payloads(n, show)) for k in range(10)
-    ]
+    publisher offers about 18,000 msg/s and a gmqtt one 27,000 at half a core. So each tick's PUBLISH packets
+    (MQTT 3.1.1, QoS 0: fixed header, topic, payload) were framed beforehand (`_ticks`) and go out in one
+    write. Every payload is a real, pre-serialised ``Telemetry``. When the broker cannot take a tick in its
+    period the write blocks and the fleet falls behind: what it offered is counted, not assumed. It leaves
+    the times of its first and last write in `window` [s; time.monotonic, shared by every process]."""
+    ticks = _read_ticks(ticks_path)
     addr = urlsplit(_mqtt())
     with socket.create_connection((addr.hostname or "127.0.0.1", addr.port or 1883)) as sock:
         sock.sendall(_connect_frame(f"fleet-{uuid.uuid4().hex[:6]}"))
@@ -208,13 +231,15 @@ def _fleet(
             raise RuntimeError("the broker refused the fleet's connection")
         started.set()
         period, tick = 1.0 / rate_hz, 0
-        t0 = time.perf_counter()
-        while time.perf_counter() - t0 < duration_s:
+        t0 = time.monotonic()
+        window[0] = t0
+        while time.monotonic() - t0 < duration_s:
             sock.sendall(ticks[tick % 10])
             tick += 1
-            time.sleep(max(0.0, t0 + tick * period - time.perf_counter()))
+            sent.value = tick * n
+            time.sleep(max(0.0, t0 + tick * period - time.monotonic()))
+        window[1] = time.monotonic()
         sock.sendall(b"\xe0\x00")  # DISCONNECT
-    sent.value = tick * n
 
 
 def _varint(n: int) -> bytes:
@@ -241,32 +266,72 @@ def _publish_frame(topic: str, payload: bytes) -> bytes:
     return b"\x30" + _varint(len(body)) + body
 
 
-def _offer(n: int, duration_s: float, show_raw: bytes | None) -> tuple[int, float]:
+@dataclasses.dataclass(frozen=True)
+class Offered:
+    """One round's load and what the side under test stored of it."""
+
+    offered: int
+    """Messages the fleet wrote."""
+    send_s: float
+    """From the fleet's first write to its last [s]."""
+    stored: int
+    """Samples stored from the first write to the end of the drain."""
+    steady_rate: float
+    """Samples stored per second while the load was on, after its first STEADY_AFTER_S [msg/s]."""
+
+    @property
+    def offered_rate(self) -> float:
+        return self.offered / self.send_s if self.send_s > 0 else 0.0
+
+    def row(self) -> dict[str, float]:
+        return dataclasses.asdict(self) | {"offered_rate": round(self.offered_rate)}
+
+
+STEADY_AFTER_S = 3.0
+"""The rate is read from this far into the load on: queues have filled, start-up transients passed [s]."""
+DRAIN_S = 2.0
+"""After the load stops, what was queued is stored for this long before the last count [s]."""
+
+
+def _offer(ticks: Path, n: int, duration_s: float, count: Callable[[], int]) -> Offered:
+    """Run the fleet for duration_s, reading the side's stored count as the load starts, STEADY_AFTER_S into
+    it, as it ends and after DRAIN_S."""
     ctx = mp.get_context("spawn")
-    started, sent = ctx.Event(), ctx.Value("q", 0)
-    proc = ctx.Process(target=_fleet, args=(n, 10.0, duration_s, show_raw, started, sent))
+    started, sent, window = ctx.Event(), ctx.Value("q", 0), ctx.Array("d", 2)
+    proc = ctx.Process(target=_fleet, args=(str(ticks), n, 10.0, duration_s, started, sent, window))
     proc.start()
-    started.wait(30)
-    t0 = time.perf_counter()
-    proc.join(duration_s + 60)
-    return int(sent.value), time.perf_counter() - t0
+    if not started.wait(120):
+        proc.kill()
+        raise RuntimeError("the fleet never connected")
+    before = count()
+    time.sleep(STEADY_AFTER_S)
+    mid, t_mid = count(), time.monotonic()
+    proc.join(duration_s + 120)
+    if proc.exitcode != 0:
+        raise RuntimeError(f"the fleet failed (exit {proc.exitcode})")
+    end, t_end = count(), time.monotonic()
+    time.sleep(DRAIN_S)
+    after = count()
+    return Offered(
+        offered=int(sent.value),
+        send_s=window[1] - window[0],
+        stored=after - before,
+        steady_rate=(end - mid) / max(t_end - t_mid, 1e-9),
+    )
 
 
-def ingest_ours(n: int, duration_s: float, workers: int = 2) -> dict[str, float]:
+def ingest_ours(n: int, duration_s: float, ticks: Path, workers: int = 2) -> Offered:
     show_raw = testshow.build(n, SHOW_S)
     with _stack(show_raw, workers) as urls:
-        before = _handled(urls)
-        sent, wall = _offer(n, duration_s, show_raw)
-        time.sleep(2.0)  # the last batches
-        handled = _handled(urls) - before
-    return {"offered": sent, "handled": handled, "rate": handled / duration_s, "offered_rate": sent / wall}
+        return _offer(ticks, n, duration_s, lambda: _handled(urls))
 
 
-def ingest_reference(n: int, duration_s: float, workers: int = 2) -> dict[str, float]:
-    """The reference in `workers` processes on one shared subscription, with the same show to score."""
+@contextlib.contextmanager
+def _reference_workers(show_raw: bytes, workers: int, *, alerts: bool) -> Iterator[list[Any]]:
+    """The reference in `workers` processes on one shared subscription, with the same show to score; yields
+    their stored counts (shared values each process updates ten times a second)."""
     from bench.ingest_reference import worker
 
-    show_raw = testshow.build(n, SHOW_S)
     addr = urlsplit(_mqtt())
     ctx = mp.get_context("spawn")
     stop = ctx.Event()
@@ -276,44 +341,44 @@ def ingest_reference(n: int, duration_s: float, workers: int = 2) -> dict[str, f
     procs = [
         ctx.Process(
             target=worker,
-            args=(
-                addr.hostname or "127.0.0.1",
-                addr.port or 1883,
-                REDIS,
-                f"{prefix}-{k}",
-                show_raw,
-                r,
-                stop,
-                c,
-            ),
+            args=(addr.hostname or "127.0.0.1", addr.port or 1883, REDIS, f"{prefix}-{k}", show_raw),
+            kwargs={"ready": r, "stop": stop, "count": c, "alerts": alerts},
         )
         for k, (r, c) in enumerate(zip(readies, counts, strict=True))
     ]
     for proc in procs:
         proc.start()
-    for r in readies:
-        r.wait(60)
-    time.sleep(0.5)
-    before = sum(int(c.value) for c in counts)
-    sent, wall = _offer(n, duration_s, show_raw)
-    time.sleep(2.0)
-    stop.set()
-    for proc in procs:
-        proc.join(30)
-    handled = sum(int(c.value) for c in counts) - before
-    return {"offered": sent, "handled": handled, "rate": handled / duration_s, "offered_rate": sent / wall}
+    try:
+        for r in readies:
+            if not r.wait(60):
+                raise RuntimeError("a reference worker never subscribed")
+        time.sleep(0.5)
+        yield counts
+    finally:
+        stop.set()
+        for proc in procs:
+            proc.join(30)
+            if proc.is_alive():
+                proc.kill()
+
+
+def ingest_reference(n: int, duration_s: float, ticks: Path, workers: int = 2) -> Offered:
+    with _reference_workers(testshow.build(n, SHOW_S), workers, alerts=False) as counts:
+        return _offer(ticks, n, duration_s, lambda: sum(int(c.value) for c in counts))
 
 
 # ---- alert latency -------------------------------------------------------------------------------------
-def _probe_latencies(flips: int, background: int, show_raw: bytes | None) -> list[float]:
+def _probe_latencies(flips: int, background: int, ticks: Path) -> list[float]:
     """A probe vessel at 10 Hz like any other, its battery flipping low/high every FLIP_S, under background
-    load; for each flip, the time from the first flipped sample's publish to the alert coming back [s]."""
+    load; for each flip, the time from the first flipped sample's publish to the alert coming back [s].
+
+    A flip whose alert does not come within its FLIP_S is missed (it is not in the list). An alert that
+    arrives after a later flip began belongs to an earlier one and is dropped, never counted for the new
+    flip (it would give a negative latency)."""
     addr = urlsplit(_mqtt())
     got: queue.Queue[tuple[float, Event]] = queue.Queue()
     listener = _client("probe-l")
-    listener.on_message = lambda _c, _u, m: got.put(
-        (time.perf_counter(), Event.model_validate_json(m.payload))
-    )
+    listener.on_message = lambda _c, _u, m: got.put((time.monotonic(), Event.model_validate_json(m.payload)))
     listener.connect(addr.hostname or "127.0.0.1", addr.port or 1883)
     listener.subscribe("wow/v1/events/telemetry/+", qos=1)
     listener.loop_start()
@@ -321,10 +386,12 @@ def _probe_latencies(flips: int, background: int, show_raw: bytes | None) -> lis
     probe.connect(addr.hostname or "127.0.0.1", addr.port or 1883)
     probe.loop_start()
     ctx = mp.get_context("spawn")
-    started, sent = ctx.Event(), ctx.Value("q", 0)
-    fleet = ctx.Process(target=_fleet, args=(background, 10.0, flips * FLIP_S + 10, show_raw, started, sent))
+    started, sent, window = ctx.Event(), ctx.Value("q", 0), ctx.Array("d", 2)
+    fleet = ctx.Process(
+        target=_fleet, args=(str(ticks), background, 10.0, flips * FLIP_S + 10, started, sent, window)
+    )
     fleet.start()
-    started.wait(30)
+    started.wait(120)
     base = telemetry().model_copy(update={"vessel_id": "probe-01", "show_time_s": None})
     seq = 0
 
@@ -335,7 +402,7 @@ def _probe_latencies(flips: int, background: int, show_raw: bytes | None) -> lis
             update={"seq": seq, "battery": battery, "gps_time_s": float(gps_from_unix(time.time()))}
         )
         seq += 1
-        t0 = time.perf_counter()
+        t0 = time.monotonic()
         probe.publish(topics.telemetry("probe-01"), sample.to_json_bytes(), qos=0)
         return t0
 
@@ -349,18 +416,19 @@ def _probe_latencies(flips: int, background: int, show_raw: bytes | None) -> lis
         seen = False
         for tick in range(1, round(FLIP_S * 10)):
             deadline = first + tick * 0.1
-            while not seen and (left := deadline - time.perf_counter()) > 0:
+            while not seen and (left := deadline - time.monotonic()) > 0:
                 try:
                     at, ev = got.get(timeout=left)
                 except queue.Empty:
                     break
                 if (
-                    getattr(ev.data, "vessel_id", None) == "probe-01"
+                    at >= first
+                    and getattr(ev.data, "vessel_id", None) == "probe-01"
                     and getattr(ev.data, "active", None) == low
                 ):
                     latencies.append(at - first)
                     seen = True
-            time.sleep(max(0.0, deadline - time.perf_counter()))
+            time.sleep(max(0.0, deadline - time.monotonic()))
             send(low)
     fleet.join(60)
     for c in (probe, listener):
@@ -375,26 +443,15 @@ def _client(name: str) -> paho.Client:
     )
 
 
-def alerts_ours(flips: int, background: int) -> list[float]:
-    show_raw = testshow.build(background, SHOW_S)
-    with _stack(show_raw, 2):
-        return _probe_latencies(flips, background, show_raw)
+def alerts_ours(flips: int, background: int, ticks: Path) -> list[float]:
+    with _stack(testshow.build(background, SHOW_S), 2):
+        return _probe_latencies(flips, background, ticks)
 
 
-def alerts_reference(flips: int, background: int) -> list[float]:
-    addr = urlsplit(_mqtt())
-    naive = NaiveIngest(
-        addr.hostname or "127.0.0.1",
-        addr.port or 1883,
-        REDIS,
-        f"bench-naive-{uuid.uuid4().hex[:6]}",
-        alerts=True,
-    )
-    naive.ready.wait(10)
-    try:
-        return _probe_latencies(flips, background, None)
-    finally:
-        naive.close()
+def alerts_reference(flips: int, background: int, ticks: Path) -> list[float]:
+    """The reference in as many processes as ours, scoring the same show, publishing what it raises."""
+    with _reference_workers(testshow.build(background, SHOW_S), 2, alerts=True):
+        return _probe_latencies(flips, background, ticks)
 
 
 def _pct(xs: list[float], q: float) -> float:
@@ -411,32 +468,39 @@ def _spread(values: list[float]) -> str:
     return f"{statistics.median(values):,.0f} ({min(values):,.0f}–{max(values):,.0f})"
 
 
-def _fraction(rounds: list[dict[str, float]]) -> str:
-    """Stored as a share of offered, over the rounds whose publisher reported what it offered [%]."""
-    shares = [100 * r["handled"] / r["offered"] for r in rounds if r["offered"] > 0]
-    return _spread(shares) + " %" if shares else "n/a"
-
-
 def _run() -> None:
     n, duration = int(os.environ.get("WOW_BENCH_VESSELS", "3000")), float(os.environ.get("WOW_BENCH_S", "15"))
     rounds = max(REPEAT, int(os.environ.get("WOW_BENCH_ROUNDS", str(REPEAT))))
-    refs, ours = [], []
+    background = 200
+    ticks = _ticks(n, testshow.build(n, SHOW_S))
+    probe_ticks = _ticks(background, testshow.build(background, SHOW_S))
+    try:
+        _ingest_rounds(n, duration, rounds, ticks)
+        _alert_rounds(background, probe_ticks)
+    finally:
+        ticks.unlink()
+        probe_ticks.unlink()
+
+
+def _ingest_rounds(n: int, duration: float, rounds: int, ticks: Path) -> None:
+    refs: list[Offered] = []
+    ours: list[Offered] = []
     for _ in range(rounds):  # interleaved: the machine's drift hits both
-        refs.append(ingest_reference(n, duration))
-        print("reference", refs[-1], flush=True)
-        ours.append(ingest_ours(n, duration))
-        print("ours", ours[-1], flush=True)
-    ours_rate, ref_rate = [o["rate"] for o in ours], [r["rate"] for r in refs]
+        refs.append(ingest_reference(n, duration, ticks))
+        print("reference", refs[-1].row(), flush=True)
+        ours.append(ingest_ours(n, duration, ticks))
+        print("ours", ours[-1].row(), flush=True)
+    ours_rate, ref_rate = [o.steady_rate for o in ours], [r.steady_rate for r in refs]
     print(
         {
-            "bench": f"ingest, {n} vessels at 10 Hz ({n * 10} msg/s), {duration:.0f} s, 2 processes a side",
+            "bench": f"ingest, {n} vessels at 10 Hz ({n * 10} msg/s asked), {duration:.0f} s, "
+            "2 processes a side",
+            "offered_msg_per_s": _spread([o.offered_rate for o in [*ours, *refs]]),
             "ours_msg_per_s": _spread(ours_rate),
             "reference_msg_per_s": _spread(ref_rate),
             "ratio": round(statistics.median(ours_rate) / max(statistics.median(ref_rate), 1e-9), 2),
-            # A round whose publisher reported nothing offered has no fraction to give (it is counted).
-            "ours_stored_fraction": _fraction(ours),
-            "reference_stored_fraction": _fraction(refs),
-            "rounds_without_offered_count": sum(1 for r in [*ours, *refs] if r["offered"] == 0),
+            "ours_stored_pct": _spread([100 * o.stored / max(o.offered, 1) for o in ours]),
+            "reference_stored_pct": _spread([100 * r.stored / max(r.offered, 1) for r in refs]),
             "rounds": rounds,
             "command": "uv run python -m bench ingest",
             "date": time.strftime("%Y-%m-%d"),
@@ -444,20 +508,24 @@ def _run() -> None:
         },
         flush=True,
     )
+
+
+def _alert_rounds(background: int, ticks: Path) -> None:
     flips = int(os.environ.get("WOW_BENCH_FLIPS", "200"))
-    lat_ref = alerts_reference(flips, 200)
-    lat_ours = alerts_ours(flips, 200)
+    lat_ref = alerts_reference(flips, background, ticks)
+    lat_ours = alerts_ours(flips, background, ticks)
     report(
-        "telemetry → alert latency at 2,000 msg/s (p99)",
+        f"telemetry → alert latency at {background * 10:,} msg/s (p99 of the flips seen)",
         _pct(lat_ours, 99),
         _pct(lat_ref, 99),
         ours_p50_ms=round(_pct(lat_ours, 50) * 1e3, 1),
         ours_p99_ms=round(_pct(lat_ours, 99) * 1e3, 1),
         reference_p50_ms=round(_pct(lat_ref, 50) * 1e3, 1),
         reference_p99_ms=round(_pct(lat_ref, 99) * 1e3, 1),
-        ours_seen=len(lat_ours),
-        reference_seen=len(lat_ref),
+        ours_missed=flips - len(lat_ours),
+        reference_missed=flips - len(lat_ref),
         flips=flips,
+        window_s=FLIP_S,
     )
 
 

@@ -4,10 +4,10 @@ Each process is a paho client on the same shared subscription as ours (`$share/â
 the fleet between them. Its callback validates the payload with pydantic, checks the sample against the
 active show with the same monitor (one sample at a time, as a callback sees it), and writes the latest
 sample and the history entry to Redis in one pipeline; a sample is counted after that write, which is what
-ours counts too (validated, scored and stored). What it leaves out: batching of any kind, the views ours
-also stores, and alert publication (the alert bench covers that path).
-
-The alerting variant (one process, as the latency bench runs it) also publishes what the monitor raises.
+ours counts too (validated, scored and stored). What it leaves out: batching of any kind and the views ours
+also stores. The alerting variant (as the latency bench runs it, in as many processes as ours) also
+publishes what the monitor raises; each process has its own monitor, so both may raise the same alert, and
+the bench takes the first.
 """
 
 from __future__ import annotations
@@ -87,10 +87,19 @@ class NaiveIngest:
 
 
 def worker(
-    host: str, port: int, redis_url: str, prefix: str, show_raw: bytes, ready: Any, stop: Any, count: Any
+    host: str,
+    port: int,
+    redis_url: str,
+    prefix: str,
+    show_raw: bytes,
+    *,
+    ready: Any,
+    stop: Any,
+    count: Any,
+    alerts: bool = False,
 ) -> None:
     """One reference process (spawned): ingest until stop is set, then leave the count of samples stored."""
-    naive = NaiveIngest(host, port, redis_url, prefix, show_raw=show_raw, group="naive")
+    naive = NaiveIngest(host, port, redis_url, prefix, alerts=alerts, show_raw=show_raw, group="naive")
     naive.ready.wait(10)
     ready.set()
     while not stop.wait(0.1):
