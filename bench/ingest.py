@@ -283,10 +283,24 @@ class Offered:
     def offered_rate(self) -> float:
         return self.offered / self.send_s if self.send_s > 0 else 0.0
 
+    @property
+    def kept_up(self) -> bool:
+        """Stored at least SUSTAINED of what was offered: the side is not saturated at this load."""
+        return self.stored >= SUSTAINED * self.offered > 0
+
+    @property
+    def rate(self) -> float:
+        """What the side stores per second under this load [msg/s]. A side that kept up stored what came,
+        so its rate is the offered rate (a steady rate read above it is the batches in flight at the first
+        read catching up), and its capacity is at least that."""
+        return min(self.steady_rate, self.offered_rate) if self.kept_up else self.steady_rate
+
     def row(self) -> dict[str, float]:
         return dataclasses.asdict(self) | {"offered_rate": round(self.offered_rate)}
 
 
+SUSTAINED = 0.98
+"""The share of the offered load a side must store to be said to sustain it."""
 STEADY_AFTER_S = 3.0
 """The rate is read from this far into the load on: queues have filled, start-up transients passed [s]."""
 DRAIN_S = 2.0
@@ -490,7 +504,9 @@ def _ingest_rounds(n: int, duration: float, rounds: int, ticks: Path) -> None:
         print("reference", refs[-1].row(), flush=True)
         ours.append(ingest_ours(n, duration, ticks))
         print("ours", ours[-1].row(), flush=True)
-    ours_rate, ref_rate = [o.steady_rate for o in ours], [r.steady_rate for r in refs]
+    ours_rate, ref_rate = [o.rate for o in ours], [r.rate for r in refs]
+    # Against a side that kept up the ratio is a lower bound: the load, not the side, set its rate.
+    bound = "≥ " if all(o.kept_up for o in ours) else ""
     print(
         {
             "bench": f"ingest, {n} vessels at 10 Hz ({n * 10} msg/s asked), {duration:.0f} s, "
@@ -498,7 +514,9 @@ def _ingest_rounds(n: int, duration: float, rounds: int, ticks: Path) -> None:
             "offered_msg_per_s": _spread([o.offered_rate for o in [*ours, *refs]]),
             "ours_msg_per_s": _spread(ours_rate),
             "reference_msg_per_s": _spread(ref_rate),
-            "ratio": round(statistics.median(ours_rate) / max(statistics.median(ref_rate), 1e-9), 2),
+            "ratio": bound + f"{statistics.median(ours_rate) / max(statistics.median(ref_rate), 1e-9):.2f}",
+            "ours_kept_up": f"{sum(o.kept_up for o in ours)}/{rounds} rounds",
+            "reference_kept_up": f"{sum(r.kept_up for r in refs)}/{rounds} rounds",
             "ours_stored_pct": _spread([100 * o.stored / max(o.offered, 1) for o in ours]),
             "reference_stored_pct": _spread([100 * r.stored / max(r.offered, 1) for r in refs]),
             "rounds": rounds,

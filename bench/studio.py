@@ -4,8 +4,10 @@
   the panel changes it (a new value every time, so the planner really re-renders), timed in the page from
   the edit to the first frame drawn with the new preview, with where the time went.
   Reference: the same edit fetched as the plain JSON preview (`POST /v1/preview`, nested lists) and parsed.
-- Viewport frame rate with 200 vessels playing: our instanced layer against one mesh per part
-  (`?layer=naive`, five draw calls a vessel).
+- Viewport frame rate with 200 vessels playing: our merged drawing (each part's copies in one buffer, one
+  draw call a part) against the same parts as three.js InstancedMesh (`?layer=instanced`), the approach
+  three.js documents for many copies of a mesh. Both sides draw the same triangles and impostors, in the same
+  page, after the same 2 s of play, five one-second readings each, interleaved.
 """
 
 from __future__ import annotations
@@ -96,22 +98,39 @@ def edit_to_preview(browser: Any, base: str, token: str) -> dict[str, object]:
     )
 
 
-def _fps(browser: Any, base: str, token: str, pid: str, query: str) -> float:
+FPS_READINGS = 5
+
+
+def _fps(browser: Any, base: str, token: str, pid: str, query: str) -> list[float]:
+    """Frame rate while the show plays from 45 s: one reading a second, after 2 s of play [fps]."""
     page = _open(browser, base, token, pid, query)
     page.evaluate("window.__wow.studio.seekTo(45); window.__wow.studio.transport.play()")
-    page.wait_for_timeout(6000)
-    fps = float(page.evaluate("window.__wow.studio.metrics.fps()"))
+    page.wait_for_timeout(2000)
+    readings = []
+    for _ in range(FPS_READINGS):
+        page.wait_for_timeout(1000)
+        readings.append(float(page.evaluate("window.__wow.studio.metrics.fps()")))
     page.close()
-    return fps
+    return readings
 
 
 def viewport_fps(browser: Any, base: str, token: str) -> dict[str, object]:
     pid = _store(base, token, 200)
-    ours = _fps(browser, base, token, pid, "")
-    ref = _fps(browser, base, token, pid, "?layer=naive")
+    ours: list[float] = []
+    ref: list[float] = []
+    for _ in range(2):  # interleaved: drift on the shared machine hits both
+        ref += _fps(browser, base, token, pid, "?layer=instanced")
+        ours += _fps(browser, base, token, pid, "")
+    fps, ref_fps = statistics.median(ours), statistics.median(ref)
     # report() takes seconds: a frame time, so the speedup is the frame-rate ratio.
     return report(
-        "studio_viewport_200v_frame", 1 / ours, 1 / ref, fps=round(ours, 1), reference_fps=round(ref, 1)
+        "studio_viewport_200v_frame",
+        1 / fps,
+        1 / ref_fps,
+        fps=f"{fps:.1f} ({min(ours):.1f}–{max(ours):.1f})",
+        reference_fps=f"{ref_fps:.1f} ({min(ref):.1f}–{max(ref):.1f})",
+        readings=len(ours),
+        goal=">= 16 fps (issue 8)",
     )
 
 

@@ -40,6 +40,9 @@ describe("musical time", () => {
     expect(plainTitle("transition", { mode: "lsap" })).toBe("Assigned transition");
     expect(plainTitle("motion", { shape: { kind: "circle" }, scale_m: 20 })).toBe("Circle, 20 m across");
     expect(plainTitle("jet", { mode: "pulse", height_m: 4 })).toBe("Jet pulse, 4 m");
+    expect(plainTitle("motion", { shape: { kind: "circle" }, scale_m: 165.60509554140125 })).toBe("Circle, 166 m across");
+    expect(plainTitle("motion", { shape: { kind: "grid" }, scale_m: 19.872611464968156 })).toBe("Grid, 19.9 m across");
+    expect(plainTitle("jet", { mode: "on", height_m: 2.5 })).toBe("Jet on, 2.5 m");
     const paths = { kind: "paths", paths: [{ t_s: [0], x_m: [0], y_m: [0] }, { t_s: [0], x_m: [1], y_m: [0] }] };
     expect(plainTitle("motion", { shape: paths, scale_m: 10 })).toBe("Imported paths, 2 vessels");
   });

@@ -230,8 +230,8 @@ export class Studio {
     const key = `${doc.fleet.vessel_count}/${doc.fleet.hull_diameter_m ?? 0.5}`;
     if (key !== this.fleetKey) {
       this.fleetKey = key;
-      const naive = new URLSearchParams(location.search).get("layer") === "naive";
-      this.viewport.setFleet(doc.fleet.vessel_count, doc.fleet.hull_diameter_m ?? 0.5, naive);
+      const instanced = new URLSearchParams(location.search).get("layer") === "instanced";
+      this.viewport.setFleet(doc.fleet.vessel_count, doc.fleet.hull_diameter_m ?? 0.5, instanced ? "instanced" : "merged");
     }
     this.viewport.setArea(doc.fleet.area?.points ?? [], doc.fleet.limits?.area_margin_m ?? 1);
     this.loader.request(doc);

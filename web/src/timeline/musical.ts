@@ -145,6 +145,12 @@ function kindOf(o: unknown): string | undefined {
   return o && typeof o === "object" ? String((o as { kind?: string }).kind ?? "") || undefined : undefined;
 }
 
+/** A length as an artist reads it: 165.6050955 → "166", 19.87 → "19.9", 2.5 → "2.5". */
+function metres(m: number): string {
+  const digits = Math.abs(m) >= 100 ? 0 : Math.abs(m) >= 10 ? 1 : 2;
+  return String(Number(m.toFixed(digits)));
+}
+
 /** A clip's title in an artist's words ("Circle, 30 m across", "Assigned transition", "Jet pulse, 3 m"). */
 export function plainTitle(type: string, params: Record<string, unknown> | undefined): string {
   const p = params ?? {};
@@ -154,7 +160,7 @@ export function plainTitle(type: string, params: Record<string, unknown> | undef
       if (kind === "paths") return `Imported paths, ${pathCount(p["shape"])} vessels`;
       const shape = SHAPE_WORDS[kind] ?? "Shape";
       const size = typeof p["scale_m"] === "number" ? p["scale_m"] : 10;
-      return `${shape}, ${size} m across`;
+      return `${shape}, ${metres(size)} m across`;
     }
     case "transition":
       return TRANSITION_WORDS[String(p["mode"] ?? "lsap")] ?? "Transition";
@@ -163,7 +169,7 @@ export function plainTitle(type: string, params: Record<string, unknown> | undef
     case "jet": {
       const mode = String(p["mode"] ?? "on");
       const height = typeof p["height_m"] === "number" ? p["height_m"] : 3;
-      return mode === "off" ? "Jet off" : `Jet ${mode === "pulse" ? "pulse" : "on"}, ${height} m`;
+      return mode === "off" ? "Jet off" : `Jet ${mode === "pulse" ? "pulse" : "on"}, ${metres(height)} m`;
     }
     default: {
       const k = kindOf(p["pattern"]) ?? "envelope";

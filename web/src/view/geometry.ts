@@ -1,4 +1,4 @@
-/** The parts of one vessel, shared by the instanced layer and the benchmark's naive one so both draw the
+/** The parts of one vessel, shared by the merged drawing and the benchmark's instanced one so both draw the
  *  same triangles. Segment counts are what a hull a few pixels to a few hundred pixels wide needs: the rings
  *  dominate the triangle count, and under software GL triangles, not pixels, bound the frame. */
 
@@ -62,9 +62,14 @@ export function jetHaloGeometry(): THREE.BufferGeometry {
   return new THREE.CylinderGeometry(JET_DIAMETER_M * 1.1, JET_DIAMETER_M * 1.6, 1, 8, 1, true).translate(0, 0.5, 0);
 }
 
-/** Additive, unlit, no depth writes: light adds to what is behind it. */
+/** Additive, unlit, no depth writes: light adds to what is behind it. No fog: fog mixes a fragment toward the
+ *  fog colour, and added to what is behind it that brightens the distance instead of dimming the light. */
 function lightMaterial(opacity: number): THREE.MeshBasicMaterial {
-  return new THREE.MeshBasicMaterial({ color: 0xffffff, toneMapped: false, transparent: true, opacity, blending: THREE.AdditiveBlending, depthWrite: false, side: THREE.DoubleSide });
+  const m = new THREE.MeshBasicMaterial({ color: 0xffffff, toneMapped: false, transparent: true, opacity, blending: THREE.AdditiveBlending, depthWrite: false, side: THREE.DoubleSide, fog: false });
+  // three.js draws a transparent double-sided mesh twice (back faces, then front) so that blending comes out
+  // in depth order; addition does not depend on order, so one pass draws the same picture.
+  m.forceSinglePass = true;
+  return m;
 }
 
 export function glowMaterial(opacity = 0.55): THREE.MeshBasicMaterial {
@@ -84,7 +89,7 @@ export function jetHaloMaterial(): THREE.MeshBasicMaterial {
  *  surface, where a software rasteriser's 16-bit depth buffer cannot tell them from the water at a few
  *  tens of metres (the glow simply vanished). */
 export function onWaterMaterial(opacity: number, vertexColors = false): THREE.MeshBasicMaterial {
-  const m = new THREE.MeshBasicMaterial({ color: 0xffffff, vertexColors, toneMapped: false, opacity, blending: THREE.AdditiveBlending, depthWrite: false, depthTest: false, side: THREE.DoubleSide });
+  const m = new THREE.MeshBasicMaterial({ color: 0xffffff, vertexColors, toneMapped: false, opacity, blending: THREE.AdditiveBlending, depthWrite: false, depthTest: false, side: THREE.DoubleSide, fog: false });
   m.transparent = false; // in the opaque pass, ordered by renderOrder after the water
   return m;
 }
@@ -97,9 +102,10 @@ export function hullMaterial(): THREE.MeshStandardMaterial {
   return new THREE.MeshStandardMaterial({ color: 0xdfe6ee, roughness: 0.5 });
 }
 
-/** Where a part sits: on the hull (scaled with it), on the water (scaled flat), along the jet (its height in
- *  y), or as the jet's reflection (the jet mirrored in the surface). */
-export type Placement = "hull" | "water" | "jet" | "reflection";
+/** Where a part sits: on the hull (scaled with it), on the water (scaled flat, with the hull), as light on
+ *  the water (scaled flat, see `screenScale`), along the jet (its height in y), or as the jet's reflection
+ *  (the jet mirrored in the surface). */
+export type Placement = "hull" | "water" | "glow" | "jet" | "reflection";
 
 /** One part of a vessel as both fleet layers draw it. */
 export interface Part {
@@ -127,8 +133,8 @@ export const PARTS: readonly Part[] = [
   part("hull", { geometry: hullGeometry, material: hullMaterial, placement: "hull" }),
   part("bow", { geometry: bowGeometry, material: unlit(0x222a33), placement: "hull" }),
   ...RING.map((_, zone) => part(`ring${zone}`, { geometry: (h) => ringGeometry(zone, h), material: unlit(0xffffff), placement: "hull", zone })),
-  part("glow-submersible", { geometry: (h) => glowGeometry(h, 2.2, 0.015), material: () => glowMaterial(0.7), placement: "water", zone: 2, renderOrder: ON_WATER_ORDER }),
-  part("glow-waterline", { geometry: (h) => glowGeometry(h, 1.1, 0.03), material: () => glowMaterial(0.45), placement: "water", zone: 1, renderOrder: ON_WATER_ORDER }),
+  part("glow-submersible", { geometry: (h) => glowGeometry(h, 2.2, 0.015), material: () => glowMaterial(0.7), placement: "glow", zone: 2, renderOrder: ON_WATER_ORDER }),
+  part("glow-waterline", { geometry: (h) => glowGeometry(h, 1.1, 0.03), material: () => glowMaterial(0.45), placement: "glow", zone: 1, renderOrder: ON_WATER_ORDER }),
   part("jet", { geometry: jetGeometry, material: jetMaterial, placement: "jet", zone: 0, whiten: 0.35 }),
   part("jet-halo", { geometry: jetHaloGeometry, material: jetHaloMaterial, placement: "jet", zone: 0, whiten: 0.2 }),
   part("jet-reflection", { geometry: jetGeometry, material: () => onWaterMaterial(0.22), placement: "reflection", zone: 0, whiten: 0.2, renderOrder: ON_WATER_ORDER }),
@@ -144,18 +150,22 @@ export const MIN_HULL_PX = 16;
 export const MIN_JET_PX = 2.5;
 
 /** How much a far vessel is enlarged so it stays readable: 1 at true scale, more when its hull would span
- *  fewer than MIN_HULL_PX; the jet is widened (never lengthened) to stay MIN_JET_PX wide. */
-export function screenScale(hullPx: number, hullDiameterM: number): { hull: number; jet: number } {
+ *  fewer than MIN_HULL_PX; the jet is widened (never lengthened) to stay MIN_JET_PX wide. Its light on the
+ *  water grows by the square root of the hull's enlargement: enough to show the colour around the enlarged
+ *  hull, while in a dense far formation the glows still read as one per boat instead of one white sheet
+ *  (and cost a quarter of the pixels at 4× enlargement). */
+export function screenScale(hullPx: number, hullDiameterM: number): { hull: number; jet: number; glow: number } {
   const px = Math.max(hullPx, 1e-6);
   const jetPx = (px / hullDiameterM) * JET_DIAMETER_M;
-  return { hull: Math.max(1, MIN_HULL_PX / px), jet: Math.max(1, MIN_JET_PX / jetPx) };
+  const hull = Math.max(1, MIN_HULL_PX / px);
+  return { hull, jet: Math.max(1, MIN_JET_PX / jetPx), glow: Math.sqrt(hull) };
 }
 
 /** A part's instance transform at a vessel: position (x, z) [three.js world, m], heading, jet height [m]. */
 export function placePart(
   out: THREE.Matrix4,
   placement: Placement,
-  at: { x: number; z: number; q: THREE.Quaternion; jetM: number; scale: { hull: number; jet: number } },
+  at: { x: number; z: number; q: THREE.Quaternion; jetM: number; scale: { hull: number; jet: number; glow: number } },
   v: THREE.Vector3,
   s: THREE.Vector3,
 ): THREE.Matrix4 {
@@ -169,6 +179,8 @@ export function placePart(
       return out.compose(v.set(x, 0.05, z), q, s.setScalar(scale.hull));
     case "water":
       return out.compose(v.set(x, 0, z), q, s.set(scale.hull, 1, scale.hull));
+    case "glow":
+      return out.compose(v.set(x, 0, z), q, s.set(scale.glow, 1, scale.glow));
     case "jet":
       return out.compose(v.set(x, NOZZLE_M, z), q, s.set(scale.jet, jet, scale.jet));
     case "reflection":

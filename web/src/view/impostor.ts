@@ -1,30 +1,38 @@
 /** A far vessel as one flat quad: hull, bow mark and the three light rings painted by the fragment shader
  *  from the ring radii. A hull a dozen pixels wide shows the same thing as ~650 triangles of tori and
- *  cylinder, and under software GL triangles are what a 200-vessel frame spends its time on. */
+ *  cylinder. */
 
 import * as THREE from "three";
 import { RING } from "./geometry";
+import { type Copies, finishCopies, MergedMesh } from "./merged";
+
+/** How a part's copies reach the GPU: merged into one buffer (ours) or as three.js instances (the bench's
+ *  reference, the approach three.js documents for many copies of one mesh). */
+export type Drawing = "merged" | "instanced";
 
 /** Below this hull diameter on screen a vessel is drawn as an impostor [px]. */
 export const IMPOSTOR_BELOW_PX = 14;
 /** Outermost painted radius, in 1 m-hull units: the submersible ring's outer edge. */
 const OUTER = (RING[2]?.radius ?? 0.6) + (RING[2]?.tube ?? 0.05) + 0.01;
 
-const VERTEX = /* glsl */ `
+/** Instanced: the quad's own vertices and the instance's matrix. Merged: the vertices already placed in the
+ *  world, with the quad's own coordinates beside them (`local`). */
+const vertex = (merged: boolean): string => /* glsl */ `
 attribute vec3 zone0;
 attribute vec3 zone1;
 attribute vec3 zone2;
+${merged ? "attribute vec3 local;" : ""}
 uniform float hullM;
 varying vec2 vP;
 varying vec3 vZ0;
 varying vec3 vZ1;
 varying vec3 vZ2;
 void main() {
-  vP = position.xz / hullM;
+  vP = ${merged ? "local" : "position"}.xz / hullM;
   vZ0 = zone0;
   vZ1 = zone1;
   vZ2 = zone2;
-  gl_Position = projectionMatrix * modelViewMatrix * instanceMatrix * vec4(position, 1.0);
+  gl_Position = projectionMatrix * modelViewMatrix * ${merged ? "" : "instanceMatrix *"} vec4(position, 1.0);
 }`;
 
 const FRAGMENT = /* glsl */ `
@@ -47,19 +55,15 @@ void main() {
 }`;
 
 export class Impostors {
-  readonly mesh: THREE.InstancedMesh;
-  private readonly zones: THREE.InstancedBufferAttribute[];
+  readonly mesh: Copies;
+  private readonly zones: THREE.InstancedBufferAttribute[] = [];
 
-  constructor(capacity: number, hullDiameterM: number) {
+  constructor(capacity: number, hullDiameterM: number, drawing: Drawing = "merged") {
     const size = 2 * OUTER * hullDiameterM;
     const geo = new THREE.PlaneGeometry(size, size).rotateX(-Math.PI / 2).translate(0, 0.12, 0);
-    this.zones = [0, 1, 2].map((z) => {
-      const attr = new THREE.InstancedBufferAttribute(new Float32Array(capacity * 3), 3).setUsage(THREE.DynamicDrawUsage);
-      geo.setAttribute(`zone${z}`, attr);
-      return attr;
-    });
+    const merged = drawing === "merged";
     const mat = new THREE.ShaderMaterial({
-      vertexShader: VERTEX,
+      vertexShader: vertex(merged),
       fragmentShader: FRAGMENT,
       uniforms: {
         hullM: { value: hullDiameterM },
@@ -67,21 +71,31 @@ export class Impostors {
         bowColor: { value: new THREE.Color(0x222a33) },
       },
     });
-    this.mesh = new THREE.InstancedMesh(geo, mat, capacity);
-    this.mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    this.mesh.frustumCulled = false;
-    this.mesh.count = 0;
+    if (merged) {
+      this.mesh = new MergedMesh(geo, mat, capacity, { local: true, perCopy: { zone0: 3, zone1: 3, zone2: 3 } });
+      return;
+    }
+    this.zones = [0, 1, 2].map((z) => {
+      const attr = new THREE.InstancedBufferAttribute(new Float32Array(capacity * 3), 3).setUsage(THREE.DynamicDrawUsage);
+      geo.setAttribute(`zone${z}`, attr);
+      return attr;
+    });
+    const mesh = new THREE.InstancedMesh(geo, mat, capacity);
+    mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+    mesh.frustumCulled = false;
+    mesh.count = 0;
+    this.mesh = mesh;
   }
 
-  /** Instance `i`: its hull's matrix and its zones' colours (linear, like the ring materials'). */
+  /** Vessel `i`: its hull's matrix and its zones' colours (linear, like the ring materials'). */
   set(i: number, matrix: THREE.Matrix4, zone: number, color: THREE.Color): void {
     if (zone === 0) this.mesh.setMatrixAt(i, matrix);
-    (this.zones[zone] as THREE.InstancedBufferAttribute).setXYZ(i, color.r, color.g, color.b);
+    if (this.mesh instanceof MergedMesh) this.mesh.setCopyAttribute(`zone${zone}`, i, [color.r, color.g, color.b]);
+    else (this.zones[zone] as THREE.InstancedBufferAttribute).setXYZ(i, color.r, color.g, color.b);
   }
 
   finish(count: number): void {
-    this.mesh.count = count;
-    this.mesh.instanceMatrix.needsUpdate = true;
+    finishCopies(this.mesh, count);
     for (const z of this.zones) z.needsUpdate = true;
   }
 }

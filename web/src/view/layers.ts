@@ -1,9 +1,11 @@
-/** The fleet in 3D: hulls, the three light rings, the glow on the water and the jets. One InstancedMesh per
- *  part, so 200 vessels are a handful of draw calls. ENU maps to three.js as east → +x, north → −z, up → +y. */
+/** The fleet in 3D: hulls, the three light rings, the glow on the water and the jets. One mesh per part, its
+ *  copies merged into one buffer (see merged.ts), so 200 vessels are a handful of draw calls on any GL.
+ *  ENU maps to three.js as east → +x, north → −z, up → +y. */
 
 import * as THREE from "three";
 import type { FleetFrame } from "../preview/buffer";
-import { IMPOSTOR_BELOW_PX, Impostors } from "./impostor";
+import { type Drawing, IMPOSTOR_BELOW_PX, Impostors } from "./impostor";
+import { type Copies, finishCopies, MergedMesh } from "./merged";
 import { ON_WATER_ORDER, PARTS, placePart, screenScale } from "./geometry";
 
 /** The vessel at (x, z) [three.js world, m]: how many pixels its hull spans on screen. */
@@ -22,11 +24,11 @@ function basic(color: number, extra: THREE.MeshBasicMaterialParameters = {}): TH
   return new THREE.MeshBasicMaterial({ color, toneMapped: false, ...extra });
 }
 
-/** Every part in one InstancedMesh; the hull-mounted parts of far vessels give way to one impostor quad. */
-export class InstancedFleet implements FleetLayer {
+/** Every part in one mesh; the hull-mounted parts of far vessels give way to one impostor quad. */
+export class PartsFleet implements FleetLayer {
   readonly group = new THREE.Group();
-  private readonly meshes: THREE.InstancedMesh[];
-  private readonly alarms: THREE.InstancedMesh;
+  private readonly meshes: Copies[];
+  private readonly alarms: Copies;
   /** Far vessels: one quad each instead of hull, bow and rings. */
   private readonly impostors: Impostors;
   private readonly m = new THREE.Matrix4();
@@ -40,6 +42,7 @@ export class InstancedFleet implements FleetLayer {
   constructor(
     readonly capacity: number,
     private readonly hullDiameterM: number,
+    private readonly drawing: Drawing = "merged",
   ) {
     this.meshes = PARTS.map((p) => {
       const mesh = this.mesh(p.geometry(hullDiameterM), p.material());
@@ -53,11 +56,16 @@ export class InstancedFleet implements FleetLayer {
       basic(0xff2a2a, { depthTest: false, depthWrite: false, side: THREE.DoubleSide }),
     );
     this.alarms.renderOrder = ON_WATER_ORDER; // on the water, like the glows (see onWaterMaterial)
-    this.impostors = new Impostors(capacity, hullDiameterM);
+    this.impostors = new Impostors(capacity, hullDiameterM, drawing);
     this.group.add(this.impostors.mesh);
   }
 
-  private mesh(geo: THREE.BufferGeometry, mat: THREE.Material): THREE.InstancedMesh {
+  private mesh(geo: THREE.BufferGeometry, mat: THREE.Material): Copies {
+    if (this.drawing === "merged") {
+      const m = new MergedMesh(geo, mat, this.capacity);
+      this.group.add(m);
+      return m;
+    }
     const m = new THREE.InstancedMesh(geo, mat, this.capacity);
     m.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
     m.frustumCulled = false;
@@ -90,7 +98,7 @@ export class InstancedFleet implements FleetLayer {
       }
       PARTS.forEach((p, k) => {
         if (isFar && !p.always) return;
-        const mesh = this.meshes[k] as THREE.InstancedMesh;
+        const mesh = this.meshes[k] as Copies;
         const i = counts[k] as number;
         mesh.setMatrixAt(i, placePart(this.m, p.placement, at, this.v, this.s));
         if (p.zone !== null) mesh.setColorAt(i, this.c.copy(this.zone[p.zone] as THREE.Color).lerp(WHITE, p.whiten));
@@ -101,21 +109,14 @@ export class InstancedFleet implements FleetLayer {
         this.alarms.setMatrixAt(alarmCount++, this.m);
       }
     }
-    this.meshes.forEach((mesh, k) => this.finish(mesh, counts[k] as number));
+    this.meshes.forEach((mesh, k) => finishCopies(mesh, counts[k] as number));
     this.impostors.finish(distant);
-    this.alarms.count = alarmCount;
-    this.alarms.instanceMatrix.needsUpdate = true;
+    finishCopies(this.alarms, alarmCount);
   }
 
   /** How many vessels are drawn in full and as impostors (for tests and the benchmark). */
   get counts(): { near: number; far: number } {
-    return { near: (this.meshes[0] as THREE.InstancedMesh).count, far: this.impostors.mesh.count };
-  }
-
-  private finish(mesh: THREE.InstancedMesh, count: number): void {
-    mesh.count = count;
-    mesh.instanceMatrix.needsUpdate = true;
-    if (mesh.instanceColor) mesh.instanceColor.needsUpdate = true;
+    return { near: (this.meshes[0] as Copies).count, far: this.impostors.mesh.count };
   }
 
   dispose(): void {

@@ -4,10 +4,13 @@
 import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import type { FleetFrame } from "../preview/buffer";
-import { ActualFleet, InstancedFleet, type FleetLayer, type HullPx } from "./layers";
+import { ActualFleet, PartsFleet, type FleetLayer, type HullPx } from "./layers";
+import type { Drawing } from "./impostor";
 import { WATER_ORDER } from "./geometry";
 import { softwareGl } from "../ui/gpu";
-import { NaiveFleet } from "./naive-layer";
+
+/** The water's colour as the scene's hemisphere and sun light it, read from a lit frame (sRGB). */
+const LIT_WATER = 0x03142d;
 
 export interface EnuPoint {
   x_m: number;
@@ -45,7 +48,7 @@ export class Viewport {
     // On a software rasteriser multisampling and a high-DPI buffer multiply the cost of every triangle;
     // the scene stays legible without them, and editing stays interactive.
     this.software = softwareGl();
-    this.renderer = new THREE.WebGLRenderer({ antialias: !this.software, preserveDrawingBuffer: true });
+    this.renderer = new THREE.WebGLRenderer({ antialias: !this.software });
     this.renderer.setPixelRatio(this.software ? 1 : Math.min(window.devicePixelRatio, 2));
     this.renderer.domElement.dataset["testid"] = "viewport";
     host.append(this.renderer.domElement);
@@ -72,8 +75,9 @@ export class Viewport {
 
   private water(): THREE.Mesh {
     const geo = new THREE.PlaneGeometry(4000, 4000).rotateX(-Math.PI / 2);
-    // Lit per vertex without a GPU: on a flat plane that is the same colour for a fraction of the cost.
-    const mat = this.software ? new THREE.MeshLambertMaterial({ color: 0x0b2a44 }) : new THREE.MeshStandardMaterial({ color: 0x0b2a44, roughness: 0.35, metalness: 0.1 });
+    // Without a GPU, unlit in the colour the lights give a flat plane (three.js lights Lambert per fragment,
+    // a fifth of a software frame for one constant colour).
+    const mat = this.software ? new THREE.MeshBasicMaterial({ color: LIT_WATER }) : new THREE.MeshStandardMaterial({ color: 0x0b2a44, roughness: 0.35, metalness: 0.1 });
     const water = new THREE.Mesh(geo, mat);
     water.name = "water";
     water.renderOrder = WATER_ORDER; // before the reflections drawn on it
@@ -113,8 +117,8 @@ export class Viewport {
     }
   }
 
-  /** Rebuild the fleet for a vessel count and hull; `naive` is the benchmark's reference layer. */
-  setFleet(capacity: number, hullDiameterM: number, naive = false): void {
+  /** Rebuild the fleet for a vessel count and hull; "instanced" is the benchmark's reference drawing. */
+  setFleet(capacity: number, hullDiameterM: number, drawing: Drawing = "merged"): void {
     if (this.fleet) {
       this.scene.remove(this.fleet.group);
       this.fleet.dispose();
@@ -122,7 +126,7 @@ export class Viewport {
     this.invalidate();
     this.hullDiameterM = hullDiameterM;
     this.shown = null;
-    this.fleet = naive ? new NaiveFleet(capacity, hullDiameterM) : new InstancedFleet(capacity, hullDiameterM);
+    this.fleet = new PartsFleet(capacity, hullDiameterM, drawing);
     this.scene.add(this.fleet.group);
     if (this.actual) this.scene.remove(this.actual.group);
     this.actual = new ActualFleet(capacity, hullDiameterM);
