@@ -77,6 +77,10 @@ def wait_preview_after(page: Page, count: int) -> None:
 
 
 SHOT_JS = """() => {
+  // The renderer does not keep its drawing buffer (a copy every frame, on software GL); a frame drawn in
+  // this same task is still there to read.
+  const vp = window.__wow.studio.viewport;
+  vp.renderer.render(vp.scene, vp.camera);
   const src = document.querySelector('[data-testid=viewport]');
   const c = document.createElement('canvas');
   c.width = src.width; c.height = src.height;
@@ -87,7 +91,7 @@ SHOT_JS = """() => {
 
 
 def viewport_shot(page: Page) -> np.ndarray:
-    """The WebGL canvas' pixels (RGB), read back in the page (the renderer keeps its drawing buffer)."""
+    """The WebGL canvas' pixels (RGB), drawn and read back in one task in the page."""
     w, h, data = page.evaluate(SHOT_JS)
     return np.asarray(data, dtype=np.int16).reshape(h, w, 4)[..., :3]
 
