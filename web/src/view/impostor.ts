@@ -4,7 +4,7 @@
 
 import * as THREE from "three";
 import { RING } from "./geometry";
-import { type Copies, finishCopies, MergedMesh } from "./merged";
+import { type Copies, finishCopies, instancedCopies, MergedMesh } from "./merged";
 
 /** How a part's copies reach the GPU: merged into one buffer (ours) or as three.js instances (the bench's
  *  reference, the approach three.js documents for many copies of one mesh). */
@@ -80,11 +80,7 @@ export class Impostors {
       geo.setAttribute(`zone${z}`, attr);
       return attr;
     });
-    const mesh = new THREE.InstancedMesh(geo, mat, capacity);
-    mesh.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    mesh.frustumCulled = false;
-    mesh.count = 0;
-    this.mesh = mesh;
+    this.mesh = instancedCopies(geo, mat, capacity);
   }
 
   /** Vessel `i`: its hull's matrix and its zones' colours (linear, like the ring materials'). */

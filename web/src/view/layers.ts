@@ -5,7 +5,7 @@
 import * as THREE from "three";
 import type { FleetFrame } from "../preview/buffer";
 import { type Drawing, IMPOSTOR_BELOW_PX, Impostors } from "./impostor";
-import { type Copies, finishCopies, MergedMesh } from "./merged";
+import { type Copies, finishCopies, instancedCopies, MergedMesh } from "./merged";
 import { ON_WATER_ORDER, PARTS, placePart, screenScale } from "./geometry";
 
 /** The vessel at (x, z) [three.js world, m]: how many pixels its hull spans on screen. */
@@ -61,15 +61,7 @@ export class PartsFleet implements FleetLayer {
   }
 
   private mesh(geo: THREE.BufferGeometry, mat: THREE.Material): Copies {
-    if (this.drawing === "merged") {
-      const m = new MergedMesh(geo, mat, this.capacity);
-      this.group.add(m);
-      return m;
-    }
-    const m = new THREE.InstancedMesh(geo, mat, this.capacity);
-    m.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
-    m.frustumCulled = false;
-    m.count = 0;
+    const m = this.drawing === "merged" ? new MergedMesh(geo, mat, this.capacity) : instancedCopies(geo, mat, this.capacity);
     this.group.add(m);
     return m;
   }
@@ -134,19 +126,17 @@ const WHITE = new THREE.Color(1, 1, 1);
 /** Where the live fleet actually is: small amber pucks, a line to where each should be. */
 export class ActualFleet {
   readonly group = new THREE.Group();
-  private readonly pucks: THREE.InstancedMesh;
+  private readonly pucks: MergedMesh;
   private readonly lines: THREE.LineSegments;
   private readonly pos: Float32Array;
   private readonly m = new THREE.Matrix4();
 
   constructor(readonly capacity: number, hullDiameterM: number) {
-    this.pucks = new THREE.InstancedMesh(
+    this.pucks = new MergedMesh(
       new THREE.CylinderGeometry(hullDiameterM * 0.35, hullDiameterM * 0.35, 0.5, 16).translate(0, 0.35, 0),
       new THREE.MeshBasicMaterial({ color: 0xffb02e, toneMapped: false }),
       capacity,
     );
-    this.pucks.frustumCulled = false;
-    this.pucks.count = 0;
     this.pos = new Float32Array(capacity * 6);
     const geo = new THREE.BufferGeometry();
     geo.setAttribute("position", new THREE.BufferAttribute(this.pos, 3).setUsage(THREE.DynamicDrawUsage));
@@ -168,8 +158,7 @@ export class ActualFleet {
       const ok = Number.isFinite(ex);
       this.pos.set([x, 0.6, z, ok ? ex : x, 0.6, ok ? ez : z], j * 6);
     }
-    this.pucks.count = k;
-    this.pucks.instanceMatrix.needsUpdate = true;
+    this.pucks.finish(k);
     const attr = this.lines.geometry.getAttribute("position") as THREE.BufferAttribute;
     attr.needsUpdate = true;
     this.lines.geometry.setDrawRange(0, k * 2);

@@ -27,6 +27,15 @@ export function finishCopies(mesh: Copies, count: number): void {
   }
 }
 
+/** The reference drawing: three.js instances, updated every frame, never culled (the copies move). */
+export function instancedCopies(geo: THREE.BufferGeometry, mat: THREE.Material, capacity: number): THREE.InstancedMesh {
+  const m = new THREE.InstancedMesh(geo, mat, capacity);
+  m.instanceMatrix.setUsage(THREE.DynamicDrawUsage);
+  m.frustumCulled = false;
+  m.count = 0;
+  return m;
+}
+
 export interface MergedOptions {
   /** Also carry each vertex's template position as the attribute `local` (for shaders that paint in the
    *  part's own frame). */
