@@ -188,6 +188,20 @@ def _payloads(n: int, show: Show | None) -> list[tuple[str, list[bytes]]]:
     return out
 
 
+@dataclasses.dataclass(frozen=True)
+class Fleet:
+    """A fleet's load, built once per bench run: the show it flies and its ticks, framed (`_ticks`)."""
+
+    n: int
+    show_raw: bytes
+    ticks: Path
+
+    @classmethod
+    def build(cls, n: int) -> Fleet:
+        show_raw = testshow.build(n, SHOW_S)
+        return cls(n, show_raw, _ticks(n, show_raw))
+
+
 def _ticks(n: int, show_raw: bytes | None) -> Path:
     """The fleet's ten ticks, framed once and written to a file the fleet process reads.
 
@@ -307,12 +321,13 @@ DRAIN_S = 2.0
 """After the load stops, what was queued is stored for this long before the last count [s]."""
 
 
-def _offer(ticks: Path, n: int, duration_s: float, count: Callable[[], int]) -> Offered:
+def _offer(fleet: Fleet, duration_s: float, count: Callable[[], int]) -> Offered:
     """Run the fleet for duration_s, reading the side's stored count as the load starts, STEADY_AFTER_S into
     it, as it ends and after DRAIN_S."""
     ctx = mp.get_context("spawn")
     started, sent, window = ctx.Event(), ctx.Value("q", 0), ctx.Array("d", 2)
-    proc = ctx.Process(target=_fleet, args=(str(ticks), n, 10.0, duration_s, started, sent, window))
+    args = (str(fleet.ticks), fleet.n, 10.0, duration_s, started, sent, window)
+    proc = ctx.Process(target=_fleet, args=args)
     proc.start()
     if not started.wait(120):
         proc.kill()
@@ -334,10 +349,9 @@ def _offer(ticks: Path, n: int, duration_s: float, count: Callable[[], int]) -> 
     )
 
 
-def ingest_ours(n: int, duration_s: float, ticks: Path, workers: int = 2) -> Offered:
-    show_raw = testshow.build(n, SHOW_S)
-    with _stack(show_raw, workers) as urls:
-        return _offer(ticks, n, duration_s, lambda: _handled(urls))
+def ingest_ours(fleet: Fleet, duration_s: float, workers: int = 2) -> Offered:
+    with _stack(fleet.show_raw, workers) as urls:
+        return _offer(fleet, duration_s, lambda: _handled(urls))
 
 
 @contextlib.contextmanager
@@ -376,13 +390,13 @@ def _reference_workers(show_raw: bytes, workers: int, *, alerts: bool) -> Iterat
                 proc.kill()
 
 
-def ingest_reference(n: int, duration_s: float, ticks: Path, workers: int = 2) -> Offered:
-    with _reference_workers(testshow.build(n, SHOW_S), workers, alerts=False) as counts:
-        return _offer(ticks, n, duration_s, lambda: sum(int(c.value) for c in counts))
+def ingest_reference(fleet: Fleet, duration_s: float, workers: int = 2) -> Offered:
+    with _reference_workers(fleet.show_raw, workers, alerts=False) as counts:
+        return _offer(fleet, duration_s, lambda: sum(int(c.value) for c in counts))
 
 
 # ---- alert latency -------------------------------------------------------------------------------------
-def _probe_latencies(flips: int, background: int, ticks: Path) -> list[float]:
+def _probe_latencies(flips: int, background: Fleet) -> list[float]:
     """A probe vessel at 10 Hz like any other, its battery flipping low/high every FLIP_S, under background
     load; for each flip, the time from the first flipped sample's publish to the alert coming back [s].
 
@@ -402,7 +416,8 @@ def _probe_latencies(flips: int, background: int, ticks: Path) -> list[float]:
     ctx = mp.get_context("spawn")
     started, sent, window = ctx.Event(), ctx.Value("q", 0), ctx.Array("d", 2)
     fleet = ctx.Process(
-        target=_fleet, args=(str(ticks), background, 10.0, flips * FLIP_S + 10, started, sent, window)
+        target=_fleet,
+        args=(str(background.ticks), background.n, 10.0, flips * FLIP_S + 10, started, sent, window),
     )
     fleet.start()
     started.wait(120)
@@ -457,15 +472,15 @@ def _client(name: str) -> paho.Client:
     )
 
 
-def alerts_ours(flips: int, background: int, ticks: Path) -> list[float]:
-    with _stack(testshow.build(background, SHOW_S), 2):
-        return _probe_latencies(flips, background, ticks)
+def alerts_ours(flips: int, background: Fleet) -> list[float]:
+    with _stack(background.show_raw, 2):
+        return _probe_latencies(flips, background)
 
 
-def alerts_reference(flips: int, background: int, ticks: Path) -> list[float]:
+def alerts_reference(flips: int, background: Fleet) -> list[float]:
     """The reference in as many processes as ours, scoring the same show, publishing what it raises."""
-    with _reference_workers(testshow.build(background, SHOW_S), 2, alerts=True):
-        return _probe_latencies(flips, background, ticks)
+    with _reference_workers(background.show_raw, 2, alerts=True):
+        return _probe_latencies(flips, background)
 
 
 def _pct(xs: list[float], q: float) -> float:
@@ -485,24 +500,23 @@ def _spread(values: list[float]) -> str:
 def _run() -> None:
     n, duration = int(os.environ.get("WOW_BENCH_VESSELS", "3000")), float(os.environ.get("WOW_BENCH_S", "15"))
     rounds = max(REPEAT, int(os.environ.get("WOW_BENCH_ROUNDS", str(REPEAT))))
-    background = 200
-    ticks = _ticks(n, testshow.build(n, SHOW_S))
-    probe_ticks = _ticks(background, testshow.build(background, SHOW_S))
+    fleet, background = Fleet.build(n), Fleet.build(200)
     try:
-        _ingest_rounds(n, duration, rounds, ticks)
-        _alert_rounds(background, probe_ticks)
+        _ingest_rounds(fleet, duration, rounds)
+        _alert_rounds(background)
     finally:
-        ticks.unlink()
-        probe_ticks.unlink()
+        fleet.ticks.unlink()
+        background.ticks.unlink()
 
 
-def _ingest_rounds(n: int, duration: float, rounds: int, ticks: Path) -> None:
+def _ingest_rounds(fleet: Fleet, duration: float, rounds: int) -> None:
+    n = fleet.n
     refs: list[Offered] = []
     ours: list[Offered] = []
     for _ in range(rounds):  # interleaved: the machine's drift hits both
-        refs.append(ingest_reference(n, duration, ticks))
+        refs.append(ingest_reference(fleet, duration))
         print("reference", refs[-1].row(), flush=True)
-        ours.append(ingest_ours(n, duration, ticks))
+        ours.append(ingest_ours(fleet, duration))
         print("ours", ours[-1].row(), flush=True)
     ours_rate, ref_rate = [o.rate for o in ours], [r.rate for r in refs]
     # Against a side that kept up the ratio is a lower bound: the load, not the side, set its rate.
@@ -528,12 +542,12 @@ def _ingest_rounds(n: int, duration: float, rounds: int, ticks: Path) -> None:
     )
 
 
-def _alert_rounds(background: int, ticks: Path) -> None:
+def _alert_rounds(background: Fleet) -> None:
     flips = int(os.environ.get("WOW_BENCH_FLIPS", "200"))
-    lat_ref = alerts_reference(flips, background, ticks)
-    lat_ours = alerts_ours(flips, background, ticks)
+    lat_ref = alerts_reference(flips, background)
+    lat_ours = alerts_ours(flips, background)
     report(
-        f"telemetry → alert latency at {background * 10:,} msg/s (p99 of the flips seen)",
+        f"telemetry → alert latency at {background.n * 10:,} msg/s (p99 of the flips seen)",
         _pct(lat_ours, 99),
         _pct(lat_ref, 99),
         ours_p50_ms=round(_pct(lat_ours, 50) * 1e3, 1),

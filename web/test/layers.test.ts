@@ -3,7 +3,7 @@ import { describe, expect, it } from "vitest";
 import { emptyFrame } from "../src/preview/buffer";
 import { MIN_HULL_PX, MIN_JET_PX, JET_DIAMETER_M, PARTS, screenScale } from "../src/view/geometry";
 import { IMPOSTOR_BELOW_PX } from "../src/view/impostor";
-import type { Drawing } from "../src/view/impostor";
+import type { Drawing } from "../src/view/merged";
 import { PartsFleet } from "../src/view/layers";
 import { MergedMesh } from "../src/view/merged";
 

@@ -4,11 +4,7 @@
 
 import * as THREE from "three";
 import { RING } from "./geometry";
-import { type Copies, finishCopies, instancedCopies, MergedMesh } from "./merged";
-
-/** How a part's copies reach the GPU: merged into one buffer (ours) or as three.js instances (the bench's
- *  reference, the approach three.js documents for many copies of one mesh). */
-export type Drawing = "merged" | "instanced";
+import { type Copies, type Drawing, finishCopies, instancedCopies, MergedMesh } from "./merged";
 
 /** Below this hull diameter on screen a vessel is drawn as an impostor [px]. */
 export const IMPOSTOR_BELOW_PX = 14;

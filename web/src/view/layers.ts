@@ -4,8 +4,8 @@
 
 import * as THREE from "three";
 import type { FleetFrame } from "../preview/buffer";
-import { type Drawing, IMPOSTOR_BELOW_PX, Impostors } from "./impostor";
-import { type Copies, finishCopies, instancedCopies, MergedMesh } from "./merged";
+import { IMPOSTOR_BELOW_PX, Impostors } from "./impostor";
+import { type Copies, type Drawing, finishCopies, instancedCopies, MergedMesh } from "./merged";
 import { ON_WATER_ORDER, PARTS, placePart, screenScale } from "./geometry";
 
 /** The vessel at (x, z) [three.js world, m]: how many pixels its hull spans on screen. */

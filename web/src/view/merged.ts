@@ -7,6 +7,10 @@
 
 import * as THREE from "three";
 
+/** How a part's copies reach the GPU: merged into one buffer (ours) or as three.js instances (the bench's
+ *  reference, the approach three.js documents for many copies of one mesh). */
+export type Drawing = "merged" | "instanced";
+
 /** A part's copies, as the fleet layer fills them: an InstancedMesh or a MergedMesh. */
 export interface Copies extends THREE.Object3D {
   count: number;

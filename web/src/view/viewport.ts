@@ -5,7 +5,7 @@ import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import type { FleetFrame } from "../preview/buffer";
 import { ActualFleet, PartsFleet, type FleetLayer, type HullPx } from "./layers";
-import type { Drawing } from "./impostor";
+import type { Drawing } from "./merged";
 import { WATER_ORDER } from "./geometry";
 import { softwareGl } from "../ui/gpu";
 
