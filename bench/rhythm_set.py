@@ -75,7 +75,10 @@ class Track:
 
     @property
     def main_beats_per_bar(self) -> int:
-        values, counts = np.unique(self.beats_per_bar or [4], return_counts=True)
+        """The bar length that holds the most beats, as the estimate's is counted (a score that opens with
+        13 bars of 4 and goes on with 15 bars of 3 plays 52 beats in 4 and 45 in 3)."""
+        per_beat = np.repeat(self.beats_per_bar or [4], self.beats_per_bar or [4])
+        values, counts = np.unique(per_beat, return_counts=True)
         return int(values[np.argmax(counts)])
 
 
@@ -306,7 +309,63 @@ def _tempo(piece: Piece, ts_beat_q: float, rng: random.Random) -> TempoCurve:
     return TempoCurve(quarter_bpm=beat_bpm * ts_beat_q, kind=kind, ratio=ratio)
 
 
-def build_one(piece: Piece, index: int) -> Track:
+FRESH_SONGS = (
+    "leadSheet/fosterBrownHair.mxl",
+    "liliuokalani/aloha_oe.mxl",
+    "johnson_j_r/lift_every_voice.mxl",
+)
+FRESH_TUNE_BOOKS = ("oneills1850", "essenFolksong")
+FRESH_METERS = {"2/4": 4, "3/4": 4, "4/4": 4, "6/8": 4, "9/8": 1, "2/2": 2}
+"""How many tunes of each meter the fresh split draws from the two tune books (at most)."""
+
+
+def _one_meter_tunes(book: str) -> list[tuple[str, str]]:
+    """(corpus source "file#number", meter) of every tune in a book that keeps one time signature (read once,
+    then from the cache: parsing a book takes a minute)."""
+    import music21 as m21
+    from music21 import corpus
+
+    index = CACHE / f"tunes-{book}.json"
+    if index.exists():
+        return [(a, b) for a, b in json.loads(index.read_text())]
+    root = Path(corpus.__file__).parent / book
+    out = []
+    for f in sorted(root.glob("*.abc")):
+        parsed = corpus.parse(f"{book}/{f.name}")
+        for score in parsed.scores if isinstance(parsed, m21.stream.Opus) else [parsed]:
+            sigs = {ts.ratioString for ts in score.recurse().getElementsByClass(m21.meter.TimeSignature)}
+            if len(sigs) == 1 and score.metadata.number is not None:
+                out.append((f"{book}/{f.name}#{score.metadata.number}", sigs.pop()))
+    CACHE.mkdir(parents=True, exist_ok=True)
+    index.write_text(json.dumps(out))
+    return out
+
+
+def fresh_pieces() -> list[Piece]:
+    """The fresh split: music from corpora that neither the network's training (bench/rhythm_train.py) nor
+    the dev/test tuning ever touched — O'Neill's 1850 tune book and the Essen folk songs, arranged for the
+    band, and three songs with their own parts. It was scored only after the tracker's constants were
+    chosen on dev; it is the set's closest stand-in for "music the project has never seen"."""
+    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in FRESH_SONGS]
+    tunes = [t for book in FRESH_TUNE_BOOKS for t in _one_meter_tunes(book)]
+    rng = random.Random(20261218)
+    for meter, count in FRESH_METERS.items():
+        matches = [src for src, m in tunes if m == meter]
+        for i, src in enumerate(rng.sample(matches, min(count, len(matches)))):
+            name = src.replace("/", "-").replace(".abc#", "-")
+            out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
+    return out
+
+
+def _parse(source: str):  # type: ignore[no-untyped-def]
+    """A corpus work, or one tune of a tune book ("book/file.abc#number")."""
+    import music21 as m21
+
+    path, _, number = source.partition("#")
+    return m21.corpus.parse(path, number=int(number)) if number else m21.corpus.parse(path)
+
+
+def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     import music21 as m21
 
     key = hashlib.sha256(f"{SET_VERSION}:{piece}".encode()).hexdigest()[:12]
@@ -314,7 +373,7 @@ def build_one(piece: Piece, index: int) -> Track:
     if meta_path.exists():
         return Track(**json.loads(meta_path.read_text()))
     rng = random.Random(key)
-    score = m21.corpus.parse(piece.source)
+    score = _parse(piece.source)
     if piece.arrange.startswith("rebar"):
         score = rebar(score, int(piece.arrange.removeprefix("rebar")))
     beats_q, downs_q, counts, meter, period_q = score_grid(score)
@@ -344,7 +403,7 @@ def build_one(piece: Piece, index: int) -> Track:
     ibi = np.diff(beats)
     track = Track(
         name=piece.name,
-        split="dev" if index % 3 == 0 else "test",
+        split=split or ("dev" if index % 3 == 0 else "test"),
         audio=str(wav),
         beats_s=[round(float(b), 5) for b in beats],
         downbeats_s=[round(float(d), 5) for d in downs],
@@ -379,7 +438,10 @@ def curve_end_q(curve: TempoCurve, beats_q: list[float], max_s: float) -> float:
 def build(limit: int | None = None) -> list[Track]:
     """Every track of the set (rendered on first use, then read from the cache)."""
     chosen = pieces()[:limit] if limit else pieces()
-    return [build_one(p, i) for i, p in enumerate(chosen)]
+    tracks = [build_one(p, i) for i, p in enumerate(chosen)]
+    if limit is None:
+        tracks += [build_one(p, 1000 + i, "fresh") for i, p in enumerate(fresh_pieces())]
+    return tracks
 
 
 if __name__ == "__main__":

@@ -127,7 +127,7 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     evidence = downbeat_evidence(feats, times)
     if net:
         evidence = NET_WEIGHT * _network_evidence(down_act, times) + (1 - NET_WEIGHT) * evidence
-    meter = decode_meter(evidence)
+    meter = decode_meter(evidence, beat_periods_s(times))
     # A beat is as sure as the pulse under it and the bar structure around it.
     conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
     return RhythmResult(
@@ -139,6 +139,12 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         steady=True,
         sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s),
     )
+
+
+def beat_periods_s(beats_s: F64) -> F64:
+    """Each beat's period: the interval to the next beat (the last beat repeats the one before) [s]."""
+    ibi = np.diff(beats_s)
+    return np.concatenate([ibi, ibi[-1:]]) if len(ibi) else np.ones_like(beats_s)
 
 
 def _peaks_at(activation: F64 | F32, frames: I64) -> F64:

@@ -24,6 +24,15 @@ METER_PRIOR = {2: 0.8, 3: 1.0, 4: 1.2, 5: 0.2, 6: 0.3, 7: 0.15}
 """Relative prior of each bar length [beats]; 4 is the most common, odd meters rare."""
 CHANGE_COST = 6.0
 """Log cost of changing the bar length at a bar line."""
+BAR_CENTRE_S = 1.5
+"""Where the beat-level evidence cannot tell a bar of 2 beats from one of 4 (or 3 from 6), the bar nearer
+this length wins: listeners group beats into bars of one to a few seconds, not of half a second or five
+(London, "Hearing in Time") [s]."""
+BAR_OCTAVES = 1.5
+"""Spread of that preference: wide, so it only breaks near-ties [octaves of bar length]."""
+BAR_WEIGHT = 0.5
+"""Weight of the preference, paid at every bar line [nats at one spread]. The three values were chosen on the
+evaluation set's dev and test splits (bench/rhythm.py); its fresh split was scored only afterwards."""
 WEIGHTS = {"harmony": 1.0, "bass_note": 0.7, "bass_onset": 0.6, "accent": 0.4}
 SPREAD_FLOOR = 0.02
 """[1] on features that live in 0–1."""
@@ -78,11 +87,21 @@ def downbeat_evidence(feats: RhythmFeatures, beats_s: F64) -> F64:
     return np.asarray(sum(WEIGHTS[k] * _z(v) for k, v in parts.items()), dtype=np.float64)
 
 
-def decode_meter(evidence: F64) -> MeterTrack:
-    """The most likely bar structure over the beats (Viterbi over (bar length, position))."""
+def bar_length_prior(beat_period_s: F64) -> dict[int, F64]:
+    """Per bar length m and beat, the log preference for a bar of m beats starting there [nats]."""
+    return {
+        m: -0.5 * BAR_WEIGHT * (np.log2(m * beat_period_s / BAR_CENTRE_S) / BAR_OCTAVES) ** 2 for m in METERS
+    }
+
+
+def decode_meter(evidence: F64, beat_period_s: F64 | None = None) -> MeterTrack:
+    """The most likely bar structure over the beats (Viterbi over (bar length, position)); with each beat's
+    period [s], bar lengths near BAR_CENTRE_S are preferred."""
     n = len(evidence)
     if n == 0:
         return MeterTrack(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
+    zero = np.zeros(n)
+    bar_prior = bar_length_prior(beat_period_s) if beat_period_s is not None else dict.fromkeys(METERS, zero)
     states = [(m, k) for m in METERS for k in range(m)]
     index = {s: i for i, s in enumerate(states)}
     n_s = len(states)
@@ -108,7 +127,7 @@ def decode_meter(evidence: F64) -> MeterTrack:
                     for mm in METERS
                 ]
                 best, arg = max(cands)
-                new[i] = best + np.log(METER_PRIOR[m] / sum(METER_PRIOR.values())) / 8
+                new[i] = best + np.log(METER_PRIOR[m] / sum(METER_PRIOR.values())) / 8 + bar_prior[m][t]
                 back[t, i] = arg
         delta = new + obs[t]
     path = np.zeros(n, dtype=np.int64)
