@@ -314,46 +314,40 @@ FRESH_SONGS = (
     "liliuokalani/aloha_oe.mxl",
     "johnson_j_r/lift_every_voice.mxl",
 )
-FRESH_TUNE_BOOKS = ("oneills1850", "essenFolksong")
-FRESH_METERS = {"2/4": 4, "3/4": 4, "4/4": 4, "6/8": 4, "9/8": 1, "2/2": 2}
-"""How many tunes of each meter the fresh split draws from the two tune books (at most)."""
-
-
-def _one_meter_tunes(book: str) -> list[tuple[str, str]]:
-    """(corpus source "file#number", meter) of every tune in a book that keeps one time signature (read once,
-    then from the cache: parsing a book takes a minute)."""
-    import music21 as m21
-    from music21 import corpus
-
-    index = CACHE / f"tunes-{book}.json"
-    if index.exists():
-        return [(a, b) for a, b in json.loads(index.read_text())]
-    root = Path(corpus.__file__).parent / book
-    out = []
-    for f in sorted(root.glob("*.abc")):
-        parsed = corpus.parse(f"{book}/{f.name}")
-        for score in parsed.scores if isinstance(parsed, m21.stream.Opus) else [parsed]:
-            sigs = {ts.ratioString for ts in score.recurse().getElementsByClass(m21.meter.TimeSignature)}
-            if len(sigs) == 1 and score.metadata.number is not None:
-                out.append((f"{book}/{f.name}#{score.metadata.number}", sigs.pop()))
-    CACHE.mkdir(parents=True, exist_ok=True)
-    index.write_text(json.dumps(out))
-    return out
+FRESH_TUNES = (
+    ("essenFolksong/han2.abc#317", "band+drums"),
+    ("oneills1850/0626-0635.abc#634", "band"),
+    ("essenFolksong/zuccal0.abc#381", "band+drums"),
+    ("essenFolksong/han1.abc#46", "band"),
+    ("essenFolksong/boehme20.abc#263", "band+drums"),
+    ("oneills1850/0201-0300.abc#215", "band"),
+    ("essenFolksong/dva0.abc#41", "band+drums"),
+    ("essenFolksong/erk30.abc#143", "band"),
+    ("essenFolksong/lux.abc#317", "band+drums"),
+    ("essenFolksong/boehme10.abc#96", "band"),
+    ("essenFolksong/erk10.abc#497", "band+drums"),
+    ("essenFolksong/fink0.abc#556", "band"),
+    ("essenFolksong/erk10.abc#26", "band+drums"),
+    ("essenFolksong/ballad80.abc#55", "band"),
+    ("oneills1850/0900-0950.abc#913", "band+drums"),
+    ("essenFolksong/erk20.abc#74", "band"),
+    ("oneills1850/0101-0200.abc#142", "band+drums"),
+    ("oneills1850/1276-1375.abc#1312", "band+drums"),
+    ("oneills1850/1476-1555.abc#1492", "band"),
+)
+"""Tunes of O'Neill's 1850 book and the Essen folk songs that keep one time signature: four each in 2/4, 3/4,
+4/4 and 6/8, one in 9/8 and two in 2/2, drawn once at random (seed 20261218) and fixed here, so the split does
+not hang on parsing both books (ten minutes)."""
 
 
 def fresh_pieces() -> list[Piece]:
     """The fresh split: music from corpora that neither the network's training (bench/rhythm_train.py) nor
     the dev/test tuning ever touched — O'Neill's 1850 tune book and the Essen folk songs, arranged for the
     band, and three songs with their own parts. It was scored only after the tracker's constants were
-    chosen on dev; it is the set's closest stand-in for "music the project has never seen"."""
+    chosen on dev and test; it is the set's closest stand-in for "music the project has never seen"."""
     out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in FRESH_SONGS]
-    tunes = [t for book in FRESH_TUNE_BOOKS for t in _one_meter_tunes(book)]
-    rng = random.Random(20261218)
-    for meter, count in FRESH_METERS.items():
-        matches = [src for src, m in tunes if m == meter]
-        for i, src in enumerate(rng.sample(matches, min(count, len(matches)))):
-            name = src.replace("/", "-").replace(".abc#", "-")
-            out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
+    for src, arrange in FRESH_TUNES:
+        out.append(Piece(src.replace("/", "-").replace(".abc#", "-"), src, arrange))
     return out
 
 
