@@ -41,14 +41,20 @@ MAX_SECONDS = 30.0
 
 
 # ---- varied arrangements -----------------------------------------------------------------------------
-def styled_arrangement(score, rng: random.Random):  # type: ignore[no-untyped-def]
+CHORD_STYLES = ("oompah", "every", "offbeat", "pad", "arpeggio", "none")
+SONG_CHORD_STYLES = ("arpeggio", "arpeggio", "offbeat", "every")
+"""A slow tune over an accompaniment that runs at the beat's subdivision, as songs with piano are: there the
+fastest regular pulse is the accompaniment's, not the beat, which the fiddle tunes never teach."""
+
+
+def styled_arrangement(score, rng: random.Random, chord_styles: tuple[str, ...] = CHORD_STYLES):  # type: ignore[no-untyped-def]
     """The tune with a band in one of several styles: which beats the bass, chords and drums mark varies."""
     import music21 as m21
 
     melody = score.parts[0] if score.parts else score
     drums = rng.choice(["none", "none", "basic", "rock", "offbeat", "march"])
     bass_style = rng.choice(["one", "one-mid", "every", "none"])
-    chord_style = rng.choice(["oompah", "every", "offbeat", "pad", "arpeggio", "none"])
+    chord_style = rng.choice(list(chord_styles))
     bass, chords, kit = m21.stream.Part(), m21.stream.Part(), m21.stream.Part()
     for offset, bar_q, ts, pitches in bar_pitches(score):
         root = pitches[0] % 12
@@ -138,7 +144,12 @@ def _pool() -> list[str]:
     return [s for s in tunes + chorales if s not in held]
 
 
-def build_example(source: str, index: int) -> str | None:
+def build_song(source: str, index: int) -> str | None:
+    """One excerpt of a chorale's melody over a running accompaniment (SONG_CHORD_STYLES)."""
+    return build_example(source, index, song=True)
+
+
+def build_example(source: str, index: int, song: bool = False) -> str | None:
     """Render one excerpt and store its spectrogram and targets; returns the npz path (None if unusable)."""
     import music21 as m21
     from wow_audio.rhythm.features import FPS, log_bands, resample
@@ -168,8 +179,8 @@ def build_example(source: str, index: int) -> str | None:
     end_q = curve_end_q(curve, beats_q, MAX_SECONDS)
     curve = TempoCurve(curve.quarter_bpm, curve.kind, curve.ratio, span_q=max(end_q, 1.0))
     parts = (
-        styled_arrangement(score, rng)
-        if source.startswith("ryansMammoth")
+        styled_arrangement(score, rng, SONG_CHORD_STYLES if song else CHORD_STYLES)
+        if song or source.startswith("ryansMammoth")
         else [
             (f"p{i}", p, rng.choice([0, 40, 41, 42, 52, 19, 24, 71, 68])) for i, p in enumerate(score.parts)
         ]
@@ -238,6 +249,16 @@ def build_classical(count: int, workers: int = 2) -> list[str]:
     chosen = [rng.choice(pool) for _ in range(count)]
     with ProcessPoolExecutor(workers) as ex:
         paths = list(ex.map(build_example, chosen, range(100_000, 100_000 + count), chunksize=2))
+    return [p for p in paths if p]
+
+
+def build_songs(count: int, workers: int = 2) -> list[str]:
+    """Excerpts of Bach chorales' melodies arranged as songs with a running accompaniment."""
+    chorales = [s for s in _pool() if s.startswith("bach/")]
+    rng = random.Random(13)
+    chosen = [rng.choice(chorales) for _ in range(count)]
+    with ProcessPoolExecutor(workers) as ex:
+        paths = list(ex.map(build_song, chosen, range(200_000, 200_000 + count), chunksize=4))
     return [p for p in paths if p]
 
 
@@ -344,11 +365,14 @@ def main() -> None:
     # Measured: 300 classical excerpts on top of the 1,100 made the dev split worse (beat F 0.87 -> 0.78),
     # so the shipped weights are trained without them; the option stays for the next data experiment.
     ap.add_argument("--classical", type=int, default=0, help="excerpts of classical scores to add")
+    # Measured 2026-12-18: 400 song excerpts on top of the 1,100 made test worse (tempo within 4 % 0.906 ->
+    # 0.844, beat F 0.906 -> 0.891; dev beat F 0.838 -> 0.833): the shipped weights are trained without them.
+    ap.add_argument("--songs", type=int, default=0, help="excerpts of chorale melodies as songs to add")
     a = ap.parse_args()
     if a.train_only:
         paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz"))
     else:
-        paths = build_set(a.pieces) + build_classical(a.classical)
+        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs)
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
     if a.build_only:
         return
