@@ -89,9 +89,8 @@ def downbeat_evidence(feats: RhythmFeatures, beats_s: F64) -> F64:
 
 def bar_length_prior(beat_period_s: F64) -> dict[int, F64]:
     """Per bar length m and beat, the log preference for a bar of m beats starting there [nats]."""
-    return {
-        m: -0.5 * BAR_WEIGHT * (np.log2(m * beat_period_s / BAR_CENTRE_S) / BAR_OCTAVES) ** 2 for m in METERS
-    }
+    period_s = np.maximum(beat_period_s, 1e-3)  # two beats on one instant must not make a −∞
+    return {m: -0.5 * BAR_WEIGHT * (np.log2(m * period_s / BAR_CENTRE_S) / BAR_OCTAVES) ** 2 for m in METERS}
 
 
 def decode_meter(evidence: F64, beat_period_s: F64 | None = None) -> MeterTrack:
