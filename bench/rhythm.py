@@ -1,11 +1,11 @@
 """Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
 
-`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|all] [--only NAME]`) renders
-the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure (70 ms),
-CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed beat offset on matched beats, and the
-analysis time. Scores follow mir_eval's conventions (the first 5 s are trimmed from beats and downbeats);
-tempo within 4 % compares the median local tempo over time (see `_tempo_ok`), meter the most common bar
-length.
+`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|all] [--only NAME]`)
+renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure
+(70 ms), CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed beat offset on matched beats,
+and the analysis time. Scores follow mir_eval's conventions (the first 5 s are trimmed from beats and
+downbeats); tempo within 4 % compares the median local tempo over time (see `_tempo_ok`), meter the bar
+length that holds the most beats (`Track.main_beats_per_bar`).
 """
 
 from __future__ import annotations

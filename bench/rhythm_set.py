@@ -13,6 +13,10 @@ Truth comes from the score, not from the audio: a beat is each beat of the measu
 measure (a pickup bar has beats but no downbeat). Show time is the score's quarter offset mapped through the
 tempo curve the piece is rendered at: steady, ramped (accelerando / ritardando) or stepped.
 
+Splits: `dev` (tuned on), `test` (printed beside dev in the last sweep, so no longer unseen) and `fresh`
+(`fresh_pieces`: O'Neill's 1850 tunes, the Essen folk songs and three songs, corpora that neither the
+network's training nor any tuning touched; scored only after the constants were fixed).
+
 Debian's planetblupi and openttd-openmsx music is kept out of this set on purpose: it is the independent
 evaluation.
 """

@@ -28,6 +28,7 @@ from bench.rhythm_set import (
     _repeat,
     bar_pitches,
     curve_end_q,
+    fresh_pieces,
     pieces,
     rebar,
     render,
@@ -137,7 +138,7 @@ def _drums(kit, style: str, k: int, n_beats: int, at: float, sub: int, tick: flo
 def _pool() -> list[str]:
     from music21 import corpus
 
-    held = {p.source for p in pieces()}
+    held = {p.source for p in pieces() + fresh_pieces()}
     root = Path(corpus.__file__).parent
     tunes = sorted(f"ryansMammoth/{p.name}" for p in (root / "ryansMammoth").glob("*.abc"))
     chorales = sorted(f"bach/{p.name}" for p in (root / "bach").glob("bwv*.mxl"))
@@ -230,7 +231,7 @@ def _classical_pool() -> list[str]:
     """Scores with their own parts (quartets, piano, songs, madrigals), none of the evaluation set's."""
     from music21 import corpus
 
-    held = {p.source for p in pieces()}
+    held = {p.source for p in pieces() + fresh_pieces()}
     root = Path(corpus.__file__).parent
     found = []
     for d in CLASSICAL_DIRS:
