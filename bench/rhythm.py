@@ -195,8 +195,6 @@ def table(rows: dict[str, list[dict[str, float]]]) -> None:
         "abs_off_ms",
         "elapsed_s",
     ]
-    hidden = {"est_bpm", "est_meter"}
-    del hidden
     print(f"{'backend':10s} " + " ".join(f"{k:>9s}" for k in keys) + "   tracks")
     for name, scores in rows.items():
         means = [
