@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import subprocess
 import sys
 import time
+from collections.abc import Awaitable, Callable
 from pathlib import Path
 
 import pytest
@@ -204,3 +206,52 @@ def test_last_will_marks_a_vanished_client_offline(
     assert retained.retain
     late.close()
     assert PASSWORD
+
+
+async def _stuck_in_handler(
+    mqtt_url: str, unique: str, handler: Callable[[str, Telemetry], Awaitable[None]], entered: asyncio.Event
+) -> MqttClient:
+    vid = f"v{unique}"
+    client = await _client(mqtt_url, "stubborn")
+    client.route(topics.telemetry(vid), Telemetry, handler)
+    await asyncio.sleep(0.2)
+    client.publish(topics.telemetry(vid), examples.telemetry().model_copy(update={"vessel_id": vid}))
+    await asyncio.wait_for(entered.wait(), 5)
+    return client
+
+
+async def test_stop_ends_a_dispatcher_whose_handler_swallowed_the_cancel(mqtt_url: str, unique: str) -> None:
+    entered = asyncio.Event()
+
+    async def absorbs_one_cancel(_topic: str, _msg: Telemetry) -> None:
+        entered.set()
+        # As a client library caught mid-request may: the cancel is absorbed and the handler returns.
+        with contextlib.suppress(asyncio.CancelledError):
+            await asyncio.sleep(3600)
+
+    client = await _stuck_in_handler(mqtt_url, unique, absorbs_one_cancel, entered)
+    t0 = time.monotonic()
+    await asyncio.wait_for(client.stop(step_s=2.0), 10)
+    assert time.monotonic() - t0 < 2.0
+    assert client._dispatcher is not None and client._dispatcher.done()
+
+
+async def test_stop_is_bounded_by_a_handler_that_never_ends(
+    mqtt_url: str, unique: str, caplog: pytest.LogCaptureFixture
+) -> None:
+    entered, release = asyncio.Event(), asyncio.Event()
+
+    async def refuses_every_cancel(_topic: str, _msg: Telemetry) -> None:
+        entered.set()
+        while not release.is_set():
+            with contextlib.suppress(asyncio.CancelledError):
+                await asyncio.sleep(0.05)
+
+    client = await _stuck_in_handler(mqtt_url, unique, refuses_every_cancel, entered)
+    t0 = time.monotonic()
+    await asyncio.wait_for(client.stop(step_s=1.0), 10)
+    assert 0.9 < time.monotonic() - t0 < 3.0
+    assert "mqtt dispatcher did not end" in caplog.text
+    release.set()  # let the left-behind task finish before the loop closes
+    assert client._dispatcher is not None
+    await asyncio.wait({client._dispatcher}, timeout=2)

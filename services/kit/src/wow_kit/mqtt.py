@@ -12,6 +12,7 @@ import asyncio
 import contextlib
 import logging
 import socket
+import threading
 import time
 from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
@@ -31,6 +32,9 @@ from wow_kit.mqtt_bulk import BatchRoute, BulkSubscriber, Parsed, log_malformed
 
 log = logging.getLogger(__name__)
 M = TypeVar("M", bound=BaseModel)
+STOP_STEP_S = 5.0
+"""Longest wait for each step of stop() [s]: a wedged socket or a handler that swallows its cancellation
+must not hold a service's shutdown; the step that overran is logged and left behind."""
 
 
 class MqttError(Exception):
@@ -132,6 +136,7 @@ class MqttClient:
         self._queue: asyncio.Queue[Received] = asyncio.Queue(maxsize=queue_size)
         self._loop: asyncio.AbstractEventLoop | None = None
         self._dispatcher: asyncio.Task[None] | None = None
+        self._stopping = False
         self._connected = asyncio.Event()
         self._keepalive = keepalive_s
         self._client = paho.Client(CallbackAPIVersion.VERSION2, client_id=client_id, protocol=paho.MQTTv5)
@@ -165,14 +170,15 @@ class MqttClient:
                 f"({self.stats.last_error or 'no answer'})"
             ) from exc
 
-    async def stop(self) -> None:
+    async def stop(self, step_s: float = STOP_STEP_S) -> None:
+        """Disconnect, end the network thread and the dispatcher. Each step waits at most step_s."""
+        self._stopping = True
         self._client.disconnect()
-        await asyncio.to_thread(self._client.loop_stop)
+        await _bounded("mqtt network thread", _in_daemon_thread(self._client.loop_stop), step_s)
         if self._bulk is not None:
-            await self._bulk.stop()
+            await _bounded("bulk subscriber", self._bulk.stop(), step_s)
         if self._dispatcher is not None:
-            self._dispatcher.cancel()
-            await asyncio.gather(self._dispatcher, return_exceptions=True)
+            await _cancel(self._dispatcher, "mqtt dispatcher", step_s)
         self._connected.clear()
 
     @property
@@ -320,7 +326,8 @@ class MqttClient:
 
     # ---- dispatch ----------------------------------------------------------------------------------
     async def _dispatch_forever(self) -> None:
-        while True:
+        # The flag as well as the cancel: a handler deep in a client library may absorb the cancellation.
+        while not self._stopping:
             item = await self._queue.get()
             await self.dispatch(item)
 
@@ -352,6 +359,48 @@ class MqttClient:
 
     def _malformed(self, route: Route[Any], item: Received, why: str) -> None:
         self.count_malformed(route.name, item.topic, why)
+
+
+async def _in_daemon_thread(fn: Callable[[], object]) -> None:
+    """fn in a daemon thread of its own: not the loop's executor, which a shutting-down loop joins, so a
+    call that never returns cannot hold the process either."""
+    loop = asyncio.get_running_loop()
+    done: asyncio.Future[None] = loop.create_future()
+
+    def finish() -> None:
+        if not done.done():  # wait_for gave up and cancelled it
+            done.set_result(None)
+
+    def run() -> None:
+        try:
+            fn()
+        finally:
+            with contextlib.suppress(RuntimeError):  # the loop closed first: nobody is waiting
+                loop.call_soon_threadsafe(finish)
+
+    threading.Thread(target=run, name="mqtt-stop", daemon=True).start()
+    await done
+
+
+async def _bounded(what: str, step: Awaitable[None], timeout_s: float) -> None:
+    try:
+        await asyncio.wait_for(step, timeout_s)
+    except TimeoutError:
+        log.error("mqtt stop: %s did not finish in %.1f s; left behind", what, timeout_s)
+
+
+async def _cancel(task: asyncio.Task[None], what: str, timeout_s: float) -> None:
+    """Cancel until the task ends (a swallowed cancellation is repeated), for at most timeout_s."""
+    deadline = time.monotonic() + timeout_s
+    while not task.done():
+        left = deadline - time.monotonic()
+        if left <= 0:
+            log.error("mqtt stop: %s did not end in %.1f s; left behind", what, timeout_s)
+            return
+        task.cancel()
+        await asyncio.wait({task}, timeout=min(left, 0.5))
+    with contextlib.suppress(asyncio.CancelledError, Exception):
+        task.result()
 
 
 __all__ = [
