@@ -52,30 +52,47 @@ def _hashed(pos_m: F64, radius_m: float) -> tuple[I64, I64, I64]:
     cell = np.floor(pos_m / radius_m).astype(np.int64)
     cell -= cell.reshape(-1, 2).min(axis=0)
     span = int(cell.max()) + 3
-    vessel = np.repeat(np.arange(n, dtype=np.int64), k)
     sample = np.tile(np.arange(k, dtype=np.int64), n)
-    cx, cy = cell[..., 0].ravel(), cell[..., 1].ravel()
-    key = (sample * span + cx) * span + cy
+    key = (sample * span + cell[..., 0].ravel()) * span + cell[..., 1].ravel()
     order = np.argsort(key, kind="stable")
-    sorted_key = key[order]
-    out_i, out_j, out_k = [], [], []
+    # Occupied cells once each, with where their points start in `order` and how many there are: the
+    # neighbour lookups then search the cells, not every point, and the needles come already sorted.
+    cells, first, count = np.unique(key[order], return_index=True, return_counts=True)
+    flat = pos_m.reshape(-1, 2)[order]
+    x, y = np.ascontiguousarray(flat[:, 0]), np.ascontiguousarray(flat[:, 1])
+    r2 = radius_m * radius_m
+    out_a, out_b = [], []
     for dx, dy in _OFFSETS:
-        probe = (sample * span + cx + dx) * span + cy + dy
-        lo = np.searchsorted(sorted_key, probe, side="left")
-        hi = np.searchsorted(sorted_key, probe, side="right")
-        counts = hi - lo
-        src = np.repeat(np.arange(len(key)), counts)
-        offs = np.arange(counts.sum()) - np.repeat(np.cumsum(counts) - counts, counts)
-        dst = order[np.repeat(lo, counts) + offs]
-        a, b = vessel[src], vessel[dst]
-        keep = a < b if (dx, dy) == (0, 0) else a != b
-        out_i.append(np.minimum(a, b)[keep])
-        out_j.append(np.maximum(a, b)[keep])
-        out_k.append(sample[src][keep])
-    i, j, kk = (np.concatenate(x) for x in (out_i, out_j, out_k))
-    d = pos_m[i, kk] - pos_m[j, kk]
-    near = np.einsum("pc,pc->p", d, d) <= radius_m * radius_m
-    return i[near], j[near], kk[near]
+        src, dst = _neighbour_cells(cells, dx * span + dy)
+        a, b = _cell_products(first[src], count[src], first[dst], count[dst])
+        if (dx, dy) == (0, 0):  # within a cell, each pair once and no point with itself
+            a, b = a[a < b], b[a < b]
+        # The distance first: two thirds of the candidates from 3 × 3 cells are outside the circle.
+        ddx, ddy = x[a] - x[b], y[a] - y[b]
+        near = ddx * ddx + ddy * ddy <= r2
+        out_a.append(a[near])
+        out_b.append(b[near])
+    a, b = order[np.concatenate(out_a)], order[np.concatenate(out_b)]
+    va, vb = a // k, b // k
+    return np.minimum(va, vb), np.maximum(va, vb), a % k
+
+
+def _neighbour_cells(cells: I64, shift: int) -> tuple[I64, I64]:
+    """Indices (into the sorted, unique `cells`) of each occupied cell and of its occupied neighbour
+    at key + shift."""
+    idx = np.minimum(np.searchsorted(cells, cells + shift), len(cells) - 1)
+    src = np.nonzero(cells[idx] == cells + shift)[0]
+    return src, idx[src]
+
+
+def _cell_products(first_a: I64, count_a: I64, first_b: I64, count_b: I64) -> tuple[I64, I64]:
+    """Every point of cell a against every point of cell b, per cell pair: positions into the sorted
+    points."""
+    per = count_a * count_b
+    pair = np.repeat(np.arange(len(per)), per)
+    within = np.arange(int(per.sum())) - np.repeat(np.cumsum(per) - per, per)
+    width = count_b[pair]
+    return first_a[pair] + within // width, first_b[pair] + within % width
 
 
 def segment_closest(d0: F64, d1: F64) -> tuple[F64, F64]:
