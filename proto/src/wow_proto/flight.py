@@ -235,15 +235,21 @@ class Curves:
         h = self.dt_s / substeps
         m0, c, d = self._cd()
         dt = self.dt_s
-        ff = f[None, None, :, None]
-        vel = (m0[:, :, None] + 2 * c[:, :, None] * ff + 3 * d[:, :, None] * ff**2) / dt
-        acc = (2 * c[:, :, None] + 6 * d[:, :, None] * ff) / dt**2
-        speed = _norm(vel)
+        # East and north apart, each (N, K, S): the hypot and products then run on contiguous arrays.
+        vx, vy = (
+            (m0[..., i, None] + 2 * c[..., i, None] * f + 3 * d[..., i, None] * f * f) / dt for i in (0, 1)
+        )
+        ax, ay = ((2 * c[..., i, None] + 6 * d[..., i, None] * f) / dt**2 for i in (0, 1))
         c_l, c_q = vessel.linear_damping_nspm, vessel.quadratic_damping_ns2pm2
-        force = vessel.effective_mass_kg * acc + (c_l + c_q * speed)[..., None] * vel
-        need = _norm(force)
-        body = np.arctan2(force[..., 1], force[..., 0]) - self._heading_at(f)
-        cap = vessel.force_capacity_n(body)
+        drag = c_l + c_q * np.hypot(vx, vy)
+        fx, fy = vessel.effective_mass_kg * ax + drag * vx, vessel.effective_mass_kg * ay + drag * vy
+        need = np.hypot(fx, fy)
+        # The force's direction in the body frame, as a unit vector (zero where no force is needed).
+        psi = self._heading_at(f)
+        cos_psi, sin_psi = np.cos(psi), np.sin(psi)
+        forward = _safe_ratio(fx * cos_psi + fy * sin_psi, need)
+        left = _safe_ratio(fy * cos_psi - fx * sin_psi, need)
+        cap = vessel.force_capacity_along_n(forward, left)
         # |dF/dt| ≤ m·|jerk| + (c_l + 2·c_q·|v|)·|a| on the interval (jerk is constant on it) [N/s]
         jerk = (_norm(6 * d) / dt**3)[..., None]
         a_max, v_max = self.accel_max_mps2()[..., None], self.speed_max_mps()[..., None]
@@ -452,6 +458,11 @@ def _quadratic_norm_max(a: F64, b: F64, c: F64, tol: float) -> F64:
 def _capacity_floor(vessel: VesselConstants) -> float:
     """The X-drive's force in its weakest direction [N] (a fine sweep of body angles)."""
     return float(vessel.force_capacity_n(np.linspace(0.0, 2 * math.pi, 1441)).min())
+
+
+def _safe_ratio(num: F64, den: F64) -> F64:
+    """num / den, 0 where den is 0 (divided, not multiplied by 1/den, which overflows for subnormals)."""
+    return np.asarray(np.divide(num, den, out=np.zeros_like(num), where=den > 0), dtype=np.float64)
 
 
 def _dot(u: F64, v: F64) -> F64:

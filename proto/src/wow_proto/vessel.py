@@ -52,14 +52,24 @@ class VesselConstants(WowModel):
         return min(axis, diagonal)
 
     def force_capacity_n(self, body_angle_rad: float | npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
-        """Largest pure-translation force the X-drive makes in a body-frame direction [N].
+        """Largest pure-translation force the X-drive makes in a body-frame direction [N]."""
+        phi = np.asarray(body_angle_rad, dtype=np.float64)
+        return self.force_capacity_along_n(np.cos(phi), np.sin(phi))
+
+    def force_capacity_along_n(
+        self, forward: npt.NDArray[np.float64], left: npt.NDArray[np.float64]
+    ) -> npt.NDArray[np.float64]:
+        """force_capacity_n for a body-frame unit direction (forward, left) [N]; zero for a zero vector.
 
         Each thruster pushes either way along its axis; the best sign pattern gives T·Σ|cos(φ − αᵢ)| over the
-        four thrusters (two on each diagonal), with no net yaw moment by symmetry.
+        four thrusters (two on each diagonal), with no net yaw moment by symmetry. With cos(φ ∓ a) =
+        u·cos a ± v·sin a and |p + q| + |p − q| = 2·max(|p|, |q|), that is 4T·max(|u·cos a|, |v·sin a|): no
+        trigonometry per sample.
         """
         a = self.thruster_angle_rad
-        phi = np.asarray(body_angle_rad, dtype=np.float64)
-        return 2.0 * self.thruster_max_n * (np.abs(np.cos(phi - a)) + np.abs(np.cos(phi + a)))
+        along = np.abs(np.asarray(forward, dtype=np.float64) * math.cos(a))
+        across = np.abs(np.asarray(left, dtype=np.float64) * math.sin(a))
+        return np.asarray(4.0 * self.thruster_max_n * np.maximum(along, across), dtype=np.float64)
 
     def speed_every_heading_mps(self) -> float:
         """Fastest steady speed the hull holds in every heading: drag c_l·v + c_q·v² equals the X-drive's
