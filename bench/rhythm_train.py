@@ -273,7 +273,8 @@ def build_set(count: int, workers: int = 2) -> list[str]:
 
 
 # ---- training (torch, offline) --------------------------------------------------------------------------
-def train(paths: list[str], epochs: int, seed: int = 0) -> dict[str, np.ndarray]:
+def train(paths: list[str], epochs: int, seed: int = 0, crop_s: float = 15.0) -> dict[str, np.ndarray]:
+    """The network on the excerpts, each batch item a random crop_s-second window of one excerpt."""
     import importlib.util
 
     import torch
@@ -320,7 +321,7 @@ def train(paths: list[str], epochs: int, seed: int = 0) -> dict[str, np.ndarray]
     net = Net()
     opt = torch.optim.Adam(net.parameters(), lr=2e-3)
     sched = torch.optim.lr_scheduler.CosineAnnealingLR(opt, epochs)
-    crop = 1500
+    crop = int(crop_s * 100)  # frames at the features' 100 fps
     widen = torch.tensor([[[0.5, 1.0, 0.5]]])
     for epoch in range(epochs):
         order = torch.randperm(len(data))
@@ -329,9 +330,9 @@ def train(paths: list[str], epochs: int, seed: int = 0) -> dict[str, np.ndarray]
             xs, ys = [], []
             for i in order[start : start + 8].tolist():
                 spec, tgt = data[i]
-                if spec.shape[1] <= crop:
+                if spec.shape[1] < crop:
                     continue
-                s = int(torch.randint(0, spec.shape[1] - crop, (1,)))
+                s = int(torch.randint(0, spec.shape[1] - crop + 1, (1,)))
                 gain = float(torch.empty(1).uniform_(-0.3, 0.3))
                 xs.append(spec[:, s : s + crop] + gain)
                 ys.append(tgt[:, s : s + crop])
@@ -369,6 +370,8 @@ def main() -> None:
     # Measured 2026-12-18: 400 song excerpts on top of the 1,100 made test worse (tempo within 4 % 0.906 ->
     # 0.844, beat F 0.906 -> 0.891; dev beat F 0.838 -> 0.833): the shipped weights are trained without them.
     ap.add_argument("--songs", type=int, default=0, help="excerpts of chorale melodies as songs to add")
+    ap.add_argument("--crop-s", type=float, default=15.0, help="training window [s]")
+    ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     if a.train_only:
         paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz"))
@@ -377,10 +380,12 @@ def main() -> None:
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
     if a.build_only:
         return
-    weights = train(paths, a.epochs)
+    weights = train(paths, a.epochs, a.seed, a.crop_s)
     meta = {
         "pieces": len(paths),
         "epochs": a.epochs,
+        "crop_s": a.crop_s,
+        "seed": a.seed,
         "source": "music21 corpus: ryansMammoth, bach chorales, classical scores outside the evaluation set",
     }
     np.savez(a.out, meta=np.array(json.dumps(meta)), **weights)
