@@ -15,6 +15,7 @@ import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -203,6 +204,29 @@ def table(rows: dict[str, list[dict[str, float]]]) -> None:
         print(f"{name:10s} " + " ".join(f"{m:9.3f}" for m in means) + f"   {len(scores)}", flush=True)
 
 
+def use_weights(paths: list[Path]) -> None:
+    """Score other weights than the shipped ones (a training experiment): the default backend then runs on
+    the mean of these networks' activations (one path: that network alone)."""
+    from wow_audio.rhythm import model
+
+    sets = []
+    for path in paths:
+        with np.load(path) as z:
+            sets.append({k: z[k].astype(np.float32) for k in z.files if k != "meta"})
+    one = model.activations
+
+    def averaged(log_bands: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        outs = []
+        for w in sets:
+            model._weights = lambda w=w: w  # type: ignore[assignment]
+            outs.append(one(log_bands))
+        beat, down = (np.mean([o[i] for o in outs], axis=0).astype(np.float32) for i in (0, 1))
+        return beat, down
+
+    model.activations = averaged
+    print(f"weights: {', '.join(str(p) for p in paths)}", flush=True)
+
+
 def run(split: str = "all", only: list[str] | None = None, verbose: bool = False) -> None:
     """Every backend on the evaluation set; with split "all", one table each for dev, test and all tracks
     from the same runs."""
@@ -270,9 +294,14 @@ if __name__ == "__main__":
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")
+    p.add_argument("--weights", type=Path, action="append", help="score these weights (several: averaged)")
+    p.add_argument("--no-timing", action="store_true", help="the table only")
     a = p.parse_args()
+    if a.weights:
+        use_weights(a.weights)
     if a.timing:
         timing()
     else:
         run(a.split, a.only, a.verbose)
-        timing()
+        if not a.no_timing:
+            timing()

@@ -370,6 +370,11 @@ def main() -> None:
     # Measured 2026-12-18: 400 song excerpts on top of the 1,100 made test worse (tempo within 4 % 0.906 ->
     # 0.844, beat F 0.906 -> 0.891; dev beat F 0.838 -> 0.833): the shipped weights are trained without them.
     ap.add_argument("--songs", type=int, default=0, help="excerpts of chorale melodies as songs to add")
+    # Measured 2026-12-18 (dev / test, default backend): 30 s windows, so the network's long receptive field
+    # sees whole phrases in training, made both worse (beat F 0.838 -> 0.821 / 0.906 -> 0.888, tempo within
+    # 4 % on test 0.906 -> 0.844). A second seed alone gave 0.833 / 0.889, and the average of the two
+    # networks' activations 0.832 / 0.909 with dev's meter 0.875 -> 0.812: seed-to-seed spread is as large as
+    # these changes, and neither is shipped.
     ap.add_argument("--crop-s", type=float, default=15.0, help="training window [s]")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
