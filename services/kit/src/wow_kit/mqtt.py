@@ -155,6 +155,7 @@ class MqttClient:
     async def start(self) -> None:
         """Begin connecting in the background; reconnects forever until stop()."""
         self._loop = asyncio.get_running_loop()
+        self._stopping = False
         self._dispatcher = asyncio.create_task(self._dispatch_forever(), name="mqtt-dispatch")
         if self._bulk is not None:
             await self._bulk.start()
