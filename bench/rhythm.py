@@ -209,17 +209,12 @@ def use_weights(paths: list[Path]) -> None:
     the mean of these networks' activations (one path: that network alone)."""
     from wow_audio.rhythm import model
 
-    sets = []
-    for path in paths:
-        with np.load(path) as z:
-            sets.append({k: z[k].astype(np.float32) for k in z.files if k != "meta"})
+    sets = [model.load_weights(path) for path in paths]
     one = model.activations
 
-    def averaged(log_bands: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        outs = []
-        for w in sets:
-            model._weights = lambda w=w: w  # type: ignore[assignment]
-            outs.append(one(log_bands))
+    def averaged(log_bands: np.ndarray, weights: object = None) -> tuple[np.ndarray, np.ndarray]:
+        del weights  # the experiment's networks, whatever the caller names
+        outs = [one(log_bands, w) for w in sets]
         beat, down = (np.mean([o[i] for o in outs], axis=0).astype(np.float32) for i in (0, 1))
         return beat, down
 

@@ -28,12 +28,17 @@ class ModelMissingError(RuntimeError):
     """The network's weights are not installed with the package."""
 
 
+def load_weights(path: Path) -> dict[str, F32]:
+    """A weights file as bench/rhythm_train.py writes it (its "meta" entry left out)."""
+    with np.load(path) as z:
+        return {k: z[k].astype(np.float32) for k in z.files if k != "meta"}
+
+
 @functools.cache
 def _weights() -> dict[str, F32]:
     if not MODEL_PATH.exists():
         raise ModelMissingError(f"{MODEL_PATH} is missing; train it with `python -m bench.rhythm_train`")
-    with np.load(MODEL_PATH) as z:
-        return {k: z[k].astype(np.float32) for k in z.files if k != "meta"}
+    return load_weights(MODEL_PATH)
 
 
 def available() -> bool:
@@ -63,9 +68,9 @@ def _elu(x: F32) -> F32:
     return x
 
 
-def activations(log_bands: F32) -> tuple[F32, F32]:
-    """Beat and downbeat probabilities per frame [1; 0–1]."""
-    w = _weights()
+def activations(log_bands: F32, weights: dict[str, F32] | None = None) -> tuple[F32, F32]:
+    """Beat and downbeat probabilities per frame [1; 0–1], by the shipped weights unless others are given."""
+    w = _weights() if weights is None else weights
     h = _elu(_conv(log_bands.astype(np.float32), w["inp.weight"], w["inp.bias"]))
     for i, d in enumerate(DILATIONS):
         h += _elu(_conv(h, w[f"blocks.{i}.conv.weight"], w[f"blocks.{i}.conv.bias"], d))
