@@ -17,6 +17,7 @@ A device that stops answering never raises out of here: it becomes a fault the a
 from __future__ import annotations
 
 import logging
+import math
 import time
 from collections import deque
 from collections.abc import Callable
@@ -43,7 +44,10 @@ BATTERY_STALE_S = 5.0
 THRUST_WINDOW_S = 2.0
 """How long thrust must go undrawn before it is a fault [s]."""
 IDLE_WINDOW_S = 30.0
-"""The idle draw (Pi, LEDs, pump) is the least seen with the thrusters at rest over this long [s]."""
+"""The idle draw (Pi, receiver, LEDs) is the least seen at rest over this long; with no rest in that
+time, the last rest reading stands [s]."""
+REST_A = 0.5
+"""Below this expected thruster draw the thrusters are at rest [A]."""
 MIN_EXPECTED_A = 3.0
 """Below this expected draw (throughout the window) the current says nothing about the thrusters [A]."""
 DRAWN_FRACTION = 0.3
@@ -55,20 +59,27 @@ LATE_S = 0.05
 @dataclass
 class ThrustWatch:
     """Is the commanded thrust drawing current? The pack monitor is the only feedback an ESC on PWM gives.
-    Latches: an ESC that did not arm does not arm later on its own."""
+    Latches: an ESC that did not arm does not arm later on its own.
+
+    The thrusters' draw is the pack's current above the idle draw. The idle draw is read only at rest:
+    thrusters and jet pump both off, on this reading and on the one before (the monitor's 10 Hz reading
+    lags a command by up to one period). A reading taken while the pump ran would lift the idle draw by the
+    pump's amperes and make healthy thrust after it look undrawn; during a show such readings can be the
+    only ones for minutes, since boats stop to jet. While the pump runs, its draw counts as thrust drawn, so
+    an ESC that dies then is caught once the pump stops."""
 
     max_thrust_n: float
     amps_at_max: float
     _idle: deque[tuple[float, float]] = field(default_factory=deque)
     _window: deque[tuple[float, float, float]] = field(default_factory=deque)
+    _was_at_rest: bool = False
     fault: bool = False
 
-    def update(self, t_s: float, thrust_n: np.ndarray, amps: float) -> bool:
+    def update(self, t_s: float, thrust_n: np.ndarray, amps: float, pumping: bool = False) -> bool:
+        """One pack reading [A] at t_s [s; monotonic], with the thrusts the ESCs were last told [N] and
+        whether the jet pump was told to run."""
         expected = expected_current_a(thrust_n, self.max_thrust_n, self.amps_at_max)
-        if expected < 0.5:
-            self._idle.append((t_s, amps))
-        while self._idle and self._idle[0][0] < t_s - IDLE_WINDOW_S:
-            self._idle.popleft()
+        self._idle_reading(t_s, amps, at_rest=expected < REST_A and not pumping)
         self._window.append((t_s, expected, amps))
         while self._window and self._window[0][0] < t_s - THRUST_WINDOW_S:
             self._window.popleft()
@@ -76,12 +87,23 @@ class ThrustWatch:
             # Only a window of thrust throughout: at the edges of a push the 10 Hz reading lags the command.
             least = min(w[1] for w in self._window)
             want = float(np.mean([w[1] for w in self._window]))
-            drawn = float(np.mean([w[2] for w in self._window])) - min(a for _, a in self._idle)
+            drawn = float(np.mean([w[2] for w in self._window])) - self.idle_a()
             if least >= MIN_EXPECTED_A and drawn < DRAWN_FRACTION * want:
                 if not self.fault:
                     log.error("thrusters: %.1f A expected, %.1f A drawn: an ESC is not driving", want, drawn)
                 self.fault = True
         return self.fault
+
+    def _idle_reading(self, t_s: float, amps: float, at_rest: bool) -> None:
+        if at_rest and self._was_at_rest:
+            self._idle.append((t_s, amps))
+        self._was_at_rest = at_rest
+        while len(self._idle) > 1 and self._idle[0][0] < t_s - IDLE_WINDOW_S:
+            self._idle.popleft()
+
+    def idle_a(self) -> float:
+        """The idle draw now [A] (NaN before any reading at rest)."""
+        return min((a for _, a in self._idle), default=math.nan)
 
 
 class PiBoat:
@@ -186,7 +208,8 @@ class PiBoat:
         self.dev.battery.read(TICK_S * BATTERY_EVERY)
         if self.dev.battery.healthy:
             self._battery_ok = now
-            self.watch.update(now, self._last_thrust, self.dev.battery.amps)
+            pumping = self._jet is not None and self._jet[0] and self._jet[1] > 0.0
+            self.watch.update(now, self._last_thrust, self.dev.battery.amps, pumping)
 
     # ---- backend -----------------------------------------------------------------------------------
     def _gps_at(self, mono: float) -> GpsSeconds:
