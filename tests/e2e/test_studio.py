@@ -145,6 +145,37 @@ def test_1_create_a_project_upload_audio_and_draw_the_area(page: Page, tmp_path_
     assert stored["audio"]["audio_id"] == doc(page)["audio"]["audio_id"]
 
 
+BAR_REACH_JS = """() => {
+  const bar = document.querySelector('header.bar').getBoundingClientRect();
+  const out = [];
+  for (const el of document.querySelectorAll('header.bar button, header.bar select')) {
+    const r = el.getBoundingClientRect();
+    const hit = document.elementFromPoint(r.left + r.width / 2, r.top + r.height / 2);
+    const onScreen = r.width > 0 && r.left >= 0 && r.right <= window.innerWidth && r.bottom <= bar.bottom;
+    if (!onScreen || !(hit === el || el.contains(hit))) out.push(el.dataset.testid || el.textContent);
+  }
+  return {unreachable: out, barBottom: bar.bottom};
+}"""
+
+
+@pytest.mark.parametrize("width", [1400, 1024])
+def test_1b_every_control_of_the_bar_is_in_reach_on_a_laptop_screen(page: Page, width: int) -> None:
+    """Nothing is clipped off the right edge or hidden under a panel: at 1400 px the bar used to cut off
+    Validate, Live and the exports. A panel opened from the bar opens below it, however many rows it has."""
+    page.set_viewport_size({"width": width, "height": 900})
+    try:
+        page.wait_for_timeout(300)
+        reach = js(page, BAR_REACH_JS)
+        assert reach["unreachable"] == [], reach
+        page.get_by_test_id("step-audio").click()
+        panel = page.get_by_test_id("audio-step").bounding_box()
+        assert panel is not None and panel["y"] >= reach["barBottom"]
+        assert js(page, BAR_REACH_JS)["unreachable"] == []
+        page.get_by_test_id("audio-step-close").click()
+    finally:
+        page.set_viewport_size({"width": 1400, "height": 900})
+
+
 def test_2_double_click_adds_a_motion_clip_then_drag_and_resize(page: Page) -> None:
     beats = js(page, "window.__wow.studio.beatTimes()")
     beat = min(beats, key=lambda b: abs(b - 3.5))

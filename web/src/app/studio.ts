@@ -139,41 +139,54 @@ export class Studio {
       b.onclick = onClick;
       return b;
     };
+    // Groups wrap as a whole onto a second row on a narrow screen: every control stays in reach.
+    const group = (...children: HTMLElement[]): HTMLElement => h("div", { class: "group" }, ...children);
     const bar = h(
       "header",
       { class: "bar" },
-      btn("◀ Projects", "home", () => void this.saver.flush().then(this.onHome)),
-      h("strong", { class: "name", "data-testid": "project-name", text: this.history.state.name }),
-      btn("Audio", "step-audio", () => this.openAudio()),
-      btn("Fleet", "step-fleet", () => this.openFleet()),
-      h("span", { class: "sep" }),
-      btn("▶", "play", () => this.transport.toggle(), "Play / stop (Space)"),
-      h("span", { class: "clock", "data-testid": "clock", text: "0:00.00" }),
-      h("span", { class: "clock bars", "data-testid": "bars-beats", title: "bar.beat.sixteenth", text: "—" }),
-      h("span", { class: "tempo", "data-testid": "tempo", title: "tempo and meter at the playhead", text: "" }),
-      btn("Loop", "loop", () => this.toggleLoop(), "Loop the selection (L)"),
-      btn("Marker", "marker", () => this.addMarker(), "Marker at the playhead (M)"),
-      h("span", { class: "sep" }),
-      btn("Fit", "zoom-fit", () => this.timeline.zoomToFit(), "Zoom to fit (F)"),
-      btn("−", "zoom-out", () => this.timeline.zoomAtPlayhead(1 / 1.5), "Zoom out about the playhead (−)"),
-      btn("+", "zoom-in", () => this.timeline.zoomAtPlayhead(1.5), "Zoom in about the playhead (+)"),
-      btn("Snap", "snap-toggle", () => this.toggleSnap(), "Snapping on/off (S); hold Alt to bypass once"),
-      this.gridSelect(),
-      btn("Bands", "bands", () => this.timeline.toggleBands(), "Band energy lanes"),
-      btn("Grid", "grid-toggle", () => this.toggleGrid(), "Correct the beat grid (G)"),
-      btn("Top view", "top-view", () => this.frameFleet(true), "From above, framing the formation"),
-      btn("3D view", "orbit-view", () => this.frameFleet(false), "At an angle, framing the formation"),
-      btn("Area", "area-view", () => this.viewport.frame(this.doc.fleet.area?.points ?? [], false), "Frame the whole show area"),
-      btn("Follow", "follow-toggle", () => this.toggleFollow(), "The camera follows the formation's centre"),
-      h("span", { class: "sep" }),
-      btn("↶", "undo", () => this.undo(), "Undo (Ctrl+Z)"),
-      btn("↷", "redo", () => this.redo(), "Redo (Ctrl+Shift+Z, Ctrl+Y)"),
-      btn("Validate", "validate", () => void this.validate()),
-      btn("Live", "live-toggle", () => this.toggleLive()),
-      btn("Export video", "export-video", () => void this.exportVideo(), "An MP4 preview with the music, for the client"),
-      this.exportSelect(),
-      h("span", { class: "save", "data-testid": "save-state", text: "saved" }),
-      h("span", { class: "status", "data-testid": "status" }),
+      group(
+        btn("◀ Projects", "home", () => void this.saver.flush().then(this.onHome)),
+        h("strong", { class: "name", "data-testid": "project-name", text: this.history.state.name }),
+        btn("Audio", "step-audio", () => this.openAudio()),
+        btn("Fleet", "step-fleet", () => this.openFleet()),
+      ),
+      group(
+        btn("▶", "play", () => this.transport.toggle(), "Play / stop (Space)"),
+        h("span", { class: "clock", "data-testid": "clock", text: "0:00.00" }),
+        h("span", { class: "clock bars", "data-testid": "bars-beats", title: "bar.beat.sixteenth", text: "—" }),
+        h("span", { class: "tempo", "data-testid": "tempo", title: "tempo and meter at the playhead", text: "" }),
+        btn("Loop", "loop", () => this.toggleLoop(), "Loop the selection (L)"),
+        btn("Marker", "marker", () => this.addMarker(), "Marker at the playhead (M)"),
+      ),
+      group(
+        btn("Fit", "zoom-fit", () => this.timeline.zoomToFit(), "Zoom to fit (F)"),
+        btn("−", "zoom-out", () => this.timeline.zoomAtPlayhead(1 / 1.5), "Zoom out about the playhead (−)"),
+        btn("+", "zoom-in", () => this.timeline.zoomAtPlayhead(1.5), "Zoom in about the playhead (+)"),
+        btn("Snap", "snap-toggle", () => this.toggleSnap(), "Snapping on/off (S); hold Alt to bypass once"),
+        this.gridSelect(),
+        btn("Bands", "bands", () => this.timeline.toggleBands(), "Band energy lanes"),
+        btn("Grid", "grid-toggle", () => this.toggleGrid(), "Correct the beat grid (G)"),
+      ),
+      group(
+        btn("Top view", "top-view", () => this.frameFleet(true), "From above, framing the formation"),
+        btn("3D view", "orbit-view", () => this.frameFleet(false), "At an angle, framing the formation"),
+        btn("Area", "area-view", () => this.viewport.frame(this.doc.fleet.area?.points ?? [], false), "Frame the whole show area"),
+        btn("Follow", "follow-toggle", () => this.toggleFollow(), "The camera follows the formation's centre"),
+      ),
+      group(
+        btn("↶", "undo", () => this.undo(), "Undo (Ctrl+Z)"),
+        btn("↷", "redo", () => this.redo(), "Redo (Ctrl+Shift+Z, Ctrl+Y)"),
+        btn("Validate", "validate", () => void this.validate()),
+        btn("Live", "live-toggle", () => this.toggleLive()),
+        btn("Export video", "export-video", () => void this.exportVideo(), "An MP4 preview with the music, for the client"),
+        this.exportSelect(),
+      ),
+      h(
+        "div",
+        { class: "group state" },
+        h("span", { class: "save", "data-testid": "save-state", text: "saved" }),
+        h("span", { class: "status", "data-testid": "status" }),
+      ),
     );
     const conflict = h("div", { class: "conflict", "data-testid": "conflict", hidden: true });
     const stage = h(
@@ -184,6 +197,8 @@ export class Studio {
     );
     const root = h("div", { class: "studio" }, bar, conflict, stage, h("div", { class: "timeline-host" }), h("div", { class: "modal-host" }));
     host.append(root);
+    // Floating panels open below the bar, however many rows it wraps to.
+    new ResizeObserver(() => root.style.setProperty("--bar-h", `${bar.offsetHeight}px`)).observe(bar);
     return root;
   }
 
