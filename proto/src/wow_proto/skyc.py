@@ -247,6 +247,12 @@ def _varuint(n: int) -> bytes:
             return bytes(out)
 
 
+def colour_runs(rgb: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
+    """(starts, ends) of the runs of one colour in an (n, 3) track: run k is samples [starts[k], ends[k])."""
+    change = np.flatnonzero(np.any(rgb[1:] != rgb[:-1], axis=1)) + 1
+    return np.concatenate([[0], change]).astype(np.intp), np.concatenate([change, [len(rgb)]]).astype(np.intp)
+
+
 def encode_lights(times_s: F64, rgb: npt.NDArray[np.uint8]) -> bytes:
     """Bytecode for a sample-and-hold colour track: colour ``rgb[k]`` from ``times_s[k]`` until the next
     sample (the last held for one sample period). Runs of one colour become one SET_COLOR; boundaries are
@@ -254,9 +260,7 @@ def encode_lights(times_s: F64, rgb: npt.NDArray[np.uint8]) -> bytes:
     if len(times_s) == 0:
         return bytes([END])
     period = float(times_s[1] - times_s[0]) if len(times_s) > 1 else FRAME_S
-    change = np.flatnonzero(np.any(rgb[1:] != rgb[:-1], axis=1)) + 1
-    starts = np.concatenate([[0], change])
-    ends = np.concatenate([change, [len(times_s)]])
+    starts, ends = colour_runs(rgb)
     out = bytearray()
     if times_s[0] > 0:
         out += bytes([SLEEP]) + _varuint(round(float(times_s[0]) / FRAME_S))

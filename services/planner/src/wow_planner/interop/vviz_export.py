@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 from wow_proto.show_sampler import Show
+from wow_proto.skyc import colour_runs
 from wow_proto.vviz import (
     AgentDescription,
     ColorStep,
@@ -119,9 +120,7 @@ def _steps(dx: F64, dz: F64, dh: F64, period_s: float) -> list[TraversalStep]:
 
 def _light(show: Show, vid: str, zone: ZoneChoice) -> LightPayload:
     rgb = light_colors(show.light_samples(vid), zone)
-    change = np.flatnonzero(np.any(rgb[1:] != rgb[:-1], axis=1)) + 1
-    starts = np.concatenate([[0], change])
-    ends = np.concatenate([change, [len(rgb)]])
+    starts, ends = colour_runs(rgb)
     actions = [
         ColorStep(
             r=int(rgb[a, 0]), g=int(rgb[a, 1]), b=int(rgb[a, 2]), frames=int(b - a) if b - a > 1 else None
