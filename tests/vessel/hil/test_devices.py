@@ -79,6 +79,21 @@ def test_an_esc_that_never_arms_draws_no_current_and_is_a_thrust_fault(bench_fac
     assert broken.device_faults() == {VesselFault.THRUST_FAULT}
 
 
+def test_thrust_after_a_jet_at_rest_is_not_a_fault(
+    bench_factory: MakeBench, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The backend tells the watch when the pump runs. A boat that jets while stopped draws the pump's
+    amperes at thruster rest; taken for the idle draw, they made the push after it look undrawn (the
+    idle window is shortened so that the jet outlasts the rest before it)."""
+    monkeypatch.setattr("wow_vessel.pi.boat.IDLE_WINDOW_S", 1.0)
+    boat = bench_factory().boat()
+    _fly(boat, 3.5)  # arming at neutral: the true rest
+    _fly(boat, 2.5, Actuation(np.zeros(4), DARK, True, 5.0))
+    _fly(boat, 3.0, Actuation(np.full(4, 4.0), DARK, False, 0.0))
+    assert boat.device_faults() == frozenset()
+    assert boat.watch.idle_a() < 2.0
+
+
 def test_the_gps_week_rolls_over_under_a_running_loop(bench_factory: MakeBench) -> None:
     import time
 

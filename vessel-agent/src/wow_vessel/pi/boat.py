@@ -130,6 +130,8 @@ class PiBoat:
         self._pwm_failed = False
         self._lights: np.ndarray | None = None
         self._jet: tuple[bool, float] | None = None
+        self._pump_duty = 0.0
+        """What the jet pump was last told [1; 0–1]."""
         self._last_thrust = np.zeros(4)
         self.overruns = 0
         self.failing: set[str] = set()
@@ -208,8 +210,7 @@ class PiBoat:
         self.dev.battery.read(TICK_S * BATTERY_EVERY)
         if self.dev.battery.healthy:
             self._battery_ok = now
-            pumping = self._jet is not None and self._jet[0] and self._jet[1] > 0.0
-            self.watch.update(now, self._last_thrust, self.dev.battery.amps, pumping)
+            self.watch.update(now, self._last_thrust, self.dev.battery.amps, self._pump_duty > 0.0)
 
     # ---- backend -----------------------------------------------------------------------------------
     def _gps_at(self, mono: float) -> GpsSeconds:
@@ -243,7 +244,7 @@ class PiBoat:
                 self._lights = out.lights_rgbi.copy()
             jet = (out.jet_on, out.jet_height_m)
             if jet != self._jet:
-                self.dev.jet.set(out.jet_on, out.jet_height_m)
+                self._pump_duty = self.dev.jet.set(out.jet_on, out.jet_height_m)
                 self.dev.valve.set(out.jet_on)
                 self._jet = jet
         except OSError as exc:
