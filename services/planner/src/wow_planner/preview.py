@@ -17,6 +17,7 @@ import numpy.typing as npt
 from wow_proto.ids import vessel_ids
 from wow_proto.planner import PreviewPacked, PreviewRequest, PreviewResponse, SampleRun, VesselPreview
 from wow_proto.show import PackedArray
+from wow_proto.show_sampler import lit_rgb
 
 from wow_planner.compile.compiler import JET_HZ, LIGHT_HZ, Rendered
 
@@ -54,8 +55,7 @@ def sample_window(req: PreviewRequest, r: Rendered) -> Window:
     ji = np.clip(np.round(t * JET_HZ).astype(int), 0, len(r.heights_m) - 1)
     heights, valve = r.seen_jets()
     lit = r.lights[li] if len(chosen) == n else r.lights[li][:, chosen]
-    # Integer rounding of colour × intensity / 255: a product of two bytes is never exactly half-way.
-    rgb = ((lit[..., :3].astype(np.uint16) * lit[..., 3:4] + 127) // 255).astype(np.uint8)
+    rgb = lit_rgb(lit)
     jet = np.where(valve[ji][:, chosen], heights[ji][:, chosen], 0.0)
     all_ids = vessel_ids(n)
     return Window(t, [all_ids[i] for i in chosen], pos, head.reshape(len(t), len(chosen)), rgb, jet)

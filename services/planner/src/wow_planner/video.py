@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 from PIL import Image, ImageDraw, ImageFont
-from wow_proto.show_sampler import Show
+from wow_proto.show_sampler import Show, lit_rgb
 
 F64 = npt.NDArray[np.float64]
 U8 = npt.NDArray[np.uint8]
@@ -82,8 +82,7 @@ class FrameSampler:
         jet = np.zeros(n)
         for k, vid in enumerate(self.ids):
             lights, jet_on, jet_h = self.show.payload_at(vid, t_s)
-            lit = lights[:, :3].astype(np.float64) * (lights[:, 3:4].astype(np.float64) / 255.0)
-            rgb[k] = np.clip(np.round(lit), 0, 255).astype(np.uint8)
+            rgb[k] = lit_rgb(lights)
             jet[k] = jet_h if jet_on else 0.0
         return FrameState(t_s, np.asarray(x), np.asarray(y), rgb, jet)
 

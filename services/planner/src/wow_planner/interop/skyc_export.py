@@ -27,7 +27,7 @@ from typing import Literal
 import numpy as np
 import numpy.typing as npt
 from wow_proto.show import LIGHT_ZONES
-from wow_proto.show_sampler import Show
+from wow_proto.show_sampler import Show, lit_rgb
 from wow_proto.skyc import (
     SHOW_JSON,
     AssetRef,
@@ -158,14 +158,12 @@ def fit_yaw(t: F64, heading_rad: F64, tol_deg: float = YAW_TOLERANCE_DEG) -> Yaw
 # ---- lights --------------------------------------------------------------------------------------------
 def light_colors(lights_rgbi: npt.NDArray[np.uint8], zone: ZoneChoice) -> npt.NDArray[np.uint8]:
     """One colour per light sample [0–255], intensity applied: the chosen zone, or the brightest one."""
-    rgb = lights_rgbi[:, :, :3].astype(np.float64) * (lights_rgbi[:, :, 3:4].astype(np.float64) / 255.0)
+    rgb = lit_rgb(lights_rgbi)
     if zone == "brightest":
-        k = np.argmax(rgb.sum(axis=2), axis=1)
-        chosen = rgb[np.arange(len(rgb)), k]
-    else:
-        chosen = rgb[:, LIGHT_ZONES.index(zone)]
-    out: npt.NDArray[np.uint8] = np.clip(np.round(chosen), 0, 255).astype(np.uint8)
-    return out
+        k = np.argmax(rgb.sum(axis=2, dtype=np.int32), axis=1)
+        chosen: npt.NDArray[np.uint8] = rgb[np.arange(len(rgb)), k]
+        return chosen
+    return rgb[:, LIGHT_ZONES.index(zone)]
 
 
 # ---- the file ------------------------------------------------------------------------------------------
