@@ -138,14 +138,3 @@ def _without(path: list[str]) -> dict[str, Any]:
 )
 def test_the_loaders_rules_refuse_broken_files(raw: bytes, why: str) -> None:
     assert any(why in p for p in skyc.loader_problems(raw)), skyc.loader_problems(raw)
-
-
-@settings(max_examples=100, deadline=None)
-@given(st.lists(st.sampled_from([(0, 0, 0), (255, 0, 0), (255, 0, 1), (9, 9, 9)]), min_size=1, max_size=60))
-def test_colour_runs_partition_the_track_into_runs_of_one_colour(colours: list[tuple[int, int, int]]) -> None:
-    rgb = np.array(colours, dtype=np.uint8)
-    starts, ends = skyc.colour_runs(rgb)
-    assert starts[0] == 0 and ends[-1] == len(rgb) and np.array_equal(starts[1:], ends[:-1])
-    for a, b in zip(starts, ends, strict=True):
-        assert b > a and (rgb[a:b] == rgb[a]).all()
-    assert all((rgb[s] != rgb[s - 1]).any() for s in starts[1:])  # runs are maximal

@@ -19,14 +19,6 @@ from wow_proto.show_codec import decode_show, unpack
 F64 = npt.NDArray[np.float64]
 
 
-def lit_rgb(rgbi: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
-    """Colours with their intensity applied [0–255], from [..., (r, g, b, intensity·255)] bytes: what a zone
-    shows. Integer rounding of colour × intensity / 255 equals rounding the exact quotient: a product of
-    two bytes over 255 is never exactly half-way."""
-    lit = (rgbi[..., :3].astype(np.uint16) * rgbi[..., 3:4] + 127) // 255
-    return lit.astype(np.uint8)
-
-
 @dataclass(frozen=True, slots=True)
 class VesselSample:
     """The expected state of one vessel at one show time."""

@@ -27,6 +27,8 @@ import numpy.typing as npt
 from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
 from pydantic.alias_generators import to_camel
 
+from wow_proto.lights import colour_runs
+
 SKYC_VERSION = 1
 MAX_DRONES = 5000
 """The loader's limit on drones in one show [1]."""
@@ -245,12 +247,6 @@ def _varuint(n: int) -> bytes:
         out.append(byte | (0x80 if n else 0))
         if not n:
             return bytes(out)
-
-
-def colour_runs(rgb: npt.NDArray[np.uint8]) -> tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]]:
-    """(starts, ends) of the runs of one colour in an (n, 3) track: run k is samples [starts[k], ends[k])."""
-    change = np.flatnonzero(np.any(rgb[1:] != rgb[:-1], axis=1)) + 1
-    return np.concatenate([[0], change]).astype(np.intp), np.concatenate([change, [len(rgb)]]).astype(np.intp)
 
 
 def encode_lights(times_s: F64, rgb: npt.NDArray[np.uint8]) -> bytes:

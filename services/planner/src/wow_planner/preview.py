@@ -15,9 +15,9 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 from wow_proto.ids import vessel_ids
+from wow_proto.lights import lit_rgb
 from wow_proto.planner import PreviewPacked, PreviewRequest, PreviewResponse, SampleRun, VesselPreview
 from wow_proto.show import PackedArray
-from wow_proto.show_sampler import lit_rgb
 
 from wow_planner.compile.compiler import JET_HZ, LIGHT_HZ, Rendered
 

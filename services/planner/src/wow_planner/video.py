@@ -19,7 +19,8 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 from PIL import Image, ImageDraw, ImageFont
-from wow_proto.show_sampler import Show, lit_rgb
+from wow_proto.lights import lit_rgb
+from wow_proto.show_sampler import Show
 
 F64 = npt.NDArray[np.float64]
 U8 = npt.NDArray[np.uint8]

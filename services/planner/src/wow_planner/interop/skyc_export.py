@@ -26,8 +26,9 @@ from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
+from wow_proto.lights import lit_rgb
 from wow_proto.show import LIGHT_ZONES
-from wow_proto.show_sampler import Show, lit_rgb
+from wow_proto.show_sampler import Show
 from wow_proto.skyc import (
     SHOW_JSON,
     AssetRef,

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from wow_proto.lights import colour_runs
 from wow_proto.show_sampler import Show
-from wow_proto.skyc import colour_runs
 from wow_proto.vviz import (
     AgentDescription,
     ColorStep,
