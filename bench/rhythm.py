@@ -1,11 +1,11 @@
 """Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
 
-`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|all] [--only NAME]`)
-renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure
-(70 ms), CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed beat offset on matched beats,
-and the analysis time. Scores follow mir_eval's conventions (the first 5 s are trimmed from beats and
-downbeats); tempo within 4 % compares the median local tempo over time (see `_tempo_ok`), meter the bar
-length that holds the most beats (`Track.main_beats_per_bar`).
+`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|holdout|all]
+[--only NAME]`) renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per
+backend: beat F-measure (70 ms), CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed
+beat offset on matched beats, and the analysis time. Scores follow mir_eval's conventions (the first 5 s
+are trimmed from beats and downbeats); tempo within 4 % compares the median local tempo over time (see
+`_tempo_ok`), meter the bar length that holds the most beats (`Track.main_beats_per_bar`).
 """
 
 from __future__ import annotations
@@ -245,7 +245,7 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
                     + f"  {t.name}",
                     flush=True,
                 )
-    for part in ("dev", "test", "fresh", "all") if split == "all" else (split,):
+    for part in ("dev", "test", "fresh", "holdout", "all") if split == "all" else (split,):
         print(f"-- {part} --")
         table({k: [s for sp, s in v if part in ("all", sp)] for k, v in rows.items()})
 
@@ -285,7 +285,7 @@ def timing(repeats: int = 5, n_tracks: int = 8) -> None:
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
-    p.add_argument("--split", default="all", choices=["dev", "test", "fresh", "all"])
+    p.add_argument("--split", default="all", choices=["dev", "test", "fresh", "holdout", "all"])
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")

@@ -13,9 +13,10 @@ Truth comes from the score, not from the audio: a beat is each beat of the measu
 measure (a pickup bar has beats but no downbeat). Show time is the score's quarter offset mapped through the
 tempo curve the piece is rendered at: steady, ramped (accelerando / ritardando) or stepped.
 
-Splits: `dev` (tuned on), `test` (printed beside dev in the last sweep, so no longer unseen) and `fresh`
-(`fresh_pieces`: O'Neill's 1850 tunes, the Essen folk songs and three songs, corpora that neither the
-network's training nor any tuning touched; scored only after the constants were fixed).
+Splits: `dev` (tuned on), `test` (printed beside dev in the last sweep, so no longer unseen), `fresh`
+(`fresh_pieces`: O'Neill's 1850 tunes, the Essen folk songs and three songs; held out until it had been
+scored twice, and since then tuned on like the others) and `holdout` (`holdout_pieces`: Aird's Airs, the
+miscFolk books and works the classical training pool leaves out; the split that judges).
 
 Debian's planetblupi and openttd-openmsx music is kept out of this set on purpose: it is the independent
 evaluation.
@@ -37,7 +38,7 @@ CACHE = Path(__file__).resolve().parent.parent / ".wow" / "rhythm-set"
 SOUNDFONTS = ("/usr/share/sounds/sf2/FluidR3_GM.sf2", "/usr/share/sounds/sf2/TimGM6mb.sf2")
 SR_HZ = 44100
 MAX_SECONDS = 40.0
-SET_VERSION = 8
+SET_VERSION = 9
 """Bump when the builder changes, so cached renders are redone."""
 
 CLASSICAL = [
@@ -131,34 +132,93 @@ def _measures(score):  # type: ignore[no-untyped-def]
     return [tuple(r) for r in rows]
 
 
-def score_grid(score) -> tuple[list[float], list[float], list[int], str, float]:  # type: ignore[no-untyped-def]
-    """Beats and downbeats in quarter lengths from a score's measures and time signatures, and the score's
-    length [quarters]."""
+@dataclass(frozen=True)
+class ScoreGrid:
+    """A score's beats and bars [quarters; score position], and where a repeat of it starts."""
+
+    beats_q: list[float]
+    downs_q: list[float]
+    counts: list[int]
+    """Per downbeat, the bar's beat count."""
+    meter: str
+    end_q: float
+    loop_from_q: float
+    """Where the score is taken up again when it is played once more: at its first full bar, less what its
+    last bar lacks (so a last bar that the pickup completes is completed by it), so that the bars run on."""
+
+    def looped(self, times_q: list[float], reps: int) -> list[float]:
+        """Positions in the score played reps times: all of the first time, then from loop_from_q on."""
+        period = self.end_q - self.loop_from_q
+        start = self.loop_from_q - 1e-6
+        return [t + r * period for r in range(reps) for t in times_q if r == 0 or t >= start]
+
+    def looped_bars(self, reps: int) -> tuple[list[float], list[int]]:
+        """Downbeats and their bars' beat counts in the score played reps times."""
+        period = self.end_q - self.loop_from_q
+        bars = {
+            round(d + r * period, 6): c
+            for r in range(reps)
+            for d, c in zip(self.downs_q, self.counts, strict=True)
+            if r == 0 or d >= self.loop_from_q - 1e-6
+        }
+        return list(bars), list(bars.values())
+
+
+def score_grid(score) -> ScoreGrid:  # type: ignore[no-untyped-def]
+    """Beats and downbeats in quarter lengths from a score's measures and time signatures, the score's
+    length and its loop point [quarters].
+
+    The beats run on through bar lines, as pretty_midi counts them from a MIDI file, which has none: a bar
+    split in two at a repeat sign or a section (ABC tunes do this) is one bar, its second part has no
+    downbeat and its beats continue the first part's. A pickup (a short first measure) has beats and no
+    downbeat."""
     beats: list[float] = []
     downs: list[float] = []
     counts: list[int] = []
     meters: list[str] = []
     end_q = 0.0
-    for offset, pad, bar_q, ts in _measures(score):
+    rows = _measures(score)
+    bar_start: float | None = None
+    filled = 0.0
+    for i, (offset, pad, _bar_q, ts) in enumerate(rows):
         beat_q = float(ts.beatDuration.quarterLength)
         n = int(ts.beatCount)
-        start = offset - pad if pad > 0 else offset
-        actual = bar_q - pad if pad > 0 else bar_q
-        for k in range(n):
-            q = start + k * beat_q
-            if q >= offset - 1e-6 and q < offset + actual - 1e-6:
-                beats.append(q)
-        if pad <= 1e-6:
+        full = float(ts.barDuration.quarterLength)
+        length = _sounding_q(rows, i)
+        if pad > 1e-6 or (bar_start is None and length < full - 1e-6):
+            bar_start, filled = offset - (full - length), full - length
+        elif bar_start is None or not (filled < full - 1e-6 and filled + length <= full + 1e-6):
+            bar_start, filled = offset, 0.0
             downs.append(offset)
             counts.append(n)
+        for k in range(n):
+            q = bar_start + k * beat_q
+            if offset - 1e-6 <= q < offset + length - 1e-6:
+                beats.append(q)
+        filled += length
         meters.append(ts.ratioString)
-        end_q = offset + bar_q - pad
+        end_q = offset + length
     main = max(set(meters), key=meters.count) if meters else "4/4"
     # Repeat endings can overlap in offset: keep one beat per position, in order.
     beats = sorted({round(b, 6) for b in beats})
     bars = dict(sorted({round(d, 6): c for d, c in zip(downs, counts, strict=True)}.items()))
     downs, counts = list(bars), list(bars.values())
-    return beats, downs, counts, main, end_q
+    full = float(rows[-1][3].barDuration.quarterLength) if rows else 4.0
+    lacking = full - filled if 1e-6 < filled < full - 1e-6 else 0.0
+    loop_from = max((downs[0] if downs else 0.0) - lacking, 0.0)
+    return ScoreGrid(beats, downs, counts, main, end_q, loop_from)
+
+
+def _sounding_q(rows, i: int) -> float:  # type: ignore[no-untyped-def]
+    """How long measure i sounds [quarters]: its bar less its paddings, or less when the next measure starts
+    sooner (a tune book's parser may not pad a bar that a repeat sign splits)."""
+    offset, pad, bar_q, _ts = rows[i]
+    nominal = bar_q - pad
+    if i + 1 < len(rows):
+        gap = rows[i + 1][0] - offset
+        if 1e-6 < gap < nominal:
+            return float(gap)
+    return float(nominal)
 
 
 # ---- arrangement of melody-only tunes -------------------------------------------------------------------
@@ -231,22 +291,33 @@ def _program_parts(score, rng: random.Random):  # type: ignore[no-untyped-def]
 
 
 def write_midi(
-    parts, curve: TempoCurve, path: Path, rng: random.Random, max_q: float, period_q: float
+    parts,
+    curve: TempoCurve,
+    path: Path,
+    rng: random.Random,
+    max_q: float,
+    grid: ScoreGrid,
+    start_q: float = 0.0,
 ) -> None:  # type: ignore[no-untyped-def]
     """Every part's notes at their true seconds (with a little human timing), one instrument per part; the
-    score is played again from the top (every period_q quarters) until max_q."""
+    score is played again (from grid.loop_from_q) until max_q. The excerpt starts at score position
+    start_q, which the tempo curve's zero stands for [quarters]."""
     import pretty_midi
 
     pm = pretty_midi.PrettyMIDI(resolution=960, initial_tempo=120.0)
-    reps = int(np.ceil(max_q / period_q)) if period_q > 0 else 1
+    period_q = grid.end_q - grid.loop_from_q
+    reps = int(np.ceil(max_q / period_q)) + 1 if period_q > 0 else 1
     for _name, part, program in parts:
         inst = pretty_midi.Instrument(program=max(program, 0), is_drum=program < 0)
         notes = list(part.flatten().notes)
         todo = []
         for rep, n in ((r, n) for r in range(reps) for n in notes):
+            if rep and float(n.offset) < grid.loop_from_q - 1e-6:
+                continue
             q0 = float(n.offset) + rep * period_q
-            if q0 < max_q:
-                todo.append((q0, min(q0 + max(float(n.quarterLength), 0.1), max_q + 1.0), n))
+            if start_q <= q0 < max_q:
+                q1 = min(q0 + max(float(n.quarterLength), 0.1), max_q + 1.0)
+                todo.append((q0 - start_q, q1 - start_q, n))
         # One pass through the tempo curve for every note (it integrates the curve on a fine grid).
         secs = curve.seconds(np.array([[q0, q1] for q0, q1, _ in todo]).reshape(-1)).reshape(-1, 2)
         for (t0, t1), (_q0, _q1, n) in zip(secs, todo, strict=True):
@@ -265,6 +336,11 @@ def render(midi: Path, wav: Path, soundfont: str) -> None:
     if fluidsynth is None:
         raise RuntimeError(
             "fluidsynth is not installed (Debian: apt-get install fluidsynth fluid-soundfont-gm)"
+        )
+    if not Path(soundfont).exists():
+        # fluidsynth renders silence without one, which would score as "no pulse" rather than fail.
+        raise RuntimeError(
+            f"{soundfont} is missing (Debian: apt-get install fluid-soundfont-gm timgm6mb-soundfont)"
         )
     subprocess.run(
         [fluidsynth, "-ni", "-q", "-g", "0.6", "-r", str(SR_HZ), "-F", str(wav), soundfont, str(midi)],
@@ -355,6 +431,62 @@ def fresh_pieces() -> list[Piece]:
     return out
 
 
+HOLDOUT_SCORES = (
+    "cpebach/h186.mxl",
+    "beach/prayer_of_a_tired_child.musicxml",
+    "chopin/mazurka06-2.krn",
+    "weber/concertino_clarinet.mxl",
+    "schumann_clara/polonaise_op1n1.mxl",
+    "schumann_robert/opus41no1/movement2.mxl",
+    "beethoven/opus59no2/movement1.mxl",
+    "haydn/opus1no1/movement2.mxl",
+    "mozart/k458/movement2.mxl",
+)
+"""Works with their own parts, one drawn at random (seed 20261219) per composer of the training's optional
+classical pool (`bench/rhythm_train.py`, CLASSICAL_DIRS), which leaves them out. Verdi's only work, "La
+donna è mobile", is in 3/8, one beat to the bar, a meter no tracker reports: C. P. E. Bach's h186 (the
+pool's only work of his) stands in for it."""
+HOLDOUT_TUNES = (
+    "airdsAirs/book4.abc#684",
+    "miscFolk/northumbrianminstrelsyopus.abc#39",
+    "miscFolk/americanfifeopus.abc#29",
+    "airdsAirs/book4.abc#633",
+    "miscFolk/northumbrianminstrelsyopus.abc#6",
+    "airdsAirs/book5.abc#868",
+    "airdsAirs/book5.abc#872",
+    "airdsAirs/book5.abc#886",
+    "airdsAirs/book6.abc#1122",
+    "airdsAirs/book5.abc#923",
+    "airdsAirs/book3.abc#474",
+    "airdsAirs/book5.abc#895",
+    "airdsAirs/book5.abc#943",
+    "airdsAirs/book5.abc#884",
+    "airdsAirs/book6.abc#1051",
+    "airdsAirs/book1.abc#36",
+    "airdsAirs/book2.abc#384",
+    "miscFolk/northumbrianminstrelsyopus.abc#117",
+    "airdsAirs/book3.abc#517",
+    "airdsAirs/book5.abc#848",
+    "airdsAirs/book4.abc#736",
+    "airdsAirs/book2.abc#290",
+)
+"""Tunes of Aird's Airs and music21's two miscFolk books (American fife tunes, Northumbrian minstrelsy) that
+keep one time signature: four in 2/4, five in 3/4, four in 4/4, four in 6/8, two each in 9/8 and 2/2, one in
+12/8, drawn once at random (seed 20261219) and fixed here."""
+
+
+def holdout_pieces() -> list[Piece]:
+    """The holdout split, made after the fresh split had been looked at twice: corpora that no other split,
+    no training and no tuning has touched (Aird's Airs, the miscFolk books, and works the classical training
+    pool leaves out), in the band arrangements and with their own parts. It is scored only to judge weights
+    and constants already chosen on the other three splits."""
+    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in HOLDOUT_SCORES]
+    for i, src in enumerate(HOLDOUT_TUNES):
+        name = src.replace("/", "-").replace(".abc#", "-")
+        out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
+    return out
+
+
 def _parse(source: str):  # type: ignore[no-untyped-def]
     """A corpus work, or one tune of a tune book ("book/file.abc#number")."""
     import music21 as m21
@@ -374,10 +506,11 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     score = _parse(piece.source)
     if piece.arrange.startswith("rebar"):
         score = rebar(score, int(piece.arrange.removeprefix("rebar")))
-    beats_q, downs_q, counts, meter, period_q = score_grid(score)
+    grid = score_grid(score)
+    meter = grid.meter
     reps = 6
-    beats_q = [b + r * period_q for r in range(reps) for b in beats_q if r == 0 or b >= 0]
-    downs_q, counts = _repeat(downs_q, counts, period_q, reps)
+    beats_q = grid.looped(grid.beats_q, reps)
+    downs_q, counts = grid.looped_bars(reps)
     first_ts = score.recurse().getElementsByClass(m21.meter.TimeSignature).first()
     beat_q = float(first_ts.beatDuration.quarterLength) if first_ts else 1.0
     curve = _tempo(piece, beat_q, rng)
@@ -393,7 +526,7 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     CACHE.mkdir(parents=True, exist_ok=True)
     midi = CACHE / f"{key}.mid"
     wav = CACHE / f"{key}.wav"
-    write_midi(parts, curve, midi, rng, end_q, period_q)
+    write_midi(parts, curve, midi, rng, end_q, grid)
     render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
     in_range = [i for i, q in enumerate(downs_q) if q < end_q]
     beats = curve.seconds(np.array([q for q in beats_q if q < end_q]))
@@ -414,14 +547,6 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     return track
 
 
-def _repeat(
-    downs_q: list[float], counts: list[int], period_q: float, reps: int
-) -> tuple[list[float], list[int]]:
-    """Downbeats of the score played reps times; a pickup bar, when repeated, completes the last bar."""
-    bars = {round(d + r * period_q, 6): c for r in range(reps) for d, c in zip(downs_q, counts, strict=True)}
-    return list(bars), list(bars.values())
-
-
 def curve_end_q(curve: TempoCurve, beats_q: list[float], max_s: float) -> float:
     """The score position where the rendered excerpt stops: at most max_s seconds in, on a beat."""
     probe = TempoCurve(
@@ -439,6 +564,7 @@ def build(limit: int | None = None) -> list[Track]:
     tracks = [build_one(p, i) for i, p in enumerate(chosen)]
     if limit is None:
         tracks += [build_one(p, 1000 + i, "fresh") for i, p in enumerate(fresh_pieces())]
+        tracks += [build_one(p, 2000 + i, "holdout") for i, p in enumerate(holdout_pieces())]
     return tracks
 
 

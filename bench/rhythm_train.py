@@ -13,6 +13,7 @@ model.npz: 1,100 excerpts, 40 epochs. Reproducible: every random choice is seede
 from __future__ import annotations
 
 import argparse
+import functools
 import hashlib
 import json
 import random
@@ -25,10 +26,10 @@ from bench.rhythm_set import (
     CACHE,
     SOUNDFONTS,
     TempoCurve,
-    _repeat,
     bar_pitches,
     curve_end_q,
     fresh_pieces,
+    holdout_pieces,
     pieces,
     rebar,
     render,
@@ -138,11 +139,24 @@ def _drums(kit, style: str, k: int, n_beats: int, at: float, sub: int, tick: flo
 def _pool() -> list[str]:
     from music21 import corpus
 
-    held = {p.source for p in pieces() + fresh_pieces()}
+    held = {p.source for p in pieces() + fresh_pieces() + holdout_pieces()}
     root = Path(corpus.__file__).parent
     tunes = sorted(f"ryansMammoth/{p.name}" for p in (root / "ryansMammoth").glob("*.abc"))
     chorales = sorted(f"bach/{p.name}" for p in (root / "bach").glob("bwv*.mxl"))
     return [s for s in tunes + chorales if s not in held]
+
+
+@functools.lru_cache(maxsize=4)
+def _parsed(source: str):  # type: ignore[no-untyped-def]
+    """A corpus work, parsed once per worker for the excerpts drawn from it (a quartet's MusicXML takes
+    seconds to parse). Nothing downstream changes the score: re-barring builds a new one."""
+    import music21 as m21
+
+    return m21.corpus.parse(source)
+
+
+def _build_classical_one(source: str, index: int) -> str | None:
+    return build_example(source, index, random_start=True)
 
 
 def build_song(source: str, index: int) -> str | None:
@@ -150,28 +164,33 @@ def build_song(source: str, index: int) -> str | None:
     return build_example(source, index, song=True)
 
 
-def build_example(source: str, index: int, song: bool = False) -> str | None:
-    """Render one excerpt and store its spectrogram and targets; returns the npz path (None if unusable)."""
+def build_example(source: str, index: int, song: bool = False, random_start: bool = False) -> str | None:
+    """Render one excerpt and store its spectrogram and targets; returns the npz path (None if unusable).
+    With random_start, the excerpt starts at a bar drawn from the work's first 70 %: a long work gives many
+    excerpts, not its first half-minute again and again."""
     import music21 as m21
     from wow_audio.rhythm.features import FPS, log_bands, resample
 
-    key = hashlib.sha256(f"train1:{source}:{index}".encode()).hexdigest()[:12]
+    key = hashlib.sha256(f"train2:{source}:{index}".encode()).hexdigest()[:12]
     out = TRAIN_CACHE / f"{key}.npz"
     if out.exists():
         return str(out)
     rng = random.Random(key)
     try:
-        score = m21.corpus.parse(source)
+        score = _parsed(source)
         if source.startswith("ryansMammoth") and rng.random() < 0.3:
             score = rebar(score, rng.choice([3, 3, 5, 7]))
-        beats_q, downs_q, counts, _meter, period_q = score_grid(score)
+        grid = score_grid(score)
     except Exception:
         return None
-    if len(beats_q) < 8 or period_q <= 0:
+    period_q = grid.end_q - grid.loop_from_q
+    if len(grid.beats_q) < 8 or period_q <= 0:
         return None
     reps = 8
-    beats_q = [b + r * period_q for r in range(reps) for b in beats_q]
-    downs_q, _counts = _repeat(downs_q, counts, period_q, reps)
+    starts = [d for d in grid.downs_q if d < 0.7 * grid.end_q] if random_start else []
+    start_q = rng.choice(starts) if starts else 0.0
+    beats_q = [b - start_q for b in grid.looped(grid.beats_q, reps) if b >= start_q]
+    downs_q = [d - start_q for d in grid.looped_bars(reps)[0] if d >= start_q]
     first = score.recurse().getElementsByClass(m21.meter.TimeSignature).first()
     beat_q = float(first.beatDuration.quarterLength) if first else 1.0
     bpm = rng.uniform(45, 135) if beat_q > 1.2 else rng.uniform(55, 215)
@@ -188,7 +207,7 @@ def build_example(source: str, index: int, song: bool = False) -> str | None:
     )
     TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
     midi, wav = TRAIN_CACHE / f"{key}.mid", TRAIN_CACHE / f"{key}.wav"
-    write_midi(parts, curve, midi, rng, end_q, period_q)
+    write_midi(parts, curve, midi, rng, end_q + start_q, grid, start_q)
     render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
     import soundfile as sf
 
@@ -222,23 +241,25 @@ CLASSICAL_DIRS = (
     "cpebach",
     "beach",
     "weber",
-    "verdi",
-    "monteverdi",
 )
+"""Composers of the optional classical pool. Monteverdi's madrigals are left out: they were 49 of its 110
+works, so nearly half of every classical draw was one style of vocal polyphony. So is Verdi's one work, in
+3/8 with one beat to the bar, a meter the tracker does not report."""
 
 
 def _classical_pool() -> list[str]:
     """Scores with their own parts (quartets, piano, songs, madrigals), none of the evaluation set's."""
     from music21 import corpus
 
-    held = {p.source for p in pieces() + fresh_pieces()}
+    # Case-blind: the corpus holds Handel's "Lascia ch'io pianga" under two spellings of one name.
+    held = {p.source.lower() for p in pieces() + fresh_pieces() + holdout_pieces()}
     root = Path(corpus.__file__).parent
     found = []
     for d in CLASSICAL_DIRS:
         for f in sorted((root / d).rglob("*")):
             if f.suffix in (".mxl", ".xml", ".krn", ".musicxml"):
                 rel = f.relative_to(root).as_posix()
-                if rel not in held:
+                if rel.lower() not in held:
                     found.append(rel)
     return found
 
@@ -248,8 +269,11 @@ def build_classical(count: int, workers: int = 2) -> list[str]:
     pool = _classical_pool()
     rng = random.Random(11)
     chosen = [rng.choice(pool) for _ in range(count)]
+    # Grouped by work, so that each worker's parse cache serves a run of excerpts of one work.
+    order = sorted(range(count), key=lambda i: chosen[i])
+    chosen = [chosen[i] for i in order]
     with ProcessPoolExecutor(workers) as ex:
-        paths = list(ex.map(build_example, chosen, range(100_000, 100_000 + count), chunksize=2))
+        paths = list(ex.map(_build_classical_one, chosen, range(100_000, 100_000 + count), chunksize=6))
     return [p for p in paths if p]
 
 
@@ -349,7 +373,7 @@ def train(paths: list[str], epochs: int, seed: int = 0, crop_s: float = 15.0) ->
             opt.zero_grad()
             loss.backward()
             opt.step()
-            total += float(loss) * len(xs)
+            total += float(loss.detach()) * len(xs)
         sched.step()
         print(f"epoch {epoch + 1}/{epochs}: loss {total / len(data):.4f}", flush=True)
     net.eval()

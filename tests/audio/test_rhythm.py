@@ -118,3 +118,59 @@ def test_the_madmom_extra_runs_when_installed_and_says_how_to_install_it_when_no
         return
     r = backend.run(signal, 22_050)
     assert r.tempo_bpm == pytest.approx(120.0, rel=0.05)
+
+
+def _peaks_every(period_s: float, duration_s: float = 20.0) -> np.ndarray:
+    from wow_audio.rhythm.features import FPS
+
+    act = np.zeros(int(duration_s * FPS))
+    act[:: round(period_s * FPS)] = 0.9
+    return act
+
+
+@pytest.mark.parametrize(
+    ("pulse_s", "expect_doubled"), [(0.5, True), (0.3, True), (0.24, False), (0.2, False)]
+)
+def test_a_half_tempo_lock_is_doubled_but_never_past_the_trackers_fastest_tempo(
+    pulse_s: float, expect_doubled: bool
+) -> None:
+    """Beats on every other peak of an even pulse: doubled to 120 or 200 BPM; at 250 or 300 BPM the
+    "missed" peaks are subdivisions of a beat that is already fast (the tracker's range stops at MAX_BPM)."""
+    from wow_audio.rhythm import undouble
+    from wow_audio.rhythm.beats import MAX_BPM
+
+    act = _peaks_every(pulse_s)
+    beats = np.arange(2, int(18.0 / (2 * pulse_s)), dtype=np.float64) * 2 * pulse_s
+    times, salience = undouble(act, beats)
+    assert (len(times) > 1.9 * len(beats)) is expect_doubled
+    assert 60.0 / float(np.median(np.diff(times))) <= MAX_BPM
+    assert len(salience) == len(times)
+
+
+def test_no_beats_before_the_music_starts_or_after_it_has_rung_out(tmp_path: Path) -> None:
+    """3 s of silence before a band and 6 s after it: the grid covers the music, not the silences."""
+    piece = band(tmp_path / "song.mid", bpm=132.0, beats_per_bar=4, bars=12)
+    mono, sr = mono_from_file(render(piece.midi, tmp_path / "song.wav"))
+    lead_s = 3.0
+    mono = np.concatenate([np.zeros(int(lead_s * sr)), mono, np.zeros(6 * sr)]).astype(np.float32)
+    r = analyse_rhythm(mono, sr)
+    truth = piece.beats_s + lead_s
+    beat_f, _ = _scores(truth, piece.downbeats_s + lead_s, r.beats_s, r.downbeats_s)
+    assert beat_f >= 0.9
+    period_s = 60.0 / 132.0
+    assert r.beats_s[0] >= truth[0] - 0.1
+    assert r.beats_s[-1] <= truth[-1] + period_s + 0.07
+
+
+def test_within_sound_keeps_a_break_inside_the_music() -> None:
+    from wow_audio.rhythm import within_sound
+    from wow_audio.rhythm.features import FPS
+
+    onsets = np.zeros(int(30 * FPS))
+    onsets[int(2 * FPS) : int(10 * FPS) : 50] = 1.0  # music 2–10 s, a break, music 20–26 s
+    onsets[int(20 * FPS) : int(26 * FPS) : 50] = 1.0
+    beats = np.arange(0.0, 30.0, 0.5)
+    kept = within_sound(beats, onsets)
+    assert kept[0] == 2.0
+    assert kept[-1] <= 25.5 + 0.5
+    assert np.any((kept > 11.0) & (kept < 19.0))

@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from wow_audio.rhythm import model
-from wow_audio.rhythm.beats import NETWORK_PRIOR_OCTAVES, track_beats
+from wow_audio.rhythm.beats import MAX_BPM, NETWORK_PRIOR_OCTAVES, track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
 
@@ -105,24 +105,21 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     """The default backend on precomputed features: the network's activations when its weights are
     installed, else the spectral-flux activation and hand-made downbeat evidence."""
     net = model.available() and feats.log_bands is not None
+    onsets = feats.activation
     if net:
         beat_act, down_act = model.activations(feats.log_bands)  # type: ignore[arg-type]
         feats = dataclasses.replace(feats, activation=beat_act.astype(np.float64))
     beats = track_beats(feats, 0.0, NETWORK_PRIOR_OCTAVES) if net else track_beats(feats)
     if len(beats.beats_s) < 4:
         return RhythmResult.no_pulse(feats.duration_s)
-    times = beats.beats_s
+    times = within_sound(beats.beats_s, onsets)
+    if len(times) < 4:
+        return RhythmResult.no_pulse(feats.duration_s)
     if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
         return RhythmResult.no_pulse(feats.duration_s)
-    salience = beat_salience(feats.activation, times)
-    if float(np.median(salience)) < MIN_SALIENCE:
-        # As strong half-way between the beats as on them: the tracker took every other beat.
-        doubled = np.sort(np.concatenate([times, (times[1:] + times[:-1]) / 2]))
-        doubled_salience = beat_salience(feats.activation, doubled)
-        if float(np.median(doubled_salience)) >= MIN_SALIENCE:
-            times, salience = doubled, doubled_salience
-        elif not net:
-            return RhythmResult.no_pulse(feats.duration_s)
+    times, salience = undouble(feats.activation, times)
+    if float(np.median(salience)) < MIN_SALIENCE and not net:
+        return RhythmResult.no_pulse(feats.duration_s)
     tempo = 60.0 / float(np.median(np.diff(times)))
     evidence = downbeat_evidence(feats, times)
     if net:
@@ -139,6 +136,41 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         steady=True,
         sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s),
     )
+
+
+ONSET_LEVEL = 0.05
+"""An onset, for where the music starts and ends: spectral flux at this share of its 99th percentile [1]."""
+LEAD_IN_S = 0.1
+"""A beat this early before the first onset is the first note's own (it is refined to the note's peak) [s]."""
+
+
+def within_sound(beats_s: F64, onsets: F64) -> F64:
+    """The beats from the first onset to one beat after the last: the decoder runs its grid to both ends of
+    the signal, through the lead-in and the ring-out and silence after the last note, where no listener
+    hears a beat. A silence inside the music keeps its beats (the grid carries across a break)."""
+    sounding = np.flatnonzero(onsets >= ONSET_LEVEL)
+    if len(sounding) == 0 or len(beats_s) < 2:
+        return beats_s
+    period_s = float(np.median(np.diff(beats_s)))
+    first_s, last_s = sounding[0] / FPS, sounding[-1] / FPS
+    keep = (beats_s >= first_s - LEAD_IN_S) & (beats_s <= last_s + period_s)
+    return np.asarray(beats_s[keep], dtype=np.float64)
+
+
+def undouble(activation: F64, beats_s: F64) -> tuple[F64, F64]:
+    """The beats and their salience, doubled when the activation is as strong half-way between the beats
+    as on them (the tracker took every other beat) and the doubled grid is strong on its own beats, but
+    never faster than the tracker's MAX_BPM: past it the "half-way" peaks are subdivisions, not beats."""
+    salience = beat_salience(activation, beats_s)
+    if float(np.median(salience)) >= MIN_SALIENCE or len(beats_s) < 2:
+        return beats_s, salience
+    if 60.0 / (float(np.median(np.diff(beats_s))) / 2) > MAX_BPM:
+        return beats_s, salience
+    doubled = np.sort(np.concatenate([beats_s, (beats_s[1:] + beats_s[:-1]) / 2]))
+    doubled_salience = beat_salience(activation, doubled)
+    if float(np.median(doubled_salience)) >= MIN_SALIENCE:
+        return doubled, doubled_salience
+    return beats_s, salience
 
 
 def beat_periods_s(beats_s: F64) -> F64:

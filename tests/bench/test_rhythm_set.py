@@ -1,0 +1,66 @@
+"""The rhythm evaluation's truth: the beat grid of a score as the rendered audio plays it."""
+
+from __future__ import annotations
+
+import music21 as m21
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from bench.rhythm_set import score_grid
+
+
+def _tune(bars_q: list[float], pickup_q: float = 0.0, pad_pickup: bool = True) -> m21.stream.Score:
+    """A 2/4 melody in eighths: an optional pickup, then measures of the given lengths [quarters], laid
+    end to end the way music21's ABC parser lays out a tune (a short measure is not padded)."""
+    part = m21.stream.Part()  # type: ignore[no-untyped-call]
+    offset = 0.0
+    lengths = ([pickup_q] if pickup_q else []) + bars_q
+    for i, length in enumerate(lengths):
+        m = m21.stream.Measure(number=i)
+        if i == 0:
+            m.insert(0, m21.meter.TimeSignature("2/4"))
+        if i == 0 and pickup_q and pad_pickup:
+            m.paddingLeft = 2.0 - pickup_q
+        for k in range(round(length / 0.5)):
+            m.insert(k * 0.5, m21.note.Note(60 + k % 5, quarterLength=0.5))
+        part.insert(offset, m)
+        offset += length
+    score = m21.stream.Score()
+    score.insert(0, part)
+    return score
+
+
+def test_a_bar_split_at_a_repeat_is_one_bar_and_its_beats_run_on() -> None:
+    """Brightest Eyes' layout: a half-beat pickup, eight bars, a bar split 1.5 + 0.5 at the repeat."""
+    grid = score_grid(_tune([2.0] * 7 + [1.5, 0.5] + [2.0] * 8, pickup_q=0.5))
+    assert np.allclose(np.diff(grid.beats_q), 1.0)
+    assert 16.0 not in grid.downs_q  # the split bar's second part
+    assert np.allclose(np.diff(grid.downs_q), 2.0)
+    assert grid.beats_q[0] == 0.5  # the pickup is an upbeat eighth: no beat in it
+
+
+@pytest.mark.parametrize("pad_pickup", [True, False])
+def test_a_pickup_has_beats_and_no_downbeat(pad_pickup: bool) -> None:
+    grid = score_grid(_tune([2.0] * 4, pickup_q=1.0, pad_pickup=pad_pickup))
+    assert grid.downs_q[0] == 1.0
+    assert grid.beats_q[0] == 0.0
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    pickup_q=st.sampled_from([0.0, 0.5, 1.0, 1.5]),
+    bars=st.integers(2, 10),
+    completes=st.booleans(),
+)
+def test_a_looped_score_keeps_its_beats_even(pickup_q: float, bars: int, completes: bool) -> None:
+    """Played again and again, the score's bars run on: whether its last bar is whole or is completed by
+    the pickup, the looped beats are evenly spaced and the downbeats a bar apart."""
+    last = 2.0 - pickup_q if completes and pickup_q else 2.0
+    grid = score_grid(_tune([2.0] * bars + [last], pickup_q=pickup_q))
+    beats = np.array(grid.looped(grid.beats_q, 4))
+    downs, counts = grid.looped_bars(4)
+    assert np.allclose(np.diff(beats), 1.0)
+    assert np.allclose(np.diff(downs), 2.0)
+    assert set(counts) == {2}
