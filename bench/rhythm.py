@@ -2,8 +2,9 @@
 
 `uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|holdout|all]
 [--only NAME]`) renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per
-backend: beat F-measure (70 ms), CMLt, AMLt, downbeat F, tempo within 4 %, meter right, the mean signed
-beat offset on matched beats, and the analysis time. Scores follow mir_eval's conventions (the first 5 s
+backend: beat F-measure (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes
+the tempo a metrical level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched
+beats, and the analysis time. Scores follow mir_eval's conventions (the first 5 s
 are trimmed from beats and downbeats); tempo within 4 % compares the median local tempo over time (see
 `_tempo_ok`), meter the bar length that holds the most beats (`Track.main_beats_per_bar`).
 """
@@ -144,6 +145,7 @@ def score(track: Track, est: Estimate) -> dict[str, float]:
         "amlt": amlt,
         "down_f": fd,
         "tempo_ok": _tempo_ok(np.asarray(track.beats_s), np.asarray(est.beats_s)),
+        "tempo_x2": _tempo_ok(np.asarray(track.beats_s), np.asarray(est.beats_s), METRICAL_LEVELS),
         "meter_ok": float(est.beats_per_bar == track.main_beats_per_bar),
         "offset_ms": 1000 * float(np.mean(offsets)) if offsets else float("nan"),
         "abs_off_ms": 1000 * abs(float(np.mean(offsets))) if offsets else float("nan"),
@@ -160,10 +162,11 @@ def _time_tempo(beats: np.ndarray, at: np.ndarray) -> np.ndarray:
     return 60.0 / ibi[k]
 
 
-def _tempo_ok(ref: np.ndarray, est: np.ndarray) -> float:
+def _tempo_ok(ref: np.ndarray, est: np.ndarray, levels: tuple[float, ...] = (1.0,)) -> float:
     """Tempo within 4 %: the median over time (every 0.1 s from 5 s on, mir_eval's trim) of the local
     tempo, estimate against truth. Over time rather than over beats, so a track that changes tempo is
-    weighed by how long it plays at each tempo, not by how many beats fall in each part."""
+    weighed by how long it plays at each tempo, not by how many beats fall in each part. With more
+    levels, within 4 % of the truth at any of them (MIREX's "accuracy 2": the beat a metrical level off)."""
     if len(ref) < 3 or len(est) < 3:
         return 0.0
     at = np.arange(5.0, float(ref[-1]), 0.1)
@@ -171,7 +174,10 @@ def _tempo_ok(ref: np.ndarray, est: np.ndarray) -> float:
         return 0.0
     truth = float(np.median(_time_tempo(ref, at)))
     ours = float(np.median(_time_tempo(est, at)))
-    return float(abs(ours / truth - 1.0) <= 0.04)
+    return float(any(abs(ours / (truth * k) - 1.0) <= 0.04 for k in levels))
+
+
+METRICAL_LEVELS = (1.0, 2.0, 0.5, 3.0, 1.0 / 3.0)
 
 
 def run_backend(fn: Backend, track: Track) -> Estimate:
@@ -191,6 +197,7 @@ def table(rows: dict[str, list[dict[str, float]]]) -> None:
         "amlt",
         "down_f",
         "tempo_ok",
+        "tempo_x2",
         "meter_ok",
         "offset_ms",
         "abs_off_ms",

@@ -388,8 +388,14 @@ def main() -> None:
     ap.add_argument("--build-only", action="store_true")
     ap.add_argument("--train-only", action="store_true", help="train on the excerpts already built")
     ap.add_argument("--out", type=Path, default=MODEL_PATH)
-    # Measured: 300 classical excerpts on top of the 1,100 made the dev split worse (beat F 0.87 -> 0.78),
-    # so the shipped weights are trained without them; the option stays for the next data experiment.
+    ap.add_argument("--cache", type=Path, default=TRAIN_CACHE, help="with --train-only: excerpts from here")
+    # Measured 2026-12-18 on set version 9 (dev / test / fresh, default backend): 300 classical excerpts
+    # (random starts, no madrigals) and 300 songs on top of the 1,100 left the scores with their own parts
+    # where they were (tempo within 4 % 0.6 on dev and test) and made fresh worse (beat F 0.965 -> 0.935,
+    # tempo 0.909 -> 0.864); dev and test moved by a track or less. Not shipped.
+    # Measured earlier: 300 classical excerpts (madrigals among them) on top of the 1,100 made dev worse
+    # (beat F 0.87 -> 0.78), so the shipped weights are trained without them; the option stays for the next
+    # data experiment.
     ap.add_argument("--classical", type=int, default=0, help="excerpts of classical scores to add")
     # Measured 2026-12-18: 400 song excerpts on top of the 1,100 made test worse (tempo within 4 % 0.906 ->
     # 0.844, beat F 0.906 -> 0.891; dev beat F 0.838 -> 0.833): the shipped weights are trained without them.
@@ -403,7 +409,7 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     if a.train_only:
-        paths = sorted(str(p) for p in TRAIN_CACHE.glob("*.npz"))
+        paths = sorted(str(p) for p in a.cache.glob("*.npz"))
     else:
         paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs)
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
