@@ -29,8 +29,9 @@ import json
 import random
 import shutil
 import subprocess
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -38,7 +39,7 @@ CACHE = Path(__file__).resolve().parent.parent / ".wow" / "rhythm-set"
 SOUNDFONTS = ("/usr/share/sounds/sf2/FluidR3_GM.sf2", "/usr/share/sounds/sf2/TimGM6mb.sf2")
 SR_HZ = 44100
 MAX_SECONDS = 40.0
-SET_VERSION = 9
+SET_VERSION = 10
 """Bump when the builder changes, so cached renders are redone."""
 
 CLASSICAL = [
@@ -164,46 +165,80 @@ class ScoreGrid:
         return list(bars), list(bars.values())
 
 
-def score_grid(score) -> ScoreGrid:  # type: ignore[no-untyped-def]
-    """Beats and downbeats in quarter lengths from a score's measures and time signatures, the score's
-    length and its loop point [quarters].
+@dataclass
+class Bar:
+    """One bar as the score lays it out [quarters; score position]: where its first beat falls and the spans
+    of it that sound, one per measure it is written in (a bar that a repeat sign splits is written in two).
+    A pickup, or a part of a bar written on its own, starts before its first span and has no downbeat."""
 
-    The beats run on through bar lines, as pretty_midi counts them from a MIDI file, which has none: a bar
-    split in two at a repeat sign or a section (ABC tunes do this) is one bar, its second part has no
-    downbeat and its beats continue the first part's. A pickup (a short first measure) has beats and no
-    downbeat."""
-    beats: list[float] = []
-    downs: list[float] = []
-    counts: list[int] = []
-    meters: list[str] = []
-    end_q = 0.0
+    start_q: float
+    count: int
+    """Its beats per bar, by the time signature it starts in."""
+    down: bool
+    spans: list[tuple[float, float, Any]] = field(default_factory=list)
+    """(from, to, time signature) per measure [quarters]."""
+
+    @property
+    def filled_q(self) -> float:
+        """How much of the bar the score has laid out, the silent lead of a pickup included [quarters]."""
+        return self.spans[0][0] - self.start_q + sum(b - a for a, b, _ in self.spans)
+
+    def beat_slots(self) -> list[tuple[int, float]]:
+        """(index in the bar, position) of each of its beats that sounds [quarters]."""
+        out = []
+        for lo, hi, ts in self.spans:
+            beat_q = float(ts.beatDuration.quarterLength)
+            for k in range(int(ts.beatCount)):
+                q = self.start_q + k * beat_q
+                if lo - 1e-6 <= q < hi - 1e-6:
+                    out.append((k, q))
+        return out
+
+
+def walk_bars(score) -> list[Bar]:  # type: ignore[no-untyped-def]
+    """The score's bars, as they run on through bar lines, which a MIDI file does not have: a measure that
+    continues an unfinished bar (a split bar's second part) is part of it, a short first measure is a pickup.
+    The evaluation's truth and the band that accompanies a tune both walk the score this way, so the band's
+    bass and chords fall on the beats the truth counts."""
     rows = _measures(score)
-    bar_start: float | None = None
+    bars: list[Bar] = []
     filled = 0.0
     for i, (offset, pad, _bar_q, ts) in enumerate(rows):
-        beat_q = float(ts.beatDuration.quarterLength)
-        n = int(ts.beatCount)
         full = float(ts.barDuration.quarterLength)
         length = _sounding_q(rows, i)
-        if pad > 1e-6 or (bar_start is None and length < full - 1e-6):
-            bar_start, filled = offset - (full - length), full - length
-        elif bar_start is None or not (filled < full - 1e-6 and filled + length <= full + 1e-6):
-            bar_start, filled = offset, 0.0
-            downs.append(offset)
-            counts.append(n)
-        for k in range(n):
-            q = bar_start + k * beat_q
-            if offset - 1e-6 <= q < offset + length - 1e-6:
-                beats.append(q)
+        span = (offset, offset + length, ts)
+        current = bars[-1] if bars else None
+        if pad > 1e-6 or (current is None and length < full - 1e-6):
+            start = offset - (full - length)
+            if current is not None and abs(start - current.start_q) < 1e-6:
+                current.spans.append(span)
+            else:
+                bars.append(Bar(start, int(ts.beatCount), False, [span]))
+            filled = full - length
+        elif current is None or not (filled < full - 1e-6 and filled + length <= full + 1e-6):
+            bars.append(Bar(offset, int(ts.beatCount), True, [span]))
+            filled = 0.0
+        else:
+            current.spans.append(span)
         filled += length
-        meters.append(ts.ratioString)
-        end_q = offset + length
-    main = max(set(meters), key=meters.count) if meters else "4/4"
+    return bars
+
+
+def score_grid(score) -> ScoreGrid:  # type: ignore[no-untyped-def]
+    """Beats and downbeats in quarter lengths from a score's bars (`walk_bars`), the score's length and its
+    loop point [quarters]. A pickup has beats and no downbeat; a split bar's second part has no downbeat and
+    its beats continue the first part's, as pretty_midi counts them from the MIDI file."""
+    bars = walk_bars(score)
+    spans = [s for bar in bars for s in bar.spans]
     # Repeat endings can overlap in offset: keep one beat per position, in order.
-    beats = sorted({round(b, 6) for b in beats})
-    bars = dict(sorted({round(d, 6): c for d, c in zip(downs, counts, strict=True)}.items()))
-    downs, counts = list(bars), list(bars.values())
-    full = float(rows[-1][3].barDuration.quarterLength) if rows else 4.0
+    beats = sorted({round(q, 6) for bar in bars for _k, q in bar.beat_slots()})
+    marked = dict(sorted({round(b.start_q, 6): b.count for b in bars if b.down}.items()))
+    downs, counts = list(marked), list(marked.values())
+    meters = [ts.ratioString for _lo, _hi, ts in spans]
+    main = max(set(meters), key=meters.count) if meters else "4/4"
+    end_q = spans[-1][1] if spans else 0.0
+    full = float(spans[-1][2].barDuration.quarterLength) if spans else 4.0
+    filled = bars[-1].filled_q if bars else 0.0
     lacking = full - filled if 1e-6 < filled < full - 1e-6 else 0.0
     loop_from = max((downs[0] if downs else 0.0) - lacking, 0.0)
     return ScoreGrid(beats, downs, counts, main, end_q, loop_from)
@@ -222,14 +257,46 @@ def _sounding_q(rows, i: int) -> float:  # type: ignore[no-untyped-def]
 
 
 # ---- arrangement of melody-only tunes -------------------------------------------------------------------
-def bar_pitches(score):  # type: ignore[no-untyped-def]
-    """(offset, length, time signature, sorted MIDI pitches) of each full bar of the melody that has notes."""
+@dataclass(frozen=True)
+class BandBar:
+    """A bar for the band to play: its beats that sound and the melody's pitches in it."""
+
+    slots: list[tuple[int, float]]
+    """(index in the bar, position) per beat [quarters; score position]."""
+    beat_q: float
+    count: int
+    """Its beats per bar."""
+    length_q: float
+    """From its first beat to where it stops sounding [quarters]."""
+    pitches: list[int]
+    """Sorted MIDI pitches of the melody's notes in it."""
+
+
+def band_bars(score) -> list[BandBar]:  # type: ignore[no-untyped-def]
+    """The bars from the first downbeat on that have melody notes, for an accompaniment (the band does not
+    play under the pickup)."""
     melody = score.parts[0] if score.parts else score
     notes = list(melody.flatten().notes)
-    for offset, pad, bar_q, ts in _measures(score):
-        inside = [n for n in notes if offset - 1e-6 <= float(n.offset) < offset + bar_q - 1e-6]
-        if inside and pad <= 0:
-            yield offset, bar_q, ts, sorted({p.midi for n in inside for p in n.pitches})
+    bars = walk_bars(score)
+    first = next((i for i, b in enumerate(bars) if b.down), len(bars))
+    out = []
+    for bar in bars[first:]:
+        inside = [
+            n for n in notes if any(lo - 1e-6 <= float(n.offset) < hi - 1e-6 for lo, hi, _ in bar.spans)
+        ]
+        slots = bar.beat_slots()
+        if inside and slots:
+            ts = bar.spans[0][2]
+            out.append(
+                BandBar(
+                    slots,
+                    float(ts.beatDuration.quarterLength),
+                    bar.count,
+                    bar.spans[-1][1] - bar.start_q,
+                    sorted({p.midi for n in inside for p in n.pitches}),
+                )
+            )
+    return out
 
 
 def band_arrangement(score, rng: random.Random, drums: bool):  # type: ignore[no-untyped-def]
@@ -240,21 +307,19 @@ def band_arrangement(score, rng: random.Random, drums: bool):  # type: ignore[no
     bass = m21.stream.Part()
     chords = m21.stream.Part()
     kit = m21.stream.Part()
-    for offset, _bar_q, ts, pitches in bar_pitches(score):
-        root = pitches[0] % 12
-        beat_q = float(ts.beatDuration.quarterLength)
-        n_beats = int(ts.beatCount)
-        b = m21.note.Note(36 + root, quarterLength=beat_q * 0.9)
-        b.volume.velocity = 100
-        bass.insert(offset, b)
-        triad = sorted({60 + (p % 12) for p in pitches[:3]})
-        for k in range(1, n_beats):
-            c = m21.chord.Chord(triad, quarterLength=beat_q * 0.6)
-            c.volume.velocity = 62
-            chords.insert(offset + k * beat_q, c)
-        if drums:
-            for k in range(n_beats):
-                at = offset + k * beat_q
+    for bar in band_bars(score):
+        root = bar.pitches[0] % 12
+        triad = sorted({60 + (p % 12) for p in bar.pitches[:3]})
+        for k, at in bar.slots:
+            if k == 0:
+                b = m21.note.Note(36 + root, quarterLength=bar.beat_q * 0.9)
+                b.volume.velocity = 100
+                bass.insert(at, b)
+            else:
+                c = m21.chord.Chord(triad, quarterLength=bar.beat_q * 0.6)
+                c.volume.velocity = 62
+                chords.insert(at, c)
+            if drums:
                 hit = 36 if k == 0 else (38 if k % 2 == 1 else 42)
                 d = m21.note.Note(hit, quarterLength=0.25)
                 d.volume.velocity = 110 if k == 0 else 80

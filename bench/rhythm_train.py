@@ -26,7 +26,7 @@ from bench.rhythm_set import (
     CACHE,
     SOUNDFONTS,
     TempoCurve,
-    bar_pitches,
+    band_bars,
     curve_end_q,
     fresh_pieces,
     holdout_pieces,
@@ -58,15 +58,14 @@ def styled_arrangement(score, rng: random.Random, chord_styles: tuple[str, ...] 
     bass_style = rng.choice(["one", "one-mid", "every", "none"])
     chord_style = rng.choice(list(chord_styles))
     bass, chords, kit = m21.stream.Part(), m21.stream.Part(), m21.stream.Part()
-    for offset, bar_q, ts, pitches in bar_pitches(score):
-        root = pitches[0] % 12
-        triad = sorted({60 + (p % 12) for p in pitches[:3]})
-        beat_q = float(ts.beatDuration.quarterLength)
-        n_beats = int(ts.beatCount)
+    for bar in band_bars(score):
+        root = bar.pitches[0] % 12
+        triad = sorted({60 + (p % 12) for p in bar.pitches[:3]})
+        beat_q = bar.beat_q
+        n_beats = bar.count
         sub = 3 if abs(beat_q - 1.5) < 1e-6 else 2
         tick = beat_q / sub
-        for k in range(n_beats):
-            at = offset + k * beat_q
+        for k, at in bar.slots:
             if (
                 bass_style == "every"
                 or (k == 0 and bass_style != "none")
@@ -84,7 +83,7 @@ def styled_arrangement(score, rng: random.Random, chord_styles: tuple[str, ...] 
             elif chord_style == "offbeat":
                 _chord(chords, at + tick * (sub - 1), triad, tick * 0.8, 60)
             elif chord_style == "pad" and k == 0:
-                _chord(chords, at, triad, bar_q * 0.95, 45)
+                _chord(chords, at, triad, bar.length_q * 0.95, 45)
             elif chord_style == "arpeggio":
                 for j in range(sub):
                     _note(chords, at + j * tick, triad[(k * sub + j) % len(triad)], tick * 0.9, 50)
@@ -171,7 +170,7 @@ def build_example(source: str, index: int, song: bool = False, random_start: boo
     import music21 as m21
     from wow_audio.rhythm.features import FPS, log_bands, resample
 
-    key = hashlib.sha256(f"train2:{source}:{index}".encode()).hexdigest()[:12]
+    key = hashlib.sha256(f"train3:{source}:{index}".encode()).hexdigest()[:12]
     out = TRAIN_CACHE / f"{key}.npz"
     if out.exists():
         return str(out)

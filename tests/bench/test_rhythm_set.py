@@ -64,3 +64,23 @@ def test_a_looped_score_keeps_its_beats_even(pickup_q: float, bars: int, complet
     assert np.allclose(np.diff(beats), 1.0)
     assert np.allclose(np.diff(downs), 2.0)
     assert set(counts) == {2}
+
+
+@pytest.mark.parametrize("pickup_q", [0.0, 0.5, 1.0])
+def test_the_band_plays_on_the_beats_the_truth_counts(pickup_q: float) -> None:
+    """Through a split bar and after a pickup, the band's bass marks each downbeat and nothing else, and
+    its chords and drums fall on the truth's beats."""
+    import random
+
+    from bench.rhythm_set import band_arrangement
+
+    score = _tune([2.0] * 5 + [1.5, 0.5] + [2.0] * 3 + [0.5, 1.5] + [2.0] * 2, pickup_q=pickup_q)
+    grid = score_grid(score)
+    parts = {name: part for name, part, _program in band_arrangement(score, random.Random(1), drums=True)}
+    bass = sorted(float(n.offset) for n in parts["bass"].flatten().notes)
+    chords = {float(n.offset) for n in parts["chords"].flatten().notes}
+    kit = {float(n.offset) for n in parts["drums"].flatten().notes}
+    assert bass == pytest.approx(grid.downs_q)
+    assert chords | set(bass) == kit
+    assert kit <= {round(b, 6) for b in grid.beats_q}
+    assert not chords & set(bass)
