@@ -147,11 +147,14 @@ class ScoreGrid:
     """Where the score is taken up again when it is played once more: at its first full bar, less what its
     last bar lacks (so a last bar that the pickup completes is completed by it), so that the bars run on."""
 
+    def plays(self, q: float, rep: int) -> bool:
+        """Whether score position q [quarters] sounds in the rep-th playing (the first plays it all)."""
+        return rep == 0 or q >= self.loop_from_q - 1e-6
+
     def looped(self, times_q: list[float], reps: int) -> list[float]:
         """Positions in the score played reps times: all of the first time, then from loop_from_q on."""
         period = self.end_q - self.loop_from_q
-        start = self.loop_from_q - 1e-6
-        return [t + r * period for r in range(reps) for t in times_q if r == 0 or t >= start]
+        return [t + r * period for r in range(reps) for t in times_q if self.plays(t, r)]
 
     def looped_bars(self, reps: int) -> tuple[list[float], list[int]]:
         """Downbeats and their bars' beat counts in the score played reps times."""
@@ -160,7 +163,7 @@ class ScoreGrid:
             round(d + r * period, 6): c
             for r in range(reps)
             for d, c in zip(self.downs_q, self.counts, strict=True)
-            if r == 0 or d >= self.loop_from_q - 1e-6
+            if self.plays(d, r)
         }
         return list(bars), list(bars.values())
 
@@ -377,7 +380,7 @@ def write_midi(
         notes = list(part.flatten().notes)
         todo = []
         for rep, n in ((r, n) for r in range(reps) for n in notes):
-            if rep and float(n.offset) < grid.loop_from_q - 1e-6:
+            if not grid.plays(float(n.offset), rep):
                 continue
             q0 = float(n.offset) + rep * period_q
             if start_q <= q0 < max_q:
