@@ -19,11 +19,11 @@ METRICS = ("beat_f", "down_f", "tempo_ok", "meter_ok")
 
 def kinds() -> dict[str, str]:
     """Per track name, "score" (its own parts) or "band" (a tune with the band arrangement)."""
-    from bench.rhythm_set import fresh_pieces, holdout_pieces, pieces
+    from bench.rhythm_set import fresh_pieces, holdout_pieces, judge_pieces, pieces
 
     return {
         p.name: "score" if p.arrange == "score" else "band"
-        for p in pieces() + fresh_pieces() + holdout_pieces()
+        for p in pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()
     }
 
 
@@ -43,7 +43,7 @@ def summarise(rows: list[tuple[str, str, str, dict[str, float]]], kind_of: dict[
     for backend, split, name, scores in rows:
         kind = kind_of[name]
         groups[(backend, split, kind)].append(scores)
-        if split != "holdout":
+        if split not in ("holdout", "judge"):
             groups[(backend, "dev+test+fresh", kind)].append(scores)
     print(f"{'backend':9s} {'split':15s} {'kind':6s} tracks " + " ".join(f"{m:>9s}" for m in METRICS))
     for (backend, split, kind), group in sorted(groups.items()):

@@ -16,7 +16,10 @@ tempo curve the piece is rendered at: steady, ramped (accelerando / ritardando) 
 Splits: `dev` (tuned on), `test` (printed beside dev in the last sweep, so no longer unseen), `fresh`
 (`fresh_pieces`: O'Neill's 1850 tunes, the Essen folk songs and three songs; held out until it had been
 scored twice, and since then tuned on like the others) and `holdout` (`holdout_pieces`: Aird's Airs, the
-miscFolk books and works the classical training pool leaves out; the split that judges).
+miscFolk books and works the classical training pool leaves out; scored twice, after which it no longer
+judged alone) and `judge` (`judge_pieces`: other movements of the quartet composers, and tunes and songs of
+O'Neill's book and the Essen collection from files no other split draws on; made before its first scoring,
+and the split the goals are read from).
 
 Debian's planetblupi and openttd-openmsx music is kept out of this set on purpose: it is the independent
 evaluation.
@@ -555,6 +558,74 @@ def holdout_pieces() -> list[Piece]:
     return out
 
 
+JUDGE_SCORES = (
+    "mozart/k80/movement2.mxl",
+    "mozart/k458/movement3.mxl",
+    "beethoven/opus18no3.mxl",
+    "schumann_robert/opus41no1/movement5.mxl",
+    "beethoven/opus18no5.mxl",
+    "schumann_robert/dichterliebe_no2.xml",
+    "beethoven/opus59no1/movement1.mxl",
+    "beethoven/opus59no1/movement4.mxl",
+    "beethoven/opus59no3/movement4.mxl",
+    "schumann_robert/opus41no1/movement4.mxl",
+    "beethoven/opus133.mxl",
+    "haydn/opus1no1/movement5.mxl",
+)
+"""Twelve movements of Beethoven, Haydn, Mozart and Robert Schumann that no other split holds, drawn once at
+random (seed 20261223) from the 42 the corpus has."""
+JUDGE_TUNES = (
+    "oneills1850/1577-1624.abc#1610",
+    "oneills1850/1556-1576.abc#1563",
+    "essenFolksong/ballad40.abc#56",
+    "oneills1850/1625-1700.abc#1629",
+    "essenFolksong/ballad50.abc#166",
+    "essenFolksong/ballad50.abc#149",
+    "essenFolksong/ballad40.abc#127",
+    "essenFolksong/ballad50.abc#13",
+    "oneills1850/0550-0625.abc#600",
+    "essenFolksong/irl.abc#26",
+    "oneills1850/0401-0486.abc#445",
+    "essenFolksong/ballad10.abc#93",
+    "essenFolksong/lot.abc#164",
+    "essenFolksong/altdeu20.abc#42",
+    "essenFolksong/ballad70.abc#64",
+    "oneills1850/1625-1700.abc#1676",
+    "essenFolksong/altdeu10.abc#303",
+    "essenFolksong/altdeu20.abc#147",
+    "essenFolksong/lot.abc#497",
+    "oneills1850/0759-0810.abc#801",
+    "oneills1850/0759-0810.abc#797",
+    "oneills1850/0811-0899.abc#816",
+    "essenFolksong/ballad20.abc#51",
+    "oneills1850/0951-0981.abc#970",
+    "oneills1850/0301-0350.abc#342",
+    "oneills1850/1116-1135_ml.abc#1131",
+    "oneills1850/0401-0486.abc#409",
+    "oneills1850/1710-1750.abc#1729",
+    "oneills1850/1781-1800.abc#1782",
+    "essenFolksong/ballad30.abc#93",
+    "oneills1850/0401-0486.abc#450",
+    "oneills1850/0550-0625.abc#570",
+)
+"""Tunes of O'Neill's 1850 book and the Essen folk songs from files that the fresh split does not draw on,
+each with one time signature (read off the ABC text: one M: field, no inline change): six in 2/4, seven in
+3/4, six in 4/4, six in 6/8, two in 9/8, two in C|, one in 2/2 and two in C, drawn once at random (seed
+20261223)."""
+
+
+def judge_pieces() -> list[Piece]:
+    """The judge split, made after the holdout split had been scored twice: music that no split, no
+    training and no tuning has touched (other movements of the quartet composers, other tunes and songs of
+    the two folk books). It is scored only to judge weights and constants chosen on the other splits; the
+    goals are read from it."""
+    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in JUDGE_SCORES]
+    for i, src in enumerate(JUDGE_TUNES):
+        name = src.replace("/", "-").replace(".abc#", "-")
+        out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
+    return out
+
+
 def _parse(source: str):  # type: ignore[no-untyped-def]
     """A corpus work, or one tune of a tune book ("book/file.abc#number")."""
     import music21 as m21
@@ -633,6 +704,7 @@ def build(limit: int | None = None) -> list[Track]:
     if limit is None:
         tracks += [build_one(p, 1000 + i, "fresh") for i, p in enumerate(fresh_pieces())]
         tracks += [build_one(p, 2000 + i, "holdout") for i, p in enumerate(holdout_pieces())]
+        tracks += [build_one(p, 3000 + i, "judge") for i, p in enumerate(judge_pieces())]
     return tracks
 
 

@@ -30,6 +30,7 @@ from bench.rhythm_set import (
     curve_end_q,
     fresh_pieces,
     holdout_pieces,
+    judge_pieces,
     pieces,
     rebar,
     render,
@@ -138,7 +139,7 @@ def _drums(kit, style: str, k: int, n_beats: int, at: float, sub: int, tick: flo
 def _pool() -> list[str]:
     from music21 import corpus
 
-    held = {p.source for p in pieces() + fresh_pieces() + holdout_pieces()}
+    held = {p.source for p in pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()}
     root = Path(corpus.__file__).parent
     tunes = sorted(f"ryansMammoth/{p.name}" for p in (root / "ryansMammoth").glob("*.abc"))
     chorales = sorted(f"bach/{p.name}" for p in (root / "bach").glob("bwv*.mxl"))
@@ -251,7 +252,7 @@ def _classical_pool() -> list[str]:
     from music21 import corpus
 
     # Case-blind: the corpus holds Handel's "Lascia ch'io pianga" under two spellings of one name.
-    held = {p.source.lower() for p in pieces() + fresh_pieces() + holdout_pieces()}
+    held = {p.source.lower() for p in pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()}
     root = Path(corpus.__file__).parent
     found = []
     for d in CLASSICAL_DIRS:
