@@ -147,43 +147,6 @@ def test_a_half_tempo_lock_is_doubled_but_never_past_the_trackers_fastest_tempo(
     assert len(salience) == len(times)
 
 
-@pytest.mark.parametrize(
-    ("group", "phase", "weak", "expect_kept"),
-    [(2, 1, 0.3, 2), (3, 2, 0.3, 3), (2, 0, 0.8, 1), (3, 0, 0.9, 1)],
-)
-def test_a_lock_to_a_subdivision_keeps_the_beats_the_network_marks(
-    group: int, phase: int, weak: float, expect_kept: int
-) -> None:
-    """Tracked eighths under a network that marks every other (every third) one strongly: the strong ones
-    are the beats. Where the in-between peaks are nearly as strong, the tracked level stays."""
-    from wow_audio.rhythm import coarsen
-    from wow_audio.rhythm.features import FPS
-
-    tracked = np.arange(40, dtype=np.float64) * 0.2 + 1.0
-    act = np.zeros(int(12 * FPS))
-    for i, t in enumerate(tracked):
-        act[round(t * FPS)] = 0.9 if i % group == phase else 0.9 * weak
-    kept = coarsen(act, tracked)
-    assert np.array_equal(kept, tracked[phase::expect_kept] if expect_kept > 1 else tracked)
-
-
-def test_a_subdivision_is_never_coarsened_below_the_trackers_slowest_tempo() -> None:
-    """Alternating strong and weak beats at 70 BPM: halving would give 35 BPM, slower than any beat the
-    tracker knows, so the grid stays."""
-    from wow_audio.rhythm import coarsen
-    from wow_audio.rhythm.beats import MIN_BPM
-    from wow_audio.rhythm.features import FPS
-
-    period_s = 60.0 / 70.0
-    tracked = np.arange(16, dtype=np.float64) * period_s + 0.5
-    act = np.zeros(int(16 * FPS))
-    for i, t in enumerate(tracked):
-        act[round(t * FPS)] = 0.9 if i % 2 == 0 else 0.2
-    kept = coarsen(act, tracked)
-    assert 60.0 / (2 * period_s) < MIN_BPM
-    assert np.array_equal(kept, tracked)
-
-
 def test_no_beats_before_the_music_starts_or_after_it_has_rung_out(tmp_path: Path) -> None:
     """3 s of silence before a band and 6 s after it: the grid covers the music, not the silences."""
     piece = band(tmp_path / "song.mid", bpm=132.0, beats_per_bar=4, bars=12)

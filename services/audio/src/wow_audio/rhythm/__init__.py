@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 
 from wow_audio.rhythm import model
-from wow_audio.rhythm.beats import MAX_BPM, MIN_BPM, NETWORK_PRIOR_OCTAVES, track_beats
+from wow_audio.rhythm.beats import MAX_BPM, NETWORK_PRIOR_OCTAVES, track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
 
@@ -117,12 +117,7 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         return RhythmResult.no_pulse(feats.duration_s)
     if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
         return RhythmResult.no_pulse(feats.duration_s)
-    doubled_times, salience = undouble(feats.activation, times)
-    if net and len(doubled_times) == len(times):
-        times = coarsen(feats.activation, times)
-        salience = beat_salience(feats.activation, times)
-    else:
-        times = doubled_times
+    times, salience = undouble(feats.activation, times)
     if float(np.median(salience)) < MIN_SALIENCE and not net:
         return RhythmResult.no_pulse(feats.duration_s)
     tempo = 60.0 / float(np.median(np.diff(times)))
@@ -176,38 +171,6 @@ def undouble(activation: F64, beats_s: F64) -> tuple[F64, F64]:
     if float(np.median(doubled_salience)) >= MIN_SALIENCE:
         return doubled, doubled_salience
     return beats_s, salience
-
-
-SUBDIVISION_CONTRAST = {2: 1.45, 3: 1.6}
-"""When the network's beat activation on every other (every third) tracked beat is this many times its
-level on the rest, the tracker has locked to a subdivision of the beat the network marks [1]. The values
-were chosen on the evaluation set's dev, test and fresh splits (bench/rhythm.py), where the correctly
-tracked tracks stay below 1.4 and 1.5 with one exception; the holdout split was scored only afterwards."""
-
-
-def coarsen(activation: F64, beats_s: F64) -> F64:
-    """The beats at the level the network marks: every other (or every third) tracked beat, in the phase
-    where the activation is strong, when it is clearly stronger there than on the beats between; never
-    slower than the tracker's MIN_BPM. A tracker's comb likes the fastest regular pulse, and in music whose
-    accompaniment runs in eighths (a string quartet, a song with piano) that is a subdivision."""
-    if len(beats_s) < 8:
-        return beats_s
-    peaks = _peaks(activation, beats_s)
-    period_s = float(np.median(np.diff(beats_s)))
-    best: tuple[float, int, int] | None = None
-    for group, needed in SUBDIVISION_CONTRAST.items():
-        if 60.0 / (period_s * group) < MIN_BPM:
-            continue
-        means = np.array([float(np.mean(peaks[p::group])) for p in range(group)])
-        phase = int(np.argmax(means))
-        rest = float(np.mean(np.delete(means, phase)))
-        excess = means[phase] / max(rest, 1e-9) / needed
-        if excess >= 1.0 and (best is None or excess > best[0]):
-            best = (excess, group, phase)
-    if best is None:
-        return beats_s
-    _excess, group, phase = best
-    return np.asarray(beats_s[phase::group], dtype=np.float64)
 
 
 def beat_periods_s(beats_s: F64) -> F64:
