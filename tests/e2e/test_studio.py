@@ -310,6 +310,13 @@ def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page)
     page.get_by_test_id("timeline").focus()
     page.keyboard.press("Control+z")
     assert min(abs(b - later[3]) for b in beat_times(page)) < 1e-3
+    # Half time and back again: a grid the analysis took at the wrong metrical level, mended in one step.
+    page.get_by_test_id("grid-half").click()
+    slow = [b for b in beat_times(page) if b > bar1 + 6]
+    assert np.allclose(np.diff(slow[:4]), 1.2, atol=1e-3)
+    page.get_by_test_id("grid-double").click()
+    again = [b for b in beat_times(page) if b > bar1 + 6]
+    assert np.allclose(np.diff(again[:6]), 0.6, atol=1e-3)
     # The grid is saved with the project and survives a re-analysis; reset brings the analysis back.
     saved = saved_project(page)
     assert saved["audio"]["grid"]["segments"][-1]["beats_per_bar"] == 3

@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
+import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, scaleTempo, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
 
 const close = (a: number[], b: number[], tol = 1e-6): void => {
   expect(a.length).toBe(b.length);
@@ -46,6 +46,26 @@ describe("the beat grid", () => {
     expect(at(0.5)).toBe(true); // four beats before: pinned
     expect(at(4.5)).toBe(true); // four beats after: pinned
     expect(at(2.5)).toBe(false);
+  });
+
+  it("halves and doubles a tracked grid in one step, bar 1 kept", () => {
+    // Tracked in eighths at 200 BPM, four to the bar: the score's beat is every other one.
+    const beats = Array.from({ length: 33 }, (_, k) => 1.0 + 0.3 * k + (k % 3 === 0 ? 0.004 : 0));
+    const pos = beats.map((_, k) => (k % 4) + 1);
+    const tracked = gridFromBeats(beats, pos, beats.map(() => 4));
+    const half = gridBeats(scaleTempo(tracked, 0.5)!, 11);
+    const kept = half.beatsS.filter((t) => t >= 1.0 - 1e-9);
+    close(kept, beats.filter((_, k) => k % 2 === 0), 1e-6);
+    const downs = half.beatsS.filter((_, i) => half.positions[i] === 1);
+    close(downs.filter((t) => t >= 1.0 - 1e-9), beats.filter((_, k) => k % 8 === 0), 1e-6);
+    const back = gridBeats(scaleTempo(scaleTempo(tracked, 0.5)!, 2)!, 11);
+    close(back.beatsS.filter((t) => t >= 1.0 - 1e-9 && t <= beats.at(-1)! + 1e-9), beats.map((t, k) => (k % 2 === 0 ? t : (beats[k - 1]! + beats[k + 1]!) / 2)), 1e-6);
+  });
+
+  it("refuses a half or double time past the grid's tempo range", () => {
+    expect(scaleTempo(steadyGrid(0, 300, 4), 2)).toBeNull();
+    expect(scaleTempo(steadyGrid(0, 18, 4), 0.5)).toBeNull();
+    expect(scaleTempo(steadyGrid(0, 200, 4), 2)!.segments[0]!.tempo_bpm).toBe(400);
   });
 
   it("round-trips tracked beats", () => {

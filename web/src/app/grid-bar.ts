@@ -4,7 +4,7 @@
 import { api, ok } from "../api/client";
 import type { Project } from "../model/doc";
 import type { AudioReference } from "../timeline/audio-ref";
-import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../timeline/grid";
+import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, scaleTempo, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../timeline/grid";
 import { toast } from "../ui/dialog";
 import { h } from "../ui/dom";
 
@@ -80,6 +80,8 @@ export class GridBar {
       meter,
       h("span", { text: "/bar" }),
       btn("From this bar", "grid-change", () => this.changeHere(Number(bpm.value), Number(meter.value)), "New tempo and meter from the bar at the playhead"),
+      btn("½ tempo", "grid-half", () => this.scale(0.5), "Half time: every other beat, bars twice as long (the analysis took a subdivision for the beat)"),
+      btn("2× tempo", "grid-double", () => this.scale(2), "Double time: a beat between every two (the analysis took every other beat)"),
       btn("Tap (T)", "grid-tap", () => this.tap(performance.now()), "Tap the beat: the tempo of the bar at the playhead follows"),
       btn("MIDI tempo map…", "grid-midi", () => midi.click(), "Import the tempo map your DAW exports"),
       btn("Click track…", "grid-click", () => click.click(), "Take the grid from a click track of this song"),
@@ -153,6 +155,12 @@ export class GridBar {
   changeHere(bpm: number, beatsPerBar: number): void {
     if (!(bpm >= 20 && bpm <= 400) || !(beatsPerBar >= 1 && beatsPerBar <= 16)) return toast("Tempo 20–400 BPM, 1–16 beats a bar");
     this.apply(changeFromBar(this.current(), this.duration(), this.trackTime(), bpm, Math.round(beatsPerBar)), "tempo and meter from a bar");
+  }
+
+  scale(factor: 2 | 0.5): void {
+    const scaled = scaleTempo(this.current(), factor);
+    if (!scaled) return toast("That tempo is out of the grid's range (10–400 BPM)");
+    this.apply(scaled, factor === 2 ? "double-time grid" : "half-time grid");
   }
 
   tap(nowMs: number): void {

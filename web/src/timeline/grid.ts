@@ -113,6 +113,23 @@ export function nudge(grid: GridMap, dtS: number): GridMap {
   };
 }
 
+export const GRID_MIN_BPM = 10;
+export const GRID_MAX_BPM = 400;
+
+/** The whole grid in double time (factor 2) or half time (0.5), bar 1 where it is: every segment's tempo
+ *  scales and each anchor moves to the beat it now is, so a grid the tracker took at the wrong metrical level
+ *  is mended in one step. At half time the beats between fall away, with their anchors; at double time the
+ *  new beats fall half-way between the anchored ones. Null when a tempo would leave the grid's range. */
+export function scaleTempo(grid: GridMap, factor: 2 | 0.5): GridMap | null {
+  const segments = grid.segments.map((s) => ({ ...s, tempo_bpm: s.tempo_bpm * factor }));
+  if (segments.some((s) => !(s.tempo_bpm > GRID_MIN_BPM && s.tempo_bpm <= GRID_MAX_BPM))) return null;
+  const anchors = (grid.anchors ?? []).flatMap((a) => {
+    if (factor === 2) return [{ ...a, beat: a.beat * 2 }];
+    return a.beat % 2 === 0 ? [{ ...a, beat: a.beat / 2 }] : [];
+  });
+  return { ...grid, source: "manual", segments, anchors };
+}
+
 /** Bar 1 moved to tS: the grid shifts so its first downbeat lands there. */
 export function setFirstDownbeat(grid: GridMap, durationS: number, tS: number): GridMap {
   const made = gridBeats(grid, durationS);
