@@ -19,12 +19,9 @@ METRICS = ("beat_f", "down_f", "tempo_ok", "meter_ok")
 
 def kinds() -> dict[str, str]:
     """Per track name, "score" (its own parts) or "band" (a tune with the band arrangement)."""
-    from bench.rhythm_set import fresh_pieces, holdout_pieces, judge_pieces, pieces
+    from bench.rhythm_set import every_piece
 
-    return {
-        p.name: "score" if p.arrange == "score" else "band"
-        for p in pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()
-    }
+    return {p.name: "score" if p.arrange == "score" else "band" for p in every_piece()}
 
 
 def parse(text: str) -> list[tuple[str, str, str, dict[str, float]]]:

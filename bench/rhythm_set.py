@@ -626,6 +626,11 @@ def judge_pieces() -> list[Piece]:
     return out
 
 
+def every_piece() -> list[Piece]:
+    """The pieces of every split: what the training pools must leave out."""
+    return pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()
+
+
 def _parse(source: str):  # type: ignore[no-untyped-def]
     """A corpus work, or one tune of a tune book ("book/file.abc#number")."""
     import music21 as m21

@@ -28,10 +28,7 @@ from bench.rhythm_set import (
     TempoCurve,
     band_bars,
     curve_end_q,
-    fresh_pieces,
-    holdout_pieces,
-    judge_pieces,
-    pieces,
+    every_piece,
     rebar,
     render,
     score_grid,
@@ -139,7 +136,7 @@ def _drums(kit, style: str, k: int, n_beats: int, at: float, sub: int, tick: flo
 def _pool() -> list[str]:
     from music21 import corpus
 
-    held = {p.source for p in pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()}
+    held = {p.source for p in every_piece()}
     root = Path(corpus.__file__).parent
     tunes = sorted(f"ryansMammoth/{p.name}" for p in (root / "ryansMammoth").glob("*.abc"))
     chorales = sorted(f"bach/{p.name}" for p in (root / "bach").glob("bwv*.mxl"))
@@ -252,7 +249,7 @@ def _classical_pool() -> list[str]:
     from music21 import corpus
 
     # Case-blind: the corpus holds Handel's "Lascia ch'io pianga" under two spellings of one name.
-    held = {p.source.lower() for p in pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()}
+    held = {p.source.lower() for p in every_piece()}
     root = Path(corpus.__file__).parent
     found = []
     for d in CLASSICAL_DIRS:
