@@ -208,7 +208,6 @@ def walk_bars(score) -> list[Bar]:  # type: ignore[no-untyped-def]
     bass and chords fall on the beats the truth counts."""
     rows = _measures(score)
     bars: list[Bar] = []
-    filled = 0.0
     for i, (offset, pad, _bar_q, ts) in enumerate(rows):
         full = float(ts.barDuration.quarterLength)
         length = _sounding_q(rows, i)
@@ -220,13 +219,12 @@ def walk_bars(score) -> list[Bar]:  # type: ignore[no-untyped-def]
                 current.spans.append(span)
             else:
                 bars.append(Bar(start, int(ts.beatCount), False, [span]))
-            filled = full - length
-        elif current is None or not (filled < full - 1e-6 and filled + length <= full + 1e-6):
+        elif current is None or not (
+            current.filled_q < full - 1e-6 and current.filled_q + length <= full + 1e-6
+        ):
             bars.append(Bar(offset, int(ts.beatCount), True, [span]))
-            filled = 0.0
         else:
             current.spans.append(span)
-        filled += length
     return bars
 
 
