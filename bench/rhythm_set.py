@@ -11,7 +11,10 @@ a cache on demand):
 Truth comes from the score, not from the audio: a beat is each beat of the measure's time signature
 (dotted quarters in compound meters, as pretty_midi counts them), a downbeat is the start of each full
 measure (a pickup bar has beats but no downbeat). Show time is the score's quarter offset mapped through the
-tempo curve the piece is rendered at: steady, ramped (accelerando / ritardando) or stepped.
+tempo curve the piece is rendered at: steady, ramped (accelerando / ritardando) or stepped. A score with its
+own parts starts at about the tempo its opening marks (a metronome mark, or a tempo word such as "Allegro"
+read through music21's table), as a performance would; the tunes, and scores that mark none, at a tempo drawn
+across the range their beat is played at.
 
 Splits: `dev` (tuned on), `test` (printed beside dev in the last sweep, so no longer unseen), `fresh`
 (`fresh_pieces`: O'Neill's 1850 tunes, the Essen folk songs and three songs; held out until it had been
@@ -81,6 +84,9 @@ class Track:
     tempo_bpm: float
     """Median true tempo [1/min]."""
     tempo_kind: str
+    tempo_source: str = "drawn"
+    """'marked': played at about the score's own metronome mark or tempo word; 'drawn': at a tempo drawn
+    across the range its beat is played at."""
 
     @property
     def main_beats_per_bar(self) -> int:
@@ -419,6 +425,75 @@ def render(midi: Path, wav: Path, soundfont: str) -> None:
     )
 
 
+# ---- marked tempi ---------------------------------------------------------------------------------------
+EXTRA_TEMPO_WORDS = {
+    "allegro molto": 144,
+    "allegro assai": 144,
+    "allegro vivace": 150,
+    "allegro non troppo": 120,
+    "allegro ma non troppo": 120,
+    "nicht schnell": 76,
+    "mässig": 92,
+    "massig": 92,
+    "mäßig": 92,
+    "tranquillo": 60,
+    "marcia": 112,
+    "menuetto": 126,
+    "minuetto": 126,
+}
+"""Tempo words the corpus's scores use that music21's table (`music21.tempo.defaultTempoValues`) lacks, or
+reads wrongly by its parts ("nicht schnell" is not "schnell") [beats/min]."""
+LONG_BEAT_FACTOR = 2.0 / 3.0
+"""A tempo word names the pace of a quarter-note beat; a dotted-quarter (compound) or half-note (alla breve)
+beat holds more of the music's motion and is counted at about two thirds of that number."""
+MARKED_RANGE_BPM = (40.0, 200.0)
+"""Marked beat tempi are kept within what a listener taps [beats/min]."""
+
+
+def _tempo_words() -> list[tuple[str, float]]:
+    """Every known tempo word, longest first, so that "allegro moderato" wins over "allegro"."""
+    import music21 as m21
+
+    words = {**m21.tempo.defaultTempoValues, **EXTRA_TEMPO_WORDS}
+    return sorted(((w, float(v)) for w, v in words.items()), key=lambda wv: -len(wv[0]))
+
+
+def tempo_word_bpm(text: str) -> float | None:
+    """The quarter-beat tempo a tempo word ("Allegro molto.", "Nicht schnell") stands for [1/min], or None."""
+    norm = " ".join("".join(c if c.isalpha() or c.isspace() else " " for c in text.lower()).split())
+    padded = f" {norm} "
+    for word, bpm in _tempo_words():
+        if f" {word} " in padded:
+            return bpm
+    return None
+
+
+def marked_beat_bpm(score, beat_q: float) -> float | None:  # type: ignore[no-untyped-def]
+    """The beat tempo the score's opening asks for [beats/min], or None where it marks none: a metronome
+    mark in its first two bars, else a tempo word there. beat_q is its time signature's beat [quarters]."""
+    import music21 as m21
+
+    bars = walk_bars(score)
+    until_q = bars[2].start_q if len(bars) > 2 else float("inf")
+    opening = [e for e in score.recurse() if float(e.getOffsetInHierarchy(score)) < until_q - 1e-6]
+    for e in opening:
+        if isinstance(e, m21.tempo.MetronomeMark) and e.number and not e.numberImplicit:
+            referent_q = float(e.referent.quarterLength) if e.referent else 1.0
+            return _in_range(float(e.number) * referent_q / beat_q)
+    for e in opening:
+        text = getattr(e, "content", None) if isinstance(e, m21.expressions.TextExpression) else None
+        if isinstance(e, m21.tempo.TempoText):
+            text = e.text
+        bpm = tempo_word_bpm(text) if isinstance(text, str) else None
+        if bpm is not None:
+            return _in_range(bpm * (LONG_BEAT_FACTOR if beat_q > 1.2 else 1.0))
+    return None
+
+
+def _in_range(bpm: float) -> float:
+    return float(np.clip(bpm, *MARKED_RANGE_BPM))
+
+
 # ---- the set --------------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class Piece:
@@ -451,8 +526,13 @@ def pieces() -> list[Piece]:
     return out
 
 
-def _tempo(piece: Piece, ts_beat_q: float, rng: random.Random) -> TempoCurve:
-    beat_bpm = rng.uniform(50, 130) if ts_beat_q > 1.2 else rng.uniform(66, 200)
+def _tempo(piece: Piece, ts_beat_q: float, rng: random.Random, marked_bpm: float | None = None) -> TempoCurve:
+    """The curve a piece is played at: about its marked beat tempo where it has one (within ±10 %, as
+    performances differ), else one drawn across the range its beat is played at."""
+    if marked_bpm is not None:
+        beat_bpm = marked_bpm * rng.uniform(0.9, 1.1)
+    else:
+        beat_bpm = rng.uniform(50, 130) if ts_beat_q > 1.2 else rng.uniform(66, 200)
     kind = rng.choices(["steady", "ramp", "step"], [0.6, 0.25, 0.15])[0]
     ratio = rng.uniform(0.85, 1.15) if kind != "steady" else 1.0
     return TempoCurve(quarter_bpm=beat_bpm * ts_beat_q, kind=kind, ratio=ratio)
@@ -640,7 +720,10 @@ def _parse(source: str):  # type: ignore[no-untyped-def]
 def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     import music21 as m21
 
-    key = hashlib.sha256(f"{SET_VERSION}:{piece}".encode()).hexdigest()[:12]
+    # A score with its own parts is played at its marked tempo, which the key says so that its renders at a
+    # drawn tempo (set version 10) are not taken for it; the band tunes' renders are unchanged.
+    marks = ":marked" if piece.arrange == "score" else ""
+    key = hashlib.sha256(f"{SET_VERSION}:{piece}{marks}".encode()).hexdigest()[:12]
     meta_path = CACHE / f"{key}.json"
     if meta_path.exists():
         return Track(**json.loads(meta_path.read_text()))
@@ -655,7 +738,8 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     downs_q, counts = grid.looped_bars(reps)
     first_ts = score.recurse().getElementsByClass(m21.meter.TimeSignature).first()
     beat_q = float(first_ts.beatDuration.quarterLength) if first_ts else 1.0
-    curve = _tempo(piece, beat_q, rng)
+    marked = marked_beat_bpm(score, beat_q) if piece.arrange == "score" else None
+    curve = _tempo(piece, beat_q, rng, marked)
     end_q = float(curve_end_q(curve, beats_q, MAX_SECONDS))
     curve = TempoCurve(curve.quarter_bpm, curve.kind, curve.ratio, span_q=max(end_q, 1.0))
     parts = (
@@ -684,6 +768,7 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
         meter=meter,
         tempo_bpm=round(60.0 / float(np.median(ibi)), 3) if len(ibi) else 0.0,
         tempo_kind=curve.kind,
+        tempo_source="marked" if marked is not None else "drawn",
     )
     meta_path.write_text(json.dumps(asdict(track)))
     return track

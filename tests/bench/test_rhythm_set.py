@@ -8,7 +8,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bench.rhythm_set import score_grid
+from bench.rhythm_set import marked_beat_bpm, score_grid, tempo_word_bpm
 
 
 def _tune(bars_q: list[float], pickup_q: float = 0.0, pad_pickup: bool = True) -> m21.stream.Score:
@@ -84,3 +84,48 @@ def test_the_band_plays_on_the_beats_the_truth_counts(pickup_q: float) -> None:
     assert chords | set(bass) == kit
     assert kit <= {round(b, 6) for b in grid.beats_q}
     assert not chords & set(bass)
+
+
+@pytest.mark.parametrize(
+    ("text", "bpm"),
+    [
+        ("Allegro molto.", 144.0),
+        ("Allegro moderato", 128.0),
+        ("Adagio ma non troppo", 56.0),
+        ("Nicht schnell", 76.0),
+        ("Presto", 184.0),
+        ("cresc.", None),
+        ("Trio.", None),
+        ("Allegretto", 108.0),
+    ],
+)
+def test_a_tempo_word_reads_as_its_longest_known_phrase(text: str, bpm: float | None) -> None:
+    assert tempo_word_bpm(text) == bpm
+
+
+def _marked(ts: str, mark: m21.base.Music21Object | None, at_bar: int = 0) -> m21.stream.Score:
+    score = _tune([2.0] * 6)
+    measures = list(score.parts[0].getElementsByClass(m21.stream.Measure))
+    first = measures[0].getElementsByClass(m21.meter.TimeSignature).first()
+    assert first is not None
+    measures[0].replace(first, m21.meter.TimeSignature(ts))
+    if mark is not None:
+        measures[at_bar].insert(0, mark)
+    return score
+
+
+def test_a_metronome_mark_in_the_opening_counts_at_the_beat() -> None:
+    half_is_60 = m21.tempo.MetronomeMark(number=60, referent=m21.duration.Duration(2.0))
+    assert marked_beat_bpm(_marked("2/4", half_is_60), beat_q=1.0) == pytest.approx(120.0)
+
+
+def test_a_tempo_word_on_a_long_beat_is_counted_slower() -> None:
+    allegro = m21.expressions.TextExpression("Allegro")  # type: ignore[no-untyped-call]
+    assert marked_beat_bpm(_marked("2/4", allegro), beat_q=1.0) == pytest.approx(132.0)
+    assert marked_beat_bpm(_marked("6/8", allegro), beat_q=1.5) == pytest.approx(88.0)
+
+
+def test_a_score_without_a_mark_in_its_opening_has_no_marked_tempo() -> None:
+    assert marked_beat_bpm(_marked("2/4", None), beat_q=1.0) is None
+    late = m21.expressions.TextExpression("Presto")  # type: ignore[no-untyped-call]
+    assert marked_beat_bpm(_marked("2/4", late, at_bar=4), beat_q=1.0) is None
