@@ -1,6 +1,6 @@
 """Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
 
-`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|holdout|judge|all]
+`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|holdout|judge|verdict|all]
 [--only NAME]`) renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per
 backend: beat F-measure (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes
 the tempo a metrical level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched
@@ -34,6 +34,8 @@ class Estimate:
 
 
 Backend = Callable[[np.ndarray, int], tuple[float, np.ndarray, np.ndarray, int]]
+
+SPLITS = ("dev", "test", "fresh", "holdout", "judge", "verdict")
 
 
 def plain_librosa(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:
@@ -252,7 +254,9 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
                     + f"  {t.name}",
                     flush=True,
                 )
-    for part in ("dev", "test", "fresh", "holdout", "judge", "all") if split == "all" else (split,):
+    for part in (
+        ("dev", "test", "fresh", "holdout", "judge", "verdict", "all") if split == "all" else (split,)
+    ):
         print(f"-- {part} --")
         table({k: [s for sp, s in v if part in ("all", sp)] for k, v in rows.items()})
 
@@ -292,7 +296,9 @@ def timing(repeats: int = 5, n_tracks: int = 8) -> None:
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
-    p.add_argument("--split", default="all", choices=["dev", "test", "fresh", "holdout", "judge", "all"])
+    p.add_argument(
+        "--split", default="all", choices=["dev", "test", "fresh", "holdout", "judge", "verdict", "all"]
+    )
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")

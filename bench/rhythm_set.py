@@ -35,6 +35,7 @@ import json
 import random
 import shutil
 import subprocess
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -468,26 +469,53 @@ def tempo_word_bpm(text: str) -> float | None:
     return None
 
 
+@dataclass(frozen=True)
+class TempoMark:
+    offset_q: float
+    """Where the score marks it [quarters; score position]."""
+    bpm: float
+    """The beat tempo it asks for [beats/min]."""
+    metronome: bool
+    """A metronome mark (a number), not a tempo word."""
+
+
+def tempo_marks(score, beat_q: float) -> list[TempoMark]:  # type: ignore[no-untyped-def]
+    """Every metronome mark and known tempo word of the score, in score order, as beat tempi; beat_q is its
+    time signature's beat [quarters]. A tempo word on a long beat is counted at LONG_BEAT_FACTOR."""
+    import music21 as m21
+
+    kinds = [m21.tempo.MetronomeMark, m21.tempo.TempoText, m21.expressions.TextExpression]
+    out = []
+    for e in score.recurse().getElementsByClass(kinds):
+        offset_q = float(e.getOffsetInHierarchy(score))
+        if isinstance(e, m21.tempo.MetronomeMark):
+            if e.number and not e.numberImplicit:
+                referent_q = float(e.referent.quarterLength) if e.referent else 1.0
+                out.append(TempoMark(offset_q, _in_range(float(e.number) * referent_q / beat_q), True))
+            continue
+        text = e.text if isinstance(e, m21.tempo.TempoText) else e.content
+        bpm = tempo_word_bpm(text) if isinstance(text, str) else None
+        if bpm is not None:
+            out.append(
+                TempoMark(offset_q, _in_range(bpm * (LONG_BEAT_FACTOR if beat_q > 1.2 else 1.0)), False)
+            )
+    return out
+
+
 def marked_beat_bpm(score, beat_q: float) -> float | None:  # type: ignore[no-untyped-def]
     """The beat tempo the score's opening asks for [beats/min], or None where it marks none: a metronome
     mark in its first two bars, else a tempo word there. beat_q is its time signature's beat [quarters]."""
-    import music21 as m21
-
     bars = walk_bars(score)
     until_q = bars[2].start_q if len(bars) > 2 else float("inf")
-    opening = [e for e in score.recurse() if float(e.getOffsetInHierarchy(score)) < until_q - 1e-6]
-    for e in opening:
-        if isinstance(e, m21.tempo.MetronomeMark) and e.number and not e.numberImplicit:
-            referent_q = float(e.referent.quarterLength) if e.referent else 1.0
-            return _in_range(float(e.number) * referent_q / beat_q)
-    for e in opening:
-        text = getattr(e, "content", None) if isinstance(e, m21.expressions.TextExpression) else None
-        if isinstance(e, m21.tempo.TempoText):
-            text = e.text
-        bpm = tempo_word_bpm(text) if isinstance(text, str) else None
-        if bpm is not None:
-            return _in_range(bpm * (LONG_BEAT_FACTOR if beat_q > 1.2 else 1.0))
-    return None
+    opening = [m for m in tempo_marks(score, beat_q) if m.offset_q < until_q - 1e-6]
+    chosen = next((m for m in opening if m.metronome), opening[0] if opening else None)
+    return chosen.bpm if chosen else None
+
+
+def mark_in_force(marks: Sequence[TempoMark], at_q: float) -> float | None:
+    """The beat tempo the last mark at or before score position at_q asks for [beats/min], or None."""
+    before = [m for m in marks if m.offset_q <= at_q + 1e-6]
+    return max(before, key=lambda m: m.offset_q).bpm if before else None
 
 
 def _in_range(bpm: float) -> float:
@@ -704,9 +732,67 @@ def judge_pieces() -> list[Piece]:
     return out
 
 
+VERDICT_SCORES = (
+    "beethoven/opus132.mxl",
+    "beethoven/opus59no2/movement2.mxl",
+    "beethoven/opus74.mxl",
+    "schumann_clara/opus17/movement3.xml",
+    "schumann_robert/opus41no1/movement1.mxl",
+    "haydn/opus1no1/movement4.mxl",
+    "beethoven/opus18no1/movement2.krn",
+    "haydn/opus1no1/movement1.mxl",
+    "mozart/k458/movement1.mxl",
+    "beethoven/opus18no4.mxl",
+    "beethoven/opus18no1/movement1.mxl",
+    "mozart/k155/movement2.mxl",
+)
+"""Twelve works with their own parts drawn once at random (seed 2026122302) from the training's optional
+classical pool (`bench/rhythm_train.py`), which from then on leaves them out."""
+VERDICT_TUNES = (
+    "oneills1850/1701-1780.abc#1748",
+    "essenFolksong/kinder0.abc#94",
+    "oneills1850/0626-0700.abc#694",
+    "essenFolksong/kinder0.abc#192",
+    "essenFolksong/folkHaydn.abc#49",
+    "essenFolksong/kinder0.abc#130",
+    "oneills1850/0001-0050.abc#38",
+    "essenFolksong/erk5.abc#20",
+    "essenFolksong/folkHaydn.abc#16",
+    "oneills1850/0351-0400.abc#383",
+    "essenFolksong/ballad60.abc#51",
+    "essenFolksong/ballad60.abc#85",
+    "oneills1850/0732-0758_bs.abc#743",
+    "essenFolksong/kinder0.abc#160",
+    "oneills1850/0626-0700.abc#656",
+    "oneills1850/0981-1000.abc#983",
+    "oneills1850/0051-0100.abc#63",
+    "oneills1850/1136-1175.abc#1144",
+    "oneills1850/1136-1175.abc#1154",
+    "oneills1850/1176-1275.abc#1250",
+    "oneills1850/1176-1275.abc#1231",
+    "oneills1850/1556-1624.abc#1591",
+    "essenFolksong/erk5.abc#26",
+)
+"""Tunes of O'Neill's book and the Essen collection from files that neither the fresh nor the judge split
+draws on, each with one time signature (one M: field, no inline change): four each in 2/4, 3/4 and 4/4
+(or C), five in 6/8, two in 9/8, three in 2/2 (or C|) and one in 6/4, drawn once at random (seed
+2026122302)."""
+
+
+def verdict_pieces() -> list[Piece]:
+    """The verdict split, made (2026-12-23) after the judge split had been scored for three candidates and
+    before the network was trained on scores at their marked tempi: it is scored only to judge that
+    training against the shipped weights."""
+    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in VERDICT_SCORES]
+    for i, src in enumerate(VERDICT_TUNES):
+        name = src.replace("/", "-").replace(".abc#", "-")
+        out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
+    return out
+
+
 def every_piece() -> list[Piece]:
     """The pieces of every split: what the training pools must leave out."""
-    return pieces() + fresh_pieces() + holdout_pieces() + judge_pieces()
+    return pieces() + fresh_pieces() + holdout_pieces() + judge_pieces() + verdict_pieces()
 
 
 def _parse(source: str):  # type: ignore[no-untyped-def]
@@ -720,9 +806,10 @@ def _parse(source: str):  # type: ignore[no-untyped-def]
 def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     import music21 as m21
 
-    # A score with its own parts is played at its marked tempo, which the key says so that its renders at a
-    # drawn tempo (set version 10) are not taken for it; the band tunes' renders are unchanged.
-    marks = ":marked" if piece.arrange == "score" else ""
+    # A score with its own parts is played at its marked tempo, with every beat within BEAT_RANGE_BPM, which
+    # the key says so that its renders at a drawn tempo (set version 10) are not taken for it; the band
+    # tunes' renders are unchanged.
+    marks = ":marked2" if piece.arrange == "score" else ""
     key = hashlib.sha256(f"{SET_VERSION}:{piece}{marks}".encode()).hexdigest()[:12]
     meta_path = CACHE / f"{key}.json"
     if meta_path.exists():
@@ -740,6 +827,8 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     beat_q = float(first_ts.beatDuration.quarterLength) if first_ts else 1.0
     marked = marked_beat_bpm(score, beat_q) if piece.arrange == "score" else None
     curve = _tempo(piece, beat_q, rng, marked)
+    if piece.arrange == "score":
+        curve = beats_in_range(curve, beats_q)
     end_q = float(curve_end_q(curve, beats_q, MAX_SECONDS))
     curve = TempoCurve(curve.quarter_bpm, curve.kind, curve.ratio, span_q=max(end_q, 1.0))
     parts = (
@@ -774,6 +863,25 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     return track
 
 
+BEAT_RANGE_BPM = (40.0, 208.0)
+"""The beat tempi a rendered score may play [beats/min]: one tempo for the whole excerpt must not play the
+quarter-note beats of an Allegro in 4/4 at twice the pace its alla-breve introduction took (Beethoven's
+op. 132 opens with nine bars of 2/2)."""
+
+
+def beats_in_range(curve: TempoCurve, beats_q: list[float]) -> TempoCurve:
+    """The curve with its tempo moved, if it must be and can be, so that the shortest and the longest beat
+    of the excerpt's first MAX_SECONDS both play within BEAT_RANGE_BPM."""
+    end_q = curve_end_q(curve, beats_q, MAX_SECONDS)
+    gaps_q = np.diff([q for q in beats_q if q <= end_q])
+    if len(gaps_q) == 0:
+        return curve
+    lo, hi = BEAT_RANGE_BPM[0] * float(gaps_q.max()), BEAT_RANGE_BPM[1] * float(gaps_q.min())
+    if lo > hi:
+        return curve
+    return TempoCurve(float(np.clip(curve.quarter_bpm, lo, hi)), curve.kind, curve.ratio, curve.span_q)
+
+
 def curve_end_q(curve: TempoCurve, beats_q: list[float], max_s: float) -> float:
     """The score position where the rendered excerpt stops: at most max_s seconds in, on a beat."""
     probe = TempoCurve(
@@ -793,6 +901,7 @@ def build(limit: int | None = None) -> list[Track]:
         tracks += [build_one(p, 1000 + i, "fresh") for i, p in enumerate(fresh_pieces())]
         tracks += [build_one(p, 2000 + i, "holdout") for i, p in enumerate(holdout_pieces())]
         tracks += [build_one(p, 3000 + i, "judge") for i, p in enumerate(judge_pieces())]
+        tracks += [build_one(p, 4000 + i, "verdict") for i, p in enumerate(verdict_pieces())]
     return tracks
 
 

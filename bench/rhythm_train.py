@@ -26,12 +26,15 @@ from bench.rhythm_set import (
     CACHE,
     SOUNDFONTS,
     TempoCurve,
+    TempoMark,
     band_bars,
     curve_end_q,
     every_piece,
+    mark_in_force,
     rebar,
     render,
     score_grid,
+    tempo_marks,
     write_midi,
 )
 
@@ -152,6 +155,12 @@ def _parsed(source: str):  # type: ignore[no-untyped-def]
     return m21.corpus.parse(source)
 
 
+@functools.lru_cache(maxsize=4)
+def _marks(source: str, beat_q: float) -> tuple[TempoMark, ...]:
+    """The work's tempo marks, read once per worker (`tempo_marks` walks the whole score)."""
+    return tuple(tempo_marks(_parsed(source), beat_q))
+
+
 def _build_classical_one(source: str, index: int) -> str | None:
     return build_example(source, index, random_start=True)
 
@@ -168,7 +177,9 @@ def build_example(source: str, index: int, song: bool = False, random_start: boo
     import music21 as m21
     from wow_audio.rhythm.features import FPS, log_bands, resample
 
-    key = hashlib.sha256(f"train3:{source}:{index}".encode()).hexdigest()[:12]
+    # Excerpts of scores with their own parts are played at their marked tempi since "train4".
+    tag = "train4" if random_start else "train3"
+    key = hashlib.sha256(f"{tag}:{source}:{index}".encode()).hexdigest()[:12]
     out = TRAIN_CACHE / f"{key}.npz"
     if out.exists():
         return str(out)
@@ -190,7 +201,11 @@ def build_example(source: str, index: int, song: bool = False, random_start: boo
     downs_q = [d - start_q for d in grid.looped_bars(reps)[0] if d >= start_q]
     first = score.recurse().getElementsByClass(m21.meter.TimeSignature).first()
     beat_q = float(first.beatDuration.quarterLength) if first else 1.0
-    bpm = rng.uniform(45, 135) if beat_q > 1.2 else rng.uniform(55, 215)
+    marked = mark_in_force(_marks(source, beat_q), start_q) if random_start else None
+    if marked is not None:
+        bpm = marked * rng.uniform(0.9, 1.1)
+    else:
+        bpm = rng.uniform(45, 135) if beat_q > 1.2 else rng.uniform(55, 215)
     kind = rng.choices(["steady", "ramp", "step"], [0.6, 0.25, 0.15])[0]
     curve = TempoCurve(bpm * beat_q, kind, rng.uniform(0.82, 1.18) if kind != "steady" else 1.0)
     end_q = curve_end_q(curve, beats_q, MAX_SECONDS)
@@ -262,7 +277,8 @@ def _classical_pool() -> list[str]:
 
 
 def build_classical(count: int, workers: int = 2) -> list[str]:
-    """Excerpts of the classical pool at random tempi (several per work, from different starts)."""
+    """Excerpts of the classical pool (several per work, from different starts), each at about the tempo
+    the score marks where it starts, or at a random one where it marks none."""
     pool = _classical_pool()
     rng = random.Random(11)
     chosen = [rng.choice(pool) for _ in range(count)]

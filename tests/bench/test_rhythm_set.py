@@ -8,7 +8,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from bench.rhythm_set import marked_beat_bpm, score_grid, tempo_word_bpm
+from bench.rhythm_set import (
+    TempoCurve,
+    TempoMark,
+    beats_in_range,
+    mark_in_force,
+    marked_beat_bpm,
+    score_grid,
+    tempo_word_bpm,
+)
 
 
 def _tune(bars_q: list[float], pickup_q: float = 0.0, pad_pickup: bool = True) -> m21.stream.Score:
@@ -129,3 +137,24 @@ def test_a_score_without_a_mark_in_its_opening_has_no_marked_tempo() -> None:
     assert marked_beat_bpm(_marked("2/4", None), beat_q=1.0) is None
     late = m21.expressions.TextExpression("Presto")  # type: ignore[no-untyped-call]
     assert marked_beat_bpm(_marked("2/4", late, at_bar=4), beat_q=1.0) is None
+
+
+def test_the_mark_in_force_is_the_last_one_before_the_excerpt_starts() -> None:
+    marks = [TempoMark(0.0, 132.0, False), TempoMark(40.0, 56.0, False), TempoMark(80.0, 184.0, False)]
+    assert mark_in_force(marks, 0.0) == 132.0
+    assert mark_in_force(marks, 39.0) == 132.0
+    assert mark_in_force(marks, 40.0) == 56.0
+    assert mark_in_force(marks, 200.0) == 184.0
+    assert mark_in_force(marks[1:], 10.0) is None
+
+
+def test_a_score_whose_beat_shortens_keeps_every_beat_in_the_tapped_range() -> None:
+    """Nine bars of 2/2 (half-note beats), then 4/4 (quarters): 135 half notes a minute would play the
+    quarters at 270."""
+    beats_q = [2.0 * k for k in range(18)] + [36.0 + k for k in range(60)]
+    curve = beats_in_range(TempoCurve(quarter_bpm=270.0), beats_q)
+    assert curve.quarter_bpm == pytest.approx(208.0)
+    unchanged = TempoCurve(quarter_bpm=150.0)
+    assert beats_in_range(unchanged, beats_q) == unchanged
+    slow = beats_in_range(TempoCurve(quarter_bpm=50.0), beats_q)
+    assert slow.quarter_bpm == pytest.approx(80.0)  # the half notes at 40
