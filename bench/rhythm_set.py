@@ -22,7 +22,9 @@ scored twice, and since then tuned on like the others) and `holdout` (`holdout_p
 miscFolk books and works the classical training pool leaves out; scored twice, after which it no longer
 judged alone) and `judge` (`judge_pieces`: other movements of the quartet composers, and tunes and songs of
 O'Neill's book and the Essen collection from files no other split draws on; made before its first scoring,
-and the split the goals are read from).
+and the split the goals were read from until it had judged three candidates) and `verdict`
+(`verdict_pieces`: works of the classical training pool set aside before the network was trained on marked
+tempi, and tunes of the two folk books from files no other split draws on).
 
 Debian's planetblupi and openttd-openmsx music is kept out of this set on purpose: it is the independent
 evaluation.

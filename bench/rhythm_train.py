@@ -402,6 +402,11 @@ def main() -> None:
     ap.add_argument("--train-only", action="store_true", help="train on the excerpts already built")
     ap.add_argument("--out", type=Path, default=MODEL_PATH)
     ap.add_argument("--cache", type=Path, default=TRAIN_CACHE, help="with --train-only: excerpts from here")
+    # Measured 2026-12-23 with the scores played at their marked tempi (bench/runs/rhythm-train-experiments-
+    # 2026-12-23b.log): 300 classical excerpts at the tempo marked where each starts, on top of the 1,100,
+    # lifted the scores of dev / test / fresh (tempo within 4 % 0.50 -> 0.56, meter 0.56 -> 0.67) and set
+    # back their tunes (tempo 0.90 -> 0.89, meter 0.96 -> 0.92) and holdout's scores (beat F 0.62 -> 0.53).
+    # Not shipped.
     # Measured 2026-12-18 on set version 9 (dev / test / fresh, default backend): 300 classical excerpts
     # (random starts, no madrigals) and 300 songs on top of the 1,100 left the scores with their own parts
     # where they were (tempo within 4 % 0.6 on dev and test) and made fresh worse (beat F 0.965 -> 0.935,
