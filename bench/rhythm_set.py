@@ -726,9 +726,14 @@ def judge_pieces() -> list[Piece]:
     """The judge split, made after the holdout split had been scored twice: music that no split, no
     training and no tuning has touched (other movements of the quartet composers, other tunes and songs of
     the two folk books). It is scored only to judge weights and constants chosen on the other splits; the
-    goals are read from it."""
-    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in JUDGE_SCORES]
-    for i, src in enumerate(JUDGE_TUNES):
+    goals are read from it and from the verdict split."""
+    return _scores_and_tunes(JUDGE_SCORES, JUDGE_TUNES)
+
+
+def _scores_and_tunes(scores: tuple[str, ...], tunes: tuple[str, ...]) -> list[Piece]:
+    """Works with their own parts, then tunes in the band arrangements, with and without drums in turn."""
+    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in scores]
+    for i, src in enumerate(tunes):
         name = src.replace("/", "-").replace(".abc#", "-")
         out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
     return out
@@ -785,11 +790,7 @@ def verdict_pieces() -> list[Piece]:
     """The verdict split, made (2026-12-23) after the judge split had been scored for three candidates and
     before the network was trained on scores at their marked tempi: it is scored only to judge that
     training against the shipped weights."""
-    out = [Piece(Path(p).with_suffix("").as_posix().replace("/", "-"), p, "score") for p in VERDICT_SCORES]
-    for i, src in enumerate(VERDICT_TUNES):
-        name = src.replace("/", "-").replace(".abc#", "-")
-        out.append(Piece(name, src, "band+drums" if i % 2 == 0 else "band"))
-    return out
+    return _scores_and_tunes(VERDICT_SCORES, VERDICT_TUNES)
 
 
 def every_piece() -> list[Piece]:
