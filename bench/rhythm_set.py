@@ -788,8 +788,9 @@ draws on, each with one time signature (one M: field, no inline change): four ea
 
 def verdict_pieces() -> list[Piece]:
     """The verdict split, made (2026-12-23) after the judge split had been scored for three candidates and
-    before the network was trained on scores at their marked tempi: it is scored only to judge that
-    training against the shipped weights."""
+    before the network was trained on scores at their marked tempi, to judge that training. The training
+    lost on the other splits, so the verdict split was scored once, for the shipped tracker (bench/RESULTS.md,
+    "Rhythm, fifth run"); the next decision it is to judge needs a new split."""
     return _scores_and_tunes(VERDICT_SCORES, VERDICT_TUNES)
 
 
