@@ -449,8 +449,10 @@ reads wrongly by its parts ("nicht schnell" is not "schnell") [beats/min]."""
 LONG_BEAT_FACTOR = 2.0 / 3.0
 """A tempo word names the pace of a quarter-note beat; a dotted-quarter (compound) or half-note (alla breve)
 beat holds more of the music's motion and is counted at about two thirds of that number."""
-MARKED_RANGE_BPM = (40.0, 200.0)
-"""Marked beat tempi are kept within what a listener taps [beats/min]."""
+BEAT_RANGE_BPM = (40.0, 208.0)
+"""The beat tempi a rendered score may play, its marked ones included [beats/min]: within what a listener
+taps. One tempo for a whole excerpt must not play the quarter-note beats of an Allegro in 4/4 at twice the
+pace its alla-breve introduction took (Beethoven's op. 132 opens with nine bars of 2/2)."""
 
 
 def _tempo_words() -> list[tuple[str, float]]:
@@ -521,7 +523,7 @@ def mark_in_force(marks: Sequence[TempoMark], at_q: float) -> float | None:
 
 
 def _in_range(bpm: float) -> float:
-    return float(np.clip(bpm, *MARKED_RANGE_BPM))
+    return float(np.clip(bpm, *BEAT_RANGE_BPM))
 
 
 # ---- the set --------------------------------------------------------------------------------------------
@@ -865,12 +867,6 @@ def build_one(piece: Piece, index: int, split: str | None = None) -> Track:
     )
     meta_path.write_text(json.dumps(asdict(track)))
     return track
-
-
-BEAT_RANGE_BPM = (40.0, 208.0)
-"""The beat tempi a rendered score may play [beats/min]: one tempo for the whole excerpt must not play the
-quarter-note beats of an Allegro in 4/4 at twice the pace its alla-breve introduction took (Beethoven's
-op. 132 opens with nine bars of 2/2)."""
 
 
 def beats_in_range(curve: TempoCurve, beats_q: list[float]) -> TempoCurve:
