@@ -254,9 +254,7 @@ def run(split: str = "all", only: list[str] | None = None, verbose: bool = False
                     + f"  {t.name}",
                     flush=True,
                 )
-    for part in (
-        ("dev", "test", "fresh", "holdout", "judge", "verdict", "all") if split == "all" else (split,)
-    ):
+    for part in (*SPLITS, "all") if split == "all" else (split,):
         print(f"-- {part} --")
         table({k: [s for sp, s in v if part in ("all", sp)] for k, v in rows.items()})
 
@@ -296,9 +294,7 @@ def timing(repeats: int = 5, n_tracks: int = 8) -> None:
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
-    p.add_argument(
-        "--split", default="all", choices=["dev", "test", "fresh", "holdout", "judge", "verdict", "all"]
-    )
+    p.add_argument("--split", default="all", choices=[*SPLITS, "all"])
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")
