@@ -263,17 +263,23 @@ def _classical_pool() -> list[str]:
     """Scores with their own parts (quartets, piano, songs, madrigals), none of the evaluation set's."""
     from music21 import corpus
 
-    # Case-blind: the corpus holds Handel's "Lascia ch'io pianga" under two spellings of one name.
-    held = {p.source.lower() for p in every_piece()}
+    # Case-blind: the corpus holds Handel's "Lascia ch'io pianga" under two spellings of one name. Blind to
+    # the format too: it holds some movements twice, as MusicXML and as Humdrum (opus18no1's four).
+    held = {_work(p.source) for p in every_piece()}
     root = Path(corpus.__file__).parent
     found = []
     for d in CLASSICAL_DIRS:
         for f in sorted((root / d).rglob("*")):
             if f.suffix in (".mxl", ".xml", ".krn", ".musicxml"):
                 rel = f.relative_to(root).as_posix()
-                if rel.lower() not in held:
+                if _work(rel) not in held:
                     found.append(rel)
     return found
+
+
+def _work(source: str) -> str:
+    """A corpus path as the work it holds: no tune number, no file format, no case."""
+    return Path(source.partition("#")[0]).with_suffix("").as_posix().lower()
 
 
 def build_classical(count: int, workers: int = 2) -> list[str]:

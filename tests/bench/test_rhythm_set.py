@@ -158,3 +158,22 @@ def test_a_score_whose_beat_shortens_keeps_every_beat_in_the_tapped_range() -> N
     assert beats_in_range(unchanged, beats_q) == unchanged
     slow = beats_in_range(TempoCurve(quarter_bpm=50.0), beats_q)
     assert slow.quarter_bpm == pytest.approx(80.0)  # the half notes at 40
+
+
+def test_a_work_is_the_same_in_every_file_format_and_tune_book_entry() -> None:
+    from bench.rhythm_train import _work
+
+    assert _work("beethoven/opus18no1/movement1.krn") == _work("Beethoven/opus18no1/movement1.mxl")
+    assert _work("oneills1850/0001-0050.abc#38") == "oneills1850/0001-0050"
+    assert _work("mozart/k155/movement2.mxl") != _work("mozart/k155/movement3.mxl")
+
+
+def test_the_classical_training_pool_holds_no_work_of_any_split() -> None:
+    from bench.rhythm_set import every_piece
+    from bench.rhythm_train import _classical_pool, _work
+
+    pool = {_work(p) for p in _classical_pool()}
+    held = {_work(p.source) for p in every_piece()}
+    assert pool and not pool & held
+    # Other encodings of the evaluation's works are in the corpus: the pool must see through them.
+    assert "beethoven/opus18no1/movement1" in held
