@@ -1,7 +1,7 @@
 """Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
 
-`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split dev|test|fresh|holdout|judge|verdict|all]
-[--only NAME]`) renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per
+`uv run python -m bench rhythm` (or `python -m bench.rhythm [--split NAME|all] [--only NAME]`, the splits
+in SPLITS) renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per
 backend: beat F-measure (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes
 the tempo a metrical level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched
 beats, and the analysis time. Scores follow mir_eval's conventions (the first 5 s
@@ -35,7 +35,7 @@ class Estimate:
 
 Backend = Callable[[np.ndarray, int], tuple[float, np.ndarray, np.ndarray, int]]
 
-SPLITS = ("dev", "test", "fresh", "holdout", "judge", "verdict")
+SPLITS = ("dev", "test", "fresh", "holdout", "judge", "verdict", "proof")
 
 
 def plain_librosa(mono: np.ndarray, sr: int) -> tuple[float, np.ndarray, np.ndarray, int]:

@@ -796,9 +796,56 @@ def verdict_pieces() -> list[Piece]:
     return _scores_and_tunes(VERDICT_SCORES, VERDICT_TUNES)
 
 
+PROOF_SCORES = (
+    "beethoven/opus59no1/movement2.mxl",
+    "beethoven/opus59no1/movement3.mxl",
+    "beethoven/opus59no2/movement4.mxl",
+    "beethoven/opus59no3/movement3.mxl",
+    "haydn/opus1no1/movement3.mxl",
+    "haydn/opus74no1/movement2.mxl",
+    "mozart/k156/movement1.mxl",
+    "mozart/k156/movement4.mxl",
+    "schumann_clara/polonaise_op1n3.mxl",
+    "schumann_clara/polonaise_op1n4.mxl",
+)
+"""Ten works with their own parts drawn once at random (seed 2026122303) from the 22 of the training's
+classical pool that are no other encoding of an evaluation work (`bench/rhythm_train.py`)."""
+PROOF_TUNES = (
+    "oneills1850/0732-0758_mh.abc#741",
+    "essenFolksong/test1.abc#15",
+    "oneills1850/1801-1850.abc#1815",
+    "oneills1850/1116-1135_mh.abc#1116",
+    "oneills1850/1801-1850.abc#1805",
+    "oneills1850/0501-0550.abc#521",
+    "oneills1850/1116-1135_mh.abc#1132",
+    "oneills1850/1376-1475.abc#1422",
+    "oneills1850/1376-1475.abc#1465",
+    "oneills1850/1801-1850.abc#1828",
+    "essenFolksong/test1.abc#10",
+    "oneills1850/0487-0500.abc#495",
+    "oneills1850/1031-1115.abc#1099",
+    "oneills1850/0501-0550.abc#506",
+    "oneills1850/1031-1115.abc#1078",
+    "essenFolksong/teste.abc#6",
+    "oneills1850/1376-1475.abc#1431",
+    "oneills1850/0487-0500.abc#498",
+    "oneills1850/0501-0550.abc#538",
+    "oneills1850/0501-0550.abc#549",
+)
+"""Tunes of O'Neill's book and the Essen collection from files that no other split draws on, each with one
+time signature: four each in 2/4, 3/4, 4/4 and 6/8, two each in 9/8 and 2/2, drawn once at random (seed
+2026122303)."""
+
+
+def proof_pieces() -> list[Piece]:
+    """The proof split, made (2026-12-23) after the verdict split had been scored once and before the
+    level rule was fitted on the other splits, to judge that rule."""
+    return _scores_and_tunes(PROOF_SCORES, PROOF_TUNES)
+
+
 def every_piece() -> list[Piece]:
     """The pieces of every split: what the training pools must leave out."""
-    return pieces() + fresh_pieces() + holdout_pieces() + judge_pieces() + verdict_pieces()
+    return pieces() + fresh_pieces() + holdout_pieces() + judge_pieces() + verdict_pieces() + proof_pieces()
 
 
 def _parse(source: str):  # type: ignore[no-untyped-def]
@@ -902,6 +949,7 @@ def build(limit: int | None = None) -> list[Track]:
         tracks += [build_one(p, 2000 + i, "holdout") for i, p in enumerate(holdout_pieces())]
         tracks += [build_one(p, 3000 + i, "judge") for i, p in enumerate(judge_pieces())]
         tracks += [build_one(p, 4000 + i, "verdict") for i, p in enumerate(verdict_pieces())]
+        tracks += [build_one(p, 5000 + i, "proof") for i, p in enumerate(proof_pieces())]
     return tracks
 
 
