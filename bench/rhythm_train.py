@@ -139,11 +139,11 @@ def _drums(kit, style: str, k: int, n_beats: int, at: float, sub: int, tick: flo
 def _pool() -> list[str]:
     from music21 import corpus
 
-    held = {p.source for p in every_piece()}
+    held = {_work(p.source) for p in every_piece()}
     root = Path(corpus.__file__).parent
     tunes = sorted(f"ryansMammoth/{p.name}" for p in (root / "ryansMammoth").glob("*.abc"))
     chorales = sorted(f"bach/{p.name}" for p in (root / "bach").glob("bwv*.mxl"))
-    return [s for s in tunes + chorales if s not in held]
+    return [s for s in tunes + chorales if _work(s) not in held]
 
 
 @functools.lru_cache(maxsize=4)

@@ -168,12 +168,12 @@ def test_a_work_is_the_same_in_every_file_format_and_tune_book_entry() -> None:
     assert _work("mozart/k155/movement2.mxl") != _work("mozart/k155/movement3.mxl")
 
 
-def test_the_classical_training_pool_holds_no_work_of_any_split() -> None:
+def test_the_training_pools_hold_no_work_of_any_split() -> None:
     from bench.rhythm_set import every_piece
-    from bench.rhythm_train import _classical_pool, _work
+    from bench.rhythm_train import _classical_pool, _pool, _work
 
-    pool = {_work(p) for p in _classical_pool()}
     held = {_work(p.source) for p in every_piece()}
-    assert pool and not pool & held
+    for pool in ({_work(p) for p in _classical_pool()}, {_work(p) for p in _pool()}):
+        assert pool and not pool & held
     # Other encodings of the evaluation's works are in the corpus: the pool must see through them.
     assert "beethoven/opus18no1/movement1" in held
