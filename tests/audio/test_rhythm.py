@@ -174,3 +174,48 @@ def test_within_sound_keeps_a_break_inside_the_music() -> None:
     assert kept[0] == 2.0
     assert kept[-1] <= 25.5 + 0.5
     assert np.any((kept > 11.0) & (kept < 19.0))
+
+
+def _pulse(bpm: float, strong_every: int, duration_s: float = 20.0) -> tuple[np.ndarray, np.ndarray]:
+    """Beat activation peaks at bpm, every strong_every-th one stronger (from the second), nothing between;
+    and the beats' times."""
+    from wow_audio.rhythm.features import FPS
+
+    period = 60.0 / bpm
+    beats = np.arange(1.0, duration_s - 1.0, period)
+    act = np.zeros(int(duration_s * FPS))
+    for k, t in enumerate(beats):
+        act[round(t * FPS)] = 0.9 if k % strong_every == 1 else 0.5
+    return act, beats
+
+
+@pytest.mark.parametrize(("group", "bpm"), [(2, 180.0), (3, 170.0)])
+def test_a_fast_pulse_with_nothing_between_and_no_bar_is_taken_for_the_subdivision(
+    group: int, bpm: float
+) -> None:
+    """The eighths of an Andante at 90 (or the triplets of a 6/8 at 57): every other (every third) beat,
+    in the phase the activation is strong on."""
+    from wow_audio.rhythm import settle_level
+
+    act, beats = _pulse(bpm, group)
+    flat_downbeats = np.full(len(act), 0.2, dtype=np.float32)
+    kept = settle_level(act, flat_downbeats, beats)
+    np.testing.assert_allclose(kept, beats[1::group])
+
+
+def test_the_pulse_stays_where_the_bar_is_clear_notes_sound_between_or_it_is_not_fast() -> None:
+    from wow_audio.rhythm import settle_level
+    from wow_audio.rhythm.features import FPS
+
+    act, beats = _pulse(180.0, 2)
+    flat = np.full(len(act), 0.2, dtype=np.float32)
+    bar = flat.copy()  # a clear downbeat on every fourth beat: the network knows this bar
+    for t in beats[::4]:
+        bar[round(t * FPS)] = 0.9
+    assert len(settle_level(act, bar, beats)) == len(beats)
+    between = act.copy()
+    for t in (beats[1:] + beats[:-1]) / 2:
+        between[round(t * FPS)] = 0.3
+    assert len(settle_level(between, flat, beats)) == len(beats)
+    slow_act, slow_beats = _pulse(120.0, 2)
+    assert len(settle_level(slow_act, flat[: len(slow_act)], slow_beats)) == len(slow_beats)
