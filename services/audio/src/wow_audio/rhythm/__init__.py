@@ -117,12 +117,7 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         return RhythmResult.no_pulse(feats.duration_s)
     if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
         return RhythmResult.no_pulse(feats.duration_s)
-    tracked = len(times)
     times, salience = undouble(feats.activation, times)
-    if net and len(times) == tracked:  # a grid just doubled is at the level the activation asked for
-        settled = settle_level(feats.activation, down_act, times)
-        if len(settled) < tracked:
-            times, salience = settled, beat_salience(feats.activation, settled)
     if float(np.median(salience)) < MIN_SALIENCE and not net:
         return RhythmResult.no_pulse(feats.duration_s)
     tempo = 60.0 / float(np.median(np.diff(times)))
@@ -176,45 +171,6 @@ def undouble(activation: F64, beats_s: F64) -> tuple[F64, F64]:
     if float(np.median(doubled_salience)) >= MIN_SALIENCE:
         return doubled, doubled_salience
     return beats_s, salience
-
-
-SUBDIVISION_BPM = 150.0
-"""A tracked pulse at least this fast may be the subdivision of the beat [1/min]."""
-EMPTY_BETWEEN = 0.05
-"""... when the beat activation half-way between its beats is below this share of the activation on them
-(nothing sounds between: the tracker is on the fastest regular notes) [1] ..."""
-CLEAR_BAR = 1.0
-"""... and the network sees no bar in it: the downbeat activation on the strongest of every other or every
-third beat is less than e^CLEAR_BAR times that on the rest [1]. All three were chosen (bench/rhythm_level.py)
-on the training's classical excerpts at their marked tempi, which the network never learned from, and on
-the evaluation set's splits other than proof."""
-
-
-def settle_level(activation: F64, down_act: F32, beats_s: F64) -> F64:
-    """Every other (every third) beat of a fast track where nothing sounds between the beats and the
-    network hears no bar: in a score whose accompaniment runs in eighths (an Adagio, an Andante) the
-    comb likes the eighths. Band music, whose bar the network knows, and any track with notes between its
-    beats keep their beats."""
-    if len(beats_s) < 12 or 60.0 / float(np.median(np.diff(beats_s))) < SUBDIVISION_BPM:
-        return beats_s
-    on = _peaks(activation, beats_s)
-    between = _peaks(activation, (beats_s[1:] + beats_s[:-1]) / 2)
-    if float(np.median(between)) > EMPTY_BETWEEN * float(np.median(on)):
-        return beats_s
-    downs = _peaks(down_act, beats_s)
-    if max(_contrast(downs, 2)[0], _contrast(downs, 3)[0]) > CLEAR_BAR:
-        return beats_s
-    (by_two, phase_two), (by_three, phase_three) = _contrast(on, 2), _contrast(on, 3)
-    group, phase = (3, phase_three) if by_three > by_two else (2, phase_two)
-    return np.asarray(beats_s[phase::group], dtype=np.float64)
-
-
-def _contrast(values: F64, group: int) -> tuple[float, int]:
-    """log(mean of the strongest of `group` interleaved phases / mean of the others), and that phase."""
-    means = np.array([float(np.mean(values[p::group])) for p in range(group)])
-    phase = int(np.argmax(means))
-    rest = float(np.mean(np.delete(means, phase)))
-    return float(np.log(max(means[phase], 1e-9) / max(rest, 1e-9))), phase
 
 
 def beat_periods_s(beats_s: F64) -> F64:
