@@ -40,7 +40,7 @@ def summarise(rows: list[tuple[str, str, str, dict[str, float]]], kind_of: dict[
     for backend, split, name, scores in rows:
         kind = kind_of[name]
         groups[(backend, split, kind)].append(scores)
-        if split not in ("holdout", "judge", "verdict", "proof"):
+        if split in ("dev", "test", "fresh"):  # the splits tuned on; the later ones each judged
             groups[(backend, "dev+test+fresh", kind)].append(scores)
     print(f"{'backend':9s} {'split':15s} {'kind':6s} tracks " + " ".join(f"{m:>9s}" for m in METRICS))
     for (backend, split, kind), group in sorted(groups.items()):
