@@ -110,7 +110,9 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
         assert _vessels_online(tmp_path, 2) == {"vessel-01", "vessel-02"}  # the SITL fleet joined the broker
         _assert_secrets_stay_secret(tmp_path, children)
     finally:
+        # Ctrl-C, and at once the SIGTERM a wrapper (make, timeout) forwards: one clean stop, no traceback.
         proc.send_signal(signal.SIGINT)
+        proc.send_signal(signal.SIGTERM)
         code = proc.wait(30)
         if proc.stdout:
             proc.stdout.close()
@@ -118,7 +120,7 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
         if proc.stderr:
             proc.stderr.close()
     assert code == 0, err
-    assert "stopped." in err
+    assert "stopped." in err and "Traceback" not in err, err
     assert "API token" in err
     time.sleep(0.5)
     orphans = [pid for pid in children if _alive(pid)]
@@ -166,3 +168,19 @@ def _assert_secrets_stay_secret(data_dir: Path, children: set[int]) -> None:
     with pytest.raises(redis.AuthenticationError):
         redis.Redis.from_url(redis_url).ping()
     assert redis.Redis.from_url(redis_url, password=creds["redis_password"]).ping()
+
+
+def test_the_first_stop_signal_disarms_both_so_a_second_cannot_cut_the_clean_stop_short() -> None:
+    from wow_cli.up import _raise_stop, _StopRequestedError
+
+    before = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        signal.signal(signal.SIGINT, _raise_stop)
+        signal.signal(signal.SIGTERM, _raise_stop)
+        with pytest.raises(_StopRequestedError):
+            signal.raise_signal(signal.SIGTERM)  # runs the handler before it returns
+        signal.raise_signal(signal.SIGINT)  # the stop is under way: these do nothing
+        signal.raise_signal(signal.SIGTERM)
+    finally:
+        for sig, handler in before.items():
+            signal.signal(sig, handler)

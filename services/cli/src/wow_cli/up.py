@@ -24,7 +24,22 @@ class _StopRequestedError(Exception):
 
 
 def _raise_stop(_sig: int, _frame: FrameType | None) -> None:
+    """The first Ctrl-C or SIGTERM stops the stack. It disarms both at once: a second one (a wrapper such
+    as make or timeout forwards the signal its child already got) would otherwise land in the clean stop
+    before its `finally` has come to ignoring them, and end it with a traceback and children left up."""
+    _ignore_stop_signals()
     raise _StopRequestedError
+
+
+def _ignore_stop_signals() -> None:
+    # A no-op handler, not SIG_IGN: a signal already pending when the handler changes then finds a
+    # handler to run, and CPython prints no "ignored due to race condition" traceback for it.
+    signal.signal(signal.SIGINT, _already_stopping)
+    signal.signal(signal.SIGTERM, _already_stopping)
+
+
+def _already_stopping(_sig: int, _frame: FrameType | None) -> None:
+    """Ctrl-C or SIGTERM during the clean stop: it is under way."""
 
 
 def default_web_dir() -> Path | None:
@@ -97,9 +112,8 @@ def run_up(opts: UpOptions, ready_timeout_s: float = READY_TIMEOUT_S) -> int:
     except _StopRequestedError:
         return 0
     finally:
-        # A second Ctrl-C (or the SIGTERM a wrapper forwards) must not interrupt the clean stop.
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        # A Ctrl-C (or the SIGTERM a wrapper forwards) must not interrupt the clean stop.
+        _ignore_stop_signals()
         console.print("stopping …")
         (opts.data_dir.resolve() / STACK_FILE).unlink(missing_ok=True)
         sup.stop_all()
