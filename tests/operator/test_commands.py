@@ -10,8 +10,9 @@ from pathlib import Path
 import pytest
 from fastapi.testclient import TestClient
 from wow_operator.app import create_app
+from wow_operator.assign import assign
 from wow_operator.settings import OperatorSettings
-from wow_proto.operator import LiveState
+from wow_proto.operator import Assignment, AssignRequest, LiveState
 from wow_proto.telemetry import VesselFault
 from wow_proto.timebase import gps_from_unix
 from wow_vessel.link import LinkConfig, VesselLink
@@ -91,3 +92,22 @@ def test_commands_need_the_token_and_a_valid_body(operator: TestClient) -> None:
     bad = operator.post("/v1/commands", json={"args": {"kind": "self_destruct"}}, headers=TOKEN)
     assert bad.status_code == 422
     assert operator.get("/v1/commands/" + "a" * 32).status_code == 404
+
+
+def test_assign_answers_from_the_worker_process_as_a_parsed_route_would(operator: TestClient) -> None:
+    """/v1/assign reads its own body (to parse it off the event loop): the answer, the 422 and the token check
+    must be what FastAPI gives a route that parses its body."""
+    vessels = [{"id": f"v{k}", "x_m": 3.0 * k + 0.5, "y_m": 0.0} for k in range(5)]
+    slots = [{"id": f"s{k}", "x_m": 3.0 * k, "y_m": 0.0} for k in range(5)]
+    body = {"vessels": vessels, "slots": slots, "method": "lsap", "tolerance_m": 2.0}
+    resp = operator.post("/v1/assign", json=body, headers=TOKEN)
+    want = assign(AssignRequest.model_validate(body))
+    assert resp.status_code == 200 and resp.headers["content-type"] == "application/json"
+    assert Assignment.model_validate_json(resp.content) == want and len(want.pairs) == 5
+    bad = operator.post("/v1/assign", json={**body, "slots": [{"id": "s0", "x_m": "east"}]}, headers=TOKEN)
+    assert bad.status_code == 422 and bad.headers["content-type"].startswith("application/problem+json")
+    assert {e["pointer"] for e in bad.json()["errors"]} == {"/slots/0/x_m", "/slots/0/y_m"}
+    assert bad.json()["errors"][0]["loc"] == ["body", "slots", 0, "x_m"]
+    broken = operator.post("/v1/assign", content=b'{"vessels": [', headers=TOKEN)
+    assert broken.status_code == 422 and broken.json()["errors"][0]["type"] == "json_invalid"
+    assert operator.post("/v1/assign", json=body, headers=NO_AUTH).status_code == 401

@@ -170,6 +170,8 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
         sorted(rtts)[-5:],
         sorted(idle)[-3:],
     )
+    answered = _command(shore, "hold", wait_s=5.0).json()["outcomes"]
+    assert [o["state"] for o in answered] == ["rejected"]  # the boat heard every hold (idle: refused)
 
 
 def _round_trips(shore: Shore, count: int) -> list[float]:
@@ -185,8 +187,6 @@ def _round_trips(shore: Shore, count: int) -> list[float]:
         assert httpx.get(f"{shore.url}/healthz", timeout=5).status_code == 200
         out.append(time.monotonic() - t0)
     return out
-    answered = _command(shore, "hold", wait_s=5.0).json()["outcomes"]
-    assert [o["state"] for o in answered] == ["rejected"]  # the boat heard every hold (idle: refused)
 
 
 def test_bad_input_gets_4xx_never_5xx(shore: Shore) -> None:

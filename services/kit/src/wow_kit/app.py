@@ -100,6 +100,9 @@ def _ops_router(ctx: ServiceContext, version: str) -> APIRouter:
             checks["redis"] = CheckResult(ok=ok, detail=detail)
         if ctx.mqtt is not None:
             checks["mqtt"] = CheckResult(ok=ctx.mqtt.connected, detail=ctx.mqtt.stats.last_error)
+        for check, probe in ctx.ready_checks.items():
+            ok, detail = probe()
+            checks[check] = CheckResult(ok=ok, detail=detail)
         ready = all(c.ok for c in checks.values())
         body = Readiness(ready=ready, service=name, checks=checks)
         return JSONResponse(body.model_dump(mode="json"), status_code=200 if ready else 503)

@@ -39,6 +39,8 @@ class ServiceContext:
     redis: Redis | None = None
     extras: dict[str, object] = field(default_factory=dict)
     """Service-specific state created in lifespan hooks (exposed as app.state.<name>)."""
+    ready_checks: dict[str, Callable[[], tuple[bool, str | None]]] = field(default_factory=dict)
+    """What else /readyz waits for, by name, besides Redis and the broker: (ok, detail) now."""
 
     def require_redis(self) -> Redis:
         if self.redis is None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gc
 from collections.abc import Callable
 
 import uvicorn
@@ -18,4 +19,8 @@ def serve(factory: Callable[[ServiceSettings], FastAPI], settings_cls: type[Serv
     config = uvicorn.Config(
         app, host=settings.host, port=settings.port, log_config=None, access_log=False, lifespan="on"
     )
+    # What the imports built lives as long as the process: frozen, a full collection no longer walks it, and
+    # a collection the service's own garbage triggers pauses the event loop for a fraction as long.
+    gc.collect()
+    gc.freeze()
     uvicorn.Server(config).run()

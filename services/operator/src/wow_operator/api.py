@@ -6,10 +6,10 @@ import contextlib
 from collections.abc import Awaitable
 from typing import Annotated, TypeVar
 
-from fastapi import APIRouter, Depends, Path, Query, Request
+from fastapi import APIRouter, Depends, Path, Query, Request, Response
 from pydantic import BaseModel
+from wow_kit.apart import answer_apart, json_body
 from wow_kit.auth import Operator, Reader, require_reader
-from wow_kit.heavy import run_heavy
 from wow_kit.problems import ProblemError
 from wow_proto.operator import (
     Assignment,
@@ -112,11 +112,12 @@ async def get_command(nonce: NonceId, request: Request) -> CommandReport:
     return CommandReport.of(record)
 
 
-@router.post("/assign", response_model=Assignment)
-async def assign_slots(req: AssignRequest) -> Assignment:
-    """Pair physical vessels with show slots (greedy nearest first within the tolerance, or LSAP). The
-    work runs on a thread: the event loop, and with it /healthz and every command, never waits on it."""
-    return await run_heavy(assign, req)
+@router.post("/assign", response_model=Assignment, **json_body(AssignRequest))
+async def assign_slots(request: Request) -> Response:
+    """Pair physical vessels with show slots (greedy nearest first within the tolerance, LSAP, or CAPT).
+    The body is read, checked and answered in a worker process: the event loop, and with it /healthz and
+    every command, never waits on a fleet-sized request."""
+    return await answer_apart(request, AssignRequest, assign)
 
 
 @router.get("/audit", response_model=AuditLog)

@@ -18,7 +18,7 @@ from collections.abc import AsyncIterator
 
 import httpx
 from wow_kit.context import ServiceContext
-from wow_kit.heavy import run_heavy
+from wow_kit.heavy import run_apart
 from wow_kit.problems import ProblemError
 from wow_proto.commands import (
     AbortArgs,
@@ -134,7 +134,7 @@ class ShowFlow:
             raise ProblemError(409, "Too few vessels", f"{len(here)} vessels online for {len(slots)} slots")
         wanted = [Position(id=s, x_m=x, y_m=y) for s, (x, y) in slots.items()]
         request = AssignRequest(vessels=here, slots=wanted, method="capt", tolerance_m=1e6)
-        result = await run_heavy(assign, request)  # off the loop, behind everything else
+        result = await run_apart(assign, request)  # off the loop and its GIL, behind everything else
         return [(p.vessel_id, p.slot_id) for p in result.pairs]
 
     # ---- to the start ------------------------------------------------------------------------------

@@ -1,0 +1,56 @@
+"""Heavy work off the event loop: the worker process runs at the lowest priority, in a process of its own,
+and one that dies costs its request a 503, not the service its worker."""
+
+from __future__ import annotations
+
+import asyncio
+import os
+import time
+
+import pytest
+from fastapi.testclient import TestClient
+from wow_kit.apart import warm_hook
+from wow_kit.app import create_service_app
+from wow_kit.heavy import run_apart, run_heavy
+from wow_kit.problems import ProblemError
+from wow_planner.settings import PlannerSettings
+
+
+def test_apart_work_runs_in_another_process_at_idle_priority() -> None:
+    async def go() -> tuple[int, int]:
+        return await run_apart(os.getpid), await run_apart(os.sched_getscheduler, 0)
+
+    pid, policy = asyncio.run(go())
+    assert pid != os.getpid() and policy == os.SCHED_IDLE
+
+
+def test_a_dead_worker_answers_503_and_the_next_request_gets_a_new_one() -> None:
+    async def go() -> tuple[int, int]:
+        first = await run_apart(os.getpid)
+        with pytest.raises(ProblemError) as lost:
+            await run_apart(os._exit, 3)
+        assert lost.value.status == 503 and lost.value.headers["Retry-After"]
+        return first, await run_apart(os.getpid)
+
+    first, second = asyncio.run(go())
+    assert first != second != os.getpid()
+
+
+def test_heavy_threads_run_at_idle_priority() -> None:
+    assert asyncio.run(run_heavy(os.sched_getscheduler, 0)) == os.SCHED_IDLE
+
+
+def test_readyz_waits_for_the_worker_a_service_warms(redis_url: str, mqtt_url: str) -> None:
+    settings = PlannerSettings(dev_mode=True, redis_url=redis_url, mqtt_url=mqtt_url)
+    hooks = [warm_hook("wow_operator.assign"), warm_hook("no_such.module")]
+    with TestClient(create_service_app(settings, hooks=hooks)) as client:
+        deadline = time.monotonic() + 60
+        while time.monotonic() < deadline:
+            checks = client.get("/readyz").json()["checks"]
+            if not any((c["detail"] or "").endswith("starting") for c in checks.values()):
+                break
+            time.sleep(0.1)
+        assert checks["worker (wow_operator.assign)"] == {"ok": True, "detail": None}
+        assert "No module named 'no_such'" in checks["worker (no_such.module)"]["detail"]
+        assert client.get("/readyz").status_code == 503
+        assert asyncio.run(run_apart(os.getpid)) != os.getpid()  # the worker still works
