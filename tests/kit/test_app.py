@@ -9,10 +9,24 @@ import pytest
 from fastapi import APIRouter
 from fastapi.testclient import TestClient
 from pydantic import BaseModel, Field
+from wow_audio.settings import AudioSettings
+from wow_cli.stack.plan import BODY_LIMITS_MB
 from wow_kit.app import create_service_app
 from wow_kit.auth import Authorized
 from wow_kit.problems import PROBLEM_JSON
+from wow_kit.settings import ServiceSettings
+from wow_operator.settings import OperatorSettings
 from wow_planner.settings import PlannerSettings
+from wow_showstore.settings import ShowstoreSettings
+from wow_telemetry.settings import TelemetrySettings
+
+SERVICES: dict[str, type[ServiceSettings]] = {
+    "audio": AudioSettings,
+    "planner": PlannerSettings,
+    "showstore": ShowstoreSettings,
+    "telemetry": TelemetrySettings,
+    "operator": OperatorSettings,
+}
 
 
 class Body(BaseModel):
@@ -132,3 +146,34 @@ def test_unknown_route_and_crash_are_problem_json(client: TestClient) -> None:
 def test_problem_instance_keeps_the_gateway_prefix(client: TestClient) -> None:
     resp = client.get("/v1/nothing-here", headers={"x-forwarded-prefix": "/api/planner"})
     assert resp.json()["instance"] == "/api/planner/v1/nothing-here"
+
+
+def test_a_body_over_the_limit_is_refused_declared_or_streamed(redis_url: str, mqtt_url: str) -> None:
+    """FastAPI reads a body before it checks the token: without a limit on what streams in, a chunked body
+    (no Content-Length) from anyone at all would be read whole into memory."""
+    settings = PlannerSettings(
+        dev_mode=True, redis_url=redis_url, mqtt_url=mqtt_url, api_token="tok-123", max_body_mb=1
+    )
+
+    def chunks(n: int) -> Iterator[bytes]:
+        yield b'{"name": "x", "count": 1, "items": [0'
+        for _ in range(n):
+            yield b", 0" * 50_000  # 150 kB
+        yield b"]}"
+
+    auth = {"Authorization": "Bearer tok-123"}
+    with TestClient(create_service_app(settings, routers=[_router()]), raise_server_exceptions=False) as c:
+        streamed = c.post("/v1/things", content=chunks(100), headers={"content-type": "application/json"})
+        assert streamed.status_code == 413 and streamed.headers["content-type"].startswith(PROBLEM_JSON)
+        assert streamed.json()["title"] == "Payload Too Large" and streamed.json()["type"].endswith(
+            "/too-large"
+        )
+        declared = c.post("/v1/things", content=b" " * (1024 * 1024 + 1), headers=auth)
+        assert declared.status_code == 413 and "at most 1048576" in declared.json()["detail"]
+        small = c.post("/v1/things", content=chunks(3), headers={"content-type": "application/json", **auth})
+        assert small.status_code == 200 and small.json() == {"name": "x"}
+
+
+def test_each_service_takes_the_bodies_the_gateway_lets_through() -> None:
+    for name, settings_cls in SERVICES.items():
+        assert settings_cls(dev_mode=True).max_body_bytes == BODY_LIMITS_MB[name] * 1024 * 1024, name

@@ -30,3 +30,9 @@ class AudioSettings(ServiceSettings):
     @property
     def max_upload_bytes(self) -> int:
         return self.max_upload_mb * 1024 * 1024
+
+    @property
+    def max_body_bytes(self) -> int:
+        # An upload's multipart body is its file and a little form around it; the upload path refuses an
+        # oversized file itself, with its own reasons, so the app-wide limit only stops what it cannot.
+        return max(super().max_body_bytes, self.max_upload_bytes + 1024 * 1024)

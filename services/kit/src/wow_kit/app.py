@@ -19,7 +19,7 @@ from wow_kit.context import Clock, ServiceContext
 from wow_kit.logging import configure_logging
 from wow_kit.metrics import Metrics
 from wow_kit.mqtt import MqttClient
-from wow_kit.problems import install_problem_handlers
+from wow_kit.problems import install_body_limit, install_problem_handlers
 from wow_kit.redis import create_redis, redis_ok
 from wow_kit.settings import ServiceSettings
 
@@ -60,6 +60,7 @@ def create_service_app(
     app.state.settings = settings
     app.state.ctx = ctx
     install_problem_handlers(app)
+    install_body_limit(app, settings.max_body_bytes)
     _install_metrics_middleware(app, metrics)
     app.include_router(_ops_router(ctx, version))
     for router in routers:

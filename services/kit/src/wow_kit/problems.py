@@ -11,11 +11,16 @@ from fastapi import FastAPI, Request
 from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import ValidationError
+from starlette.datastructures import Headers
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from wow_proto.rest import Problem, ProblemFieldError
 
 PROBLEM_JSON = "application/problem+json"
 PROBLEM_BASE = "https://wayofwater.dev/problems/"
+TOO_LARGE = "too-large"
+"""The problem slug of a body over its limit, wherever it is refused."""
+
 log = logging.getLogger(__name__)
 
 
@@ -96,7 +101,9 @@ def install_problem_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(StarletteHTTPException)
     async def _http(request: Request, exc: StarletteHTTPException) -> JSONResponse:
+        slug = getattr(exc, "slug", None)
         problem = Problem(
+            type=PROBLEM_BASE + slug if slug else "about:blank",
             title=_title(exc.status_code),
             status=exc.status_code,
             detail=str(exc.detail),
@@ -145,24 +152,60 @@ def _instance(request: Request) -> str:
 def _title(status: int) -> str:
     from http import HTTPStatus
 
+    if status == 413:  # the name the declared-length refusal and the gateway use (Python's varies by version)
+        return "Payload Too Large"
     try:
         return HTTPStatus(status).phrase
     except ValueError:
         return "Error"
 
 
-def install_body_limit(app: FastAPI, max_bytes: int) -> None:
-    """Refuse a request whose declared body exceeds max_bytes with 413, before anything reads or parses it."""
+class BodyTooLargeError(StarletteHTTPException):
+    """A request body that passed the limit while it streamed in (sent without a Content-Length)."""
 
-    @app.middleware("http")
-    async def _limit(request: Request, call_next: Any) -> Any:
-        length = request.headers.get("content-length", "")
-        if length.isdigit() and int(length) > max_bytes:
+    slug = TOO_LARGE
+
+    def __init__(self, max_bytes: int) -> None:
+        super().__init__(413, f"the body streamed past {max_bytes} bytes; at most {max_bytes} accepted")
+
+
+class BodyLimit:
+    """Refuse a request body over max_bytes with 413: at once when its Content-Length says so, and as soon
+    as a body sent without one (chunked) grows past it. FastAPI reads a body before it checks the caller's
+    token, so an unbounded one would let anyone fill the service's memory."""
+
+    def __init__(self, app: ASGIApp, max_bytes: int) -> None:
+        self.app, self.max_bytes = app, max_bytes
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self.app(scope, receive, send)
+            return
+        length = Headers(scope=scope).get("content-length", "")
+        if length.isdigit() and int(length) > self.max_bytes:
             problem = Problem(
+                type=PROBLEM_BASE + TOO_LARGE,
                 title="Payload Too Large",
                 status=413,
-                detail=f"{length} bytes; at most {max_bytes} accepted",
-                instance=_instance(request),
+                detail=f"{length} bytes declared; at most {self.max_bytes} accepted",
+                instance=_instance(Request(scope)),
             )
-            return problem_response(problem)
-        return await call_next(request)
+            await problem_response(problem)(scope, receive, send)
+            return
+        seen = 0
+
+        async def counted() -> Message:
+            nonlocal seen
+            message = await receive()
+            if message["type"] == "http.request":
+                seen += len(message.get("body", b""))
+                if seen > self.max_bytes:
+                    raise BodyTooLargeError(self.max_bytes)  # FastAPI passes an HTTPException on unchanged
+            return message
+
+        await self.app(scope, counted, send)
+
+
+def install_body_limit(app: FastAPI, max_bytes: int) -> None:
+    """Refuse request bodies over max_bytes with 413 problem+json, declared or streamed (`BodyLimit`)."""
+    app.add_middleware(BodyLimit, max_bytes=max_bytes)

@@ -41,6 +41,12 @@ class ServiceSettings(BaseSettings):
     log_level: str = "INFO"
     log_json: bool = True
     mqtt_queue_size: int = Field(default=10_000, ge=1, description="Bound of the incoming message queue [1]")
+    max_body_mb: int = Field(default=16, gt=0, description="Largest request body accepted [MB]")
+
+    @property
+    def max_body_bytes(self) -> int:
+        """The request body limit the app enforces, declared or streamed [bytes]."""
+        return self.max_body_mb * 1024 * 1024
 
     @model_validator(mode="after")
     def _refuse_default_secrets(self) -> ServiceSettings:

@@ -13,6 +13,9 @@ class OperatorSettings(ServiceSettings):
     model_config = SettingsConfigDict(env_prefix="WOW_OPERATOR_", extra="ignore", frozen=True)
     service_name: ClassVar[str] = "operator"
     port: int = 8705
+    max_body_mb: int = Field(
+        default=4, gt=0, description="Largest request body accepted [MB]; a 2000-vessel assignment is under 1"
+    )
     issuer: str = Field(default="operator", max_length=64, description="Who the commands say issued them")
     showstore_url: str = Field(
         default="http://127.0.0.1:8703", description="Show store (shows, SITL reports)"
