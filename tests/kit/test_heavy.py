@@ -7,12 +7,15 @@ import asyncio
 import os
 import time
 
+import httpx
 import pytest
+from fastapi import APIRouter, FastAPI, Request, Response
 from fastapi.testclient import TestClient
-from wow_kit.apart import warm_hook
+from pydantic import BaseModel
+from wow_kit.apart import MAX_WAITING, answer_apart, warm_hook
 from wow_kit.app import create_service_app
 from wow_kit.heavy import run_apart, run_heavy
-from wow_kit.problems import ProblemError
+from wow_kit.problems import ProblemError, install_problem_handlers
 from wow_planner.settings import PlannerSettings
 
 
@@ -54,3 +57,35 @@ def test_readyz_waits_for_the_worker_a_service_warms(redis_url: str, mqtt_url: s
         assert "No module named 'no_such'" in checks["worker (no_such.module)"]["detail"]
         assert client.get("/readyz").status_code == 503
         assert asyncio.run(run_apart(os.getpid)) != os.getpid()  # the worker still works
+
+
+class Nap(BaseModel):
+    s: float
+
+
+def nap(body: Nap) -> Nap:
+    time.sleep(body.s)
+    return body
+
+
+def test_a_route_answered_apart_turns_away_what_would_queue_past_its_bound() -> None:
+    router = APIRouter()
+
+    @router.post("/nap")
+    async def route(request: Request) -> Response:
+        return await answer_apart(request, Nap, nap)
+
+    app = FastAPI()
+    app.include_router(router)
+    install_problem_handlers(app)
+
+    async def go() -> list[int]:
+        await run_apart(os.getpid)  # the worker is up: the naps, not its start, fill the queue
+        transport = httpx.ASGITransport(app=app)
+        async with httpx.AsyncClient(transport=transport, base_url="http://t") as client:
+            sent = [client.post("/nap", json={"s": 0.5}) for _ in range(MAX_WAITING + 3)]
+            return [r.status_code for r in await asyncio.gather(*sent)]
+
+    codes = asyncio.run(go())
+    assert sorted(codes) == [200] * MAX_WAITING + [503] * 3
+    assert asyncio.run(run_apart(os.getpid)) != os.getpid()  # and the queue drained

@@ -24,9 +24,18 @@ from pydantic import BaseModel, ValidationError
 from wow_kit.app import ServiceHook
 from wow_kit.context import ServiceContext
 from wow_kit.heavy import run_apart, warm_apart
+from wow_kit.problems import ProblemError
 
 M = TypeVar("M", bound=BaseModel)
 _REF = "#/components/schemas/{model}"
+MAX_WAITING = 4
+"""Requests the routes may have in the worker, running or queued, before the next is turned away (503):
+any reader may call such a route, and a queue without a bound would let one hold the worker, and the
+service's own work behind it (the show flow's assignment), for as long as it kept sending."""
+
+
+class _Waiting:
+    count = 0
 
 
 class BodyInvalidError(Exception):
@@ -54,11 +63,17 @@ def answer_json(fn: Callable[[M], BaseModel], model: type[M], raw: bytes) -> byt
 
 async def answer_apart(request: Request, model: type[M], fn: Callable[[M], BaseModel]) -> Response:
     """The route's whole answer, computed in the worker process; an invalid body is the usual 422."""
-    raw = await request.body()
+    if _Waiting.count >= MAX_WAITING:
+        detail = f"{_Waiting.count} such requests are already waiting; try again"
+        raise ProblemError(503, "Busy", detail, headers={"Retry-After": "2"})
+    _Waiting.count += 1
     try:
+        raw = await request.body()
         answer = await run_apart(answer_json, fn, model, raw)
     except BodyInvalidError as exc:
         raise RequestValidationError(exc.errors) from None
+    finally:
+        _Waiting.count -= 1
     return Response(answer, media_type="application/json")
 
 
