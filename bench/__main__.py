@@ -18,6 +18,7 @@ BENCHES = [
     "compile",
     "ingest",
     "commands",
+    "assign_stall",
     "studio",
 ]
 

@@ -75,6 +75,10 @@ def service(
     name = request.param
     app = _app(name)(_settings(name, tmp_path, redis_url, mqtt_url, unique))
     with TestClient(app, raise_server_exceptions=False) as client:
+        # A service still starting says so on /readyz (503): fuzz it once it is up, as a client would.
+        deadline = time.monotonic() + 60
+        while client.get("/readyz").status_code != 200 and time.monotonic() < deadline:
+            time.sleep(0.1)
         yield name, client
 
 

@@ -7,6 +7,9 @@
 
 from __future__ import annotations
 
+import contextlib
+import gc
+import json
 import os
 import random
 import subprocess
@@ -126,7 +129,12 @@ def test_a_frozen_broker_is_reported_and_the_late_command_does_not_run(
 
 def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, agent: Agent) -> None:
     """The finding: an unauthenticated 5000 × 5000 assign blocked the event loop ~20 s (a hold took 18.6 s).
-    Now 5000 is refused at once (below) and the largest fleet's assignment runs on a low-priority thread."""
+    Now 5000 is refused at once (below), and the largest fleet's assignment is parsed, solved and answered in
+    a low-priority worker process.
+
+    The round trips time the operator, not this process: the body is encoded once beforehand (encoding it
+    holds this process's GIL), and this process's garbage collector is held while it times (late in the
+    suite its heap is large, and a full collection of it pauses the timing thread too)."""
     rng = random.Random(3)
     n = 2000
     body = {
@@ -139,23 +147,26 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
         "method": "capt",
         "tolerance_m": 2000.0,
     }
+    raw = json.dumps(body).encode()
     done = threading.Event()
     results: dict[str, object] = {}
-    idle = _round_trips(shore, 20)  # the same round trips with nothing heavy running: this machine's own
 
     def heavy() -> None:
         for _ in range(3):
-            r = httpx.post(f"{shore.url}/v1/assign", json=body, headers=AUTH, timeout=120)
+            headers = {**AUTH, "Content-Type": "application/json"}
+            r = httpx.post(f"{shore.url}/v1/assign", content=raw, headers=headers, timeout=120)
             results["assign"] = r.status_code
         done.set()
 
-    worker = threading.Thread(target=heavy)
-    worker.start()
-    time.sleep(0.5)
-    rtts: list[float] = []
-    while not done.is_set():
-        rtts += _round_trips(shore, 1)
-    worker.join()
+    with _collector_held():
+        idle = _round_trips(shore, 20)  # the same round trips with nothing heavy running: this machine's own
+        worker = threading.Thread(target=heavy)
+        worker.start()
+        time.sleep(0.5)
+        rtts: list[float] = []
+        while not done.is_set():
+            rtts += _round_trips(shore, 1)
+        worker.join()
     worst, slowest_idle = max(rtts), max(idle)
     figure(
         f"hold and /healthz under a {n} × {n} assign (worst {worst * 1000:.0f} ms, "
@@ -172,6 +183,16 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
     )
     answered = _command(shore, "hold", wait_s=5.0).json()["outcomes"]
     assert [o["state"] for o in answered] == ["rejected"]  # the boat heard every hold (idle: refused)
+
+
+@contextlib.contextmanager
+def _collector_held() -> Iterator[None]:
+    gc.collect()
+    gc.disable()
+    try:
+        yield
+    finally:
+        gc.enable()
 
 
 def _round_trips(shore: Shore, count: int) -> list[float]:
