@@ -5,7 +5,10 @@ from __future__ import annotations
 
 import asyncio
 import os
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import httpx
 import pytest
@@ -89,3 +92,27 @@ def test_a_route_answered_apart_turns_away_what_would_queue_past_its_bound() -> 
     codes = asyncio.run(go())
     assert sorted(codes) == [200] * MAX_WAITING + [503] * 3
     assert asyncio.run(run_apart(os.getpid)) != os.getpid()  # and the queue drained
+
+
+def test_the_worker_leaves_when_its_service_is_killed() -> None:
+    script = (
+        "import asyncio, os, signal\n"
+        "from wow_kit.heavy import run_apart\n"
+        "print(asyncio.run(run_apart(os.getpid)), flush=True)\n"
+        "os.kill(os.getpid(), signal.SIGKILL)\n"
+    )
+    argv = [sys.executable, "-c", script]
+    done = subprocess.run(argv, check=False, capture_output=True, text=True, timeout=60)
+    worker = int(done.stdout.split()[0])
+    deadline = time.monotonic() + 10
+    while _alive(worker) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not _alive(worker)
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return False
+    return state != "Z"  # a zombie has left; reaping it is its new parent's business

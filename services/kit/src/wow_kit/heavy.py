@@ -20,6 +20,7 @@ import logging
 import multiprocessing
 import os
 import threading
+import time
 from collections.abc import Callable
 from concurrent.futures import Future, ProcessPoolExecutor, ThreadPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
@@ -71,6 +72,7 @@ def _apart() -> ProcessPoolExecutor:
 
 
 def _start_worker(modules: tuple[str, ...]) -> None:
+    threading.Thread(target=_leave_with, args=(os.getppid(),), daemon=True, name="parent-watch").start()
     # The imports run at normal priority: they are seconds of work once, and starved behind a busy machine
     # they would keep the service unready (see warm_apart) for as long as it stays busy.
     for module in modules:
@@ -78,6 +80,15 @@ def _start_worker(modules: tuple[str, ...]) -> None:
         with contextlib.suppress(ImportError):
             importlib.import_module(module)
     _lower_priority()
+
+
+def _leave_with(parent: int) -> None:
+    # A service stopped by a signal ends without its exit hooks (uvicorn re-raises the signal it caught), so
+    # nothing tells its worker to go: the worker leaves once it finds itself orphaned, or it would hold its
+    # hundred megabytes for good after every restart.
+    while os.getppid() == parent:
+        time.sleep(0.5)
+    os._exit(0)
 
 
 def _import(module: str) -> None:
