@@ -19,7 +19,7 @@ from pydantic import Field, field_validator
 from pydantic_settings import SettingsConfigDict
 from starlette.background import BackgroundTask
 from wow_kit.app import create_service_app
-from wow_kit.problems import ProblemError
+from wow_kit.problems import TOO_LARGE, TOO_LARGE_TITLE, ProblemError
 from wow_kit.serve import serve
 from wow_kit.settings import ServiceSettings
 
@@ -87,14 +87,12 @@ def _proxy_router(settings: GatewaySettings, client_holder: dict[str, httpx.Asyn
         try:
             resp = await client_holder["client"].send(upstream, stream=True)
         except _BodyTooLargeError as exc:
-            raise ProblemError(413, "Payload Too Large", f"{service} takes at most {limit} bytes") from exc
+            raise _too_large(service, limit) from exc
         except httpx.TransportError as exc:
             if isinstance(exc.__cause__, _BodyTooLargeError) or isinstance(
                 exc.__context__, _BodyTooLargeError
             ):
-                raise ProblemError(
-                    413, "Payload Too Large", f"{service} takes at most {limit} bytes"
-                ) from exc
+                raise _too_large(service, limit) from exc
             raise ProblemError(
                 502, "Bad Gateway", f"{service} is unreachable: {exc}", slug="upstream"
             ) from exc
@@ -107,7 +105,8 @@ def _proxy_router(settings: GatewaySettings, client_holder: dict[str, httpx.Asyn
 
 
 def _too_large(service: str, limit: int) -> ProblemError:
-    return ProblemError(413, "Payload Too Large", f"{service} takes request bodies of at most {limit} bytes")
+    detail = f"{service} takes request bodies of at most {limit} bytes"
+    return ProblemError(413, TOO_LARGE_TITLE, detail, slug=TOO_LARGE)
 
 
 class _BodyTooLargeError(Exception):

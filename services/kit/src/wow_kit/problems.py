@@ -19,7 +19,8 @@ from wow_proto.rest import Problem, ProblemFieldError
 PROBLEM_JSON = "application/problem+json"
 PROBLEM_BASE = "https://wayofwater.dev/problems/"
 TOO_LARGE = "too-large"
-"""The problem slug of a body over its limit, wherever it is refused."""
+"""The problem slug of a body over its limit, wherever it is refused (a service or the gateway)."""
+TOO_LARGE_TITLE = "Payload Too Large"
 
 log = logging.getLogger(__name__)
 
@@ -152,8 +153,8 @@ def _instance(request: Request) -> str:
 def _title(status: int) -> str:
     from http import HTTPStatus
 
-    if status == 413:  # the name the declared-length refusal and the gateway use (Python's varies by version)
-        return "Payload Too Large"
+    if status == 413:  # one name wherever a body is refused (Python's own varies by version)
+        return TOO_LARGE_TITLE
     try:
         return HTTPStatus(status).phrase
     except ValueError:
@@ -185,7 +186,7 @@ class BodyLimit:
         if length.isdigit() and int(length) > self.max_bytes:
             problem = Problem(
                 type=PROBLEM_BASE + TOO_LARGE,
-                title="Payload Too Large",
+                title=TOO_LARGE_TITLE,
                 status=413,
                 detail=f"{length} bytes declared; at most {self.max_bytes} accepted",
                 instance=_instance(Request(scope)),
