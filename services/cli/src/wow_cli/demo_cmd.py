@@ -25,7 +25,6 @@ from wow_proto.planner import CompileOutcome, CompileRequest
 from wow_proto.project import AudioRef, Project
 from wow_proto.rest import JobStatus
 from wow_proto.sim import SimFaults, TruthSample
-from wow_vessel.sim.fleet import min_separation_m
 
 from wow_cli.progress import stages_for
 from wow_cli.show_cmd import figures_line
@@ -194,6 +193,8 @@ def fault(
 # ---- the run report --------------------------------------------------------------------------------
 def truth_min_separation_m(data_dir: Path, since_gps_s: float) -> float | None:
     """Closest approach of any two simulated hulls since a GPS time, from their 10 Hz truth logs [m]."""
+    from wow_vessel.sim.fleet import min_separation_m  # a second of imports (scipy) every command would pay
+
     tracks: dict[str, dict[int, tuple[float, float]]] = {}
     for log in sorted((data_dir / "vessels").glob("*/truth.jsonl")):
         rows: dict[int, tuple[float, float]] = {}

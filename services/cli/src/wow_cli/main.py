@@ -2,40 +2,61 @@
 
 from __future__ import annotations
 
+import importlib
 import os
+import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
 import typer
 
-from wow_cli.analyze_cmd import analyze
-from wow_cli.console_cmd import console
-from wow_cli.demo_cmd import fault, report, stage
-from wow_cli.env_cmd import env
-from wow_cli.import_cmd import import_app
-from wow_cli.plan_cmd import plan_app
-from wow_cli.rtk_cmd import rtk_app
-from wow_cli.show_cmd import compile_cmd, example, show_app
 from wow_cli.stack.plan import UpOptions
 
-app = typer.Typer(no_args_is_help=True, add_completion=False, help="Way of Water: fleet choreography tools.")
+HELP = "Way of Water: fleet choreography tools."
 deploy_app = typer.Typer(no_args_is_help=True, help="Deployment artefacts.")
-app.add_typer(deploy_app, name="deploy")
-app.add_typer(plan_app, name="plan")
-app.command("analyze")(analyze)
-app.command("compile")(compile_cmd)
-app.command("example")(example)
-app.add_typer(show_app, name="show")
-app.add_typer(import_app, name="import")
-app.add_typer(rtk_app, name="rtk")
-app.command("console")(console)
-app.command("stage")(stage)
-app.command("fault")(fault)
-app.command("report")(report)
-app.command("env")(env)
+vessel_app = typer.Typer(no_args_is_help=True, help="The vessel agent.")
+_FORWARD = {"allow_extra_args": True, "ignore_unknown_options": True, "help_option_names": []}
 
 
-@app.command()
+def _lazy(name: str, module: str, attr: str, *, group: bool = False) -> Callable[[typer.Typer], None]:
+    def register(app: typer.Typer) -> None:
+        found = getattr(importlib.import_module(f"wow_cli.{module}"), attr)
+        if group:
+            app.add_typer(found, name=name)
+        else:
+            app.command(name)(found)
+
+    return register
+
+
+def _here(name: str, fn: Callable[..., None], **settings: object) -> Callable[[typer.Typer], None]:
+    def register(app: typer.Typer) -> None:
+        app.command(name, **settings)(fn)  # type: ignore[arg-type]
+
+    return register
+
+
+def _group(name: str, group: typer.Typer) -> Callable[[typer.Typer], None]:
+    return lambda app: app.add_typer(group, name=name)
+
+
+def build(only: str | None = None) -> typer.Typer:
+    """The command line; with `only` a command's name, that command alone. Every command imports what it
+    needs when it is registered, and together that is seconds (scipy, httpx, the proto models) that
+    `wow fault` or one scripted console line would pay on every call."""
+    app = typer.Typer(no_args_is_help=True, add_completion=False, help=HELP)
+    app.callback()(_root)  # a group even with one command: `wow fault X` keeps its command's name
+    wanted = [only] if only in COMMANDS else list(COMMANDS)
+    for name in wanted:
+        COMMANDS[name](app)
+    return app
+
+
+def _root() -> None:
+    pass
+
+
 def up(
     data_dir: Annotated[Path, typer.Option(help="Where the stack keeps its data")] = Path(".wow"),
     mqtt_url: Annotated[str | None, typer.Option(envvar="WOW_MQTT_URL", help="External broker")] = None,
@@ -75,10 +96,6 @@ def deploy_render(
         typer.echo(f"wrote {out / 'mosquitto' / name}")
 
 
-_FORWARD = {"allow_extra_args": True, "ignore_unknown_options": True, "help_option_names": []}
-
-
-@app.command(context_settings=_FORWARD)
 def sim(ctx: typer.Context) -> None:
     """Fly N vessel agents in SITL and score them against ground truth (see `wow sim --help`).
 
@@ -89,10 +106,6 @@ def sim(ctx: typer.Context) -> None:
     raise typer.Exit(vessel_main(["sim", *ctx.args]))
 
 
-vessel_app = typer.Typer(no_args_is_help=True, help="The vessel agent.")
-app.add_typer(vessel_app, name="vessel")
-
-
 @vessel_app.command("run", context_settings=_FORWARD)
 def vessel_run(ctx: typer.Context) -> None:
     """Run one agent as on a boat (forwards to `wow-vessel run`)."""
@@ -101,7 +114,6 @@ def vessel_run(ctx: typer.Context) -> None:
     raise typer.Exit(vessel_main(["run", *ctx.args]))
 
 
-@app.command()
 def version() -> None:
     """Print versions."""
     from wow_proto import PROTO_VERSION
@@ -109,8 +121,37 @@ def version() -> None:
     typer.echo(f"wow 0.1.0, proto {PROTO_VERSION}, pid {os.getpid()}")
 
 
-def main() -> None:
-    app()
+COMMANDS: dict[str, Callable[[typer.Typer], None]] = {
+    "deploy": _group("deploy", deploy_app),
+    "plan": _lazy("plan", "plan_cmd", "plan_app", group=True),
+    "analyze": _lazy("analyze", "analyze_cmd", "analyze"),
+    "compile": _lazy("compile", "show_cmd", "compile_cmd"),
+    "example": _lazy("example", "show_cmd", "example"),
+    "show": _lazy("show", "show_cmd", "show_app", group=True),
+    "import": _lazy("import", "import_cmd", "import_app", group=True),
+    "rtk": _lazy("rtk", "rtk_cmd", "rtk_app", group=True),
+    "console": _lazy("console", "console_cmd", "console"),
+    "stage": _lazy("stage", "demo_cmd", "stage"),
+    "fault": _lazy("fault", "demo_cmd", "fault"),
+    "report": _lazy("report", "demo_cmd", "report"),
+    "env": _lazy("env", "env_cmd", "env"),
+    "up": _here("up", up),
+    "sim": _here("sim", sim, context_settings=_FORWARD),
+    "vessel": _group("vessel", vessel_app),
+    "version": _here("version", version),
+}
+"""Every command, in the order `wow --help` lists them, by what registers it."""
+
+
+def __getattr__(name: str) -> typer.Typer:
+    if name == "app":  # the whole command line, for tests that drive it in-process
+        return build()
+    raise AttributeError(name)
+
+
+def main(argv: list[str] | None = None) -> None:
+    args = sys.argv[1:] if argv is None else argv
+    build(args[0] if args else None)(args)
 
 
 if __name__ == "__main__":
