@@ -4,6 +4,7 @@ and one that dies costs its request a 503, not the service its worker."""
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import os
 import subprocess
 import sys
@@ -17,7 +18,8 @@ from fastapi.testclient import TestClient
 from pydantic import BaseModel
 from wow_kit.apart import MAX_WAITING, answer_apart, warm_hook
 from wow_kit.app import create_service_app
-from wow_kit.heavy import run_apart, run_heavy
+from wow_kit import heavy
+from wow_kit.heavy import preload_apart, run_apart, run_heavy
 from wow_kit.problems import ProblemError, install_problem_handlers
 from wow_planner.settings import PlannerSettings
 
@@ -40,6 +42,23 @@ def test_a_dead_worker_answers_503_and_the_next_request_gets_a_new_one() -> None
 
     first, second = asyncio.run(go())
     assert first != second != os.getpid()
+
+
+def _imported(module: str) -> bool:
+    return module in sys.modules
+
+
+def test_a_preloaded_module_is_imported_by_every_new_worker_before_its_first_task() -> None:
+    async def go() -> bool:
+        with contextlib.suppress(ProblemError):
+            await run_apart(os._exit, 3)  # whatever worker ran before: the next one is new
+        return await run_apart(_imported, "tabnanny")
+
+    preload_apart("tabnanny")  # nothing else imports it
+    try:
+        assert "tabnanny" not in sys.modules and asyncio.run(go())
+    finally:
+        heavy._PRELOAD.remove("tabnanny")
 
 
 def test_heavy_threads_run_at_idle_priority() -> None:

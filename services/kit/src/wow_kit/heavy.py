@@ -95,11 +95,18 @@ def _import(module: str) -> None:
     importlib.import_module(module)
 
 
+def preload_apart(module: str) -> None:
+    """Have the worker process import `module` at normal priority whenever it starts, without starting it
+    now: for work rare enough that a warm worker's hundred megabytes are not worth holding. Call it before
+    the first `run_apart`."""
+    if module not in _PRELOAD:
+        _PRELOAD.append(module)
+
+
 def warm_apart(module: str) -> Future[None]:
     """Start the worker process now, importing `module`, without waiting; the future says when it is up. The
     first request must not wait for an interpreter and its imports (seconds: scipy alone takes over one)."""
-    if module not in _PRELOAD:
-        _PRELOAD.append(module)
+    preload_apart(module)
     return _apart().submit(_import, module)
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
+import functools
 import time
 from typing import Annotated, Literal
 
@@ -12,7 +13,7 @@ import numpy.typing as npt
 from fastapi import APIRouter, Depends, Path, Query, Request
 from fastapi.responses import FileResponse, Response
 from wow_kit.auth import Authorized, require_reader
-from wow_kit.heavy import run_heavy
+from wow_kit.heavy import run_apart, run_heavy
 from wow_kit.problems import ProblemError
 from wow_proto.events import JobState
 from wow_proto.ids import vessel_ids
@@ -38,10 +39,9 @@ from wow_proto.show_sampler import Show
 from wow_planner.compile.audio import AudioContext, AudioFeatureError
 from wow_planner.compile.compiler import Rendered
 from wow_planner.compile.motion import UnplayableProjectError, plan_motion
+from wow_planner.interop.apart import skyc_of_show, vviz_of_show
 from wow_planner.interop.audio_asset import AudioAssetError, mp3_from_bytes
 from wow_planner.interop.paths_import import PathsImport, PathsImportError, import_csv, import_skyc
-from wow_planner.interop.skyc_export import export_skyc
-from wow_planner.interop.vviz_export import export_vviz
 from wow_planner.motion.formation import sample_formation
 from wow_planner.motion.limits import limits_for
 from wow_planner.motion.shapes import ShapeError
@@ -107,11 +107,11 @@ async def show_file(content_hash: ShowHash, request: Request) -> FileResponse:
 ExportZone = Literal["internal", "waterline", "submersible", "brightest"]
 
 
-async def _compiled(svc: PlannerService, content_hash: str) -> Show:
+async def _compiled_file(svc: PlannerService, content_hash: str) -> bytes:
     path = svc.show_path(content_hash)
     if path is None:
         raise ProblemError(404, "No such show", f"no compiled show has hash {content_hash}")
-    return await asyncio.to_thread(lambda: Show.from_bytes(path.read_bytes()))
+    return await asyncio.to_thread(path.read_bytes)
 
 
 @router.get(
@@ -129,18 +129,19 @@ async def show_skyc(
     """A compiled show as Skybrush .skyc: fitted Bézier paths, one light (``zone``), yaw, and the music as
     MP3 at the project's audio offset. ``X-Wow-Max-Error-M`` says how far the curve strays from the show."""
     svc = _svc(request)
-    show = await _compiled(svc, content_hash)
+    raw = await _compiled_file(svc, content_hash)
     found = None
     if music:
+        show = await asyncio.to_thread(Show.from_bytes, raw)
         with contextlib.suppress(ProblemError):  # the store is down: the show goes out without its music
             found = await show_music(svc, show)
     mp3 = None
     if found is not None:
         with contextlib.suppress(AudioAssetError):  # the show without its music; the header says so
-            mp3 = await run_heavy(mp3_from_bytes, found.raw)
-    done = await run_heavy(
-        export_skyc, show, zone=zone, tolerance_m=tolerance_m, title=show.header.show_id, audio_mp3=mp3,
-        audio_filename=found.filename if found else None, audio_start_s=found.offset_s if found else 0.0,
+            mp3 = await run_heavy(mp3_from_bytes, found.raw)  # ffmpeg's time, not the GIL's
+    done = await run_apart(
+        skyc_of_show, raw, zone, tolerance_m, mp3, found.filename if found else None,
+        found.offset_s if found else 0.0,
     )  # fmt: skip
     if done.max_error_m > tolerance_m:
         raise ProblemError(
@@ -161,10 +162,10 @@ async def show_skyc(
 )
 async def show_vviz(content_hash: ShowHash, request: Request, zone: ExportZone = "waterline") -> Response:
     """A compiled show as .vviz for Finale 3D: positions and one light per vessel, jets as event tags."""
-    show = await _compiled(_svc(request), content_hash)
-    done = await run_heavy(export_vviz, show, zone=zone, name=show.header.show_id)
+    raw = await _compiled_file(_svc(request), content_hash)
+    done = await run_apart(vviz_of_show, raw, zone)
     headers = {"Content-Disposition": f'attachment; filename="{content_hash[:12]}.vviz"'}
-    return Response(done.raw, media_type="application/json", headers=headers)
+    return Response(done, media_type="application/json", headers=headers)
 
 
 @router.post(
@@ -188,7 +189,7 @@ async def import_skyc_file(
     """A Skybrush .skyc show (the raw ZIP as the body) as a project of imported paths."""
     raw = await request.body()
     try:
-        done = await run_heavy(import_skyc, raw, filename, max_vessels=fleet)
+        done = await run_apart(functools.partial(import_skyc, max_vessels=fleet), raw, filename)
     except PathsImportError as exc:
         raise ProblemError(422, "Cannot import", str(exc), slug="import") from exc
     return _imported(done)
@@ -198,7 +199,7 @@ async def import_skyc_file(
 async def import_csv_files(req: CsvImportRequest) -> ImportedProject:
     """One CSV per vehicle as a project of imported paths."""
     try:
-        done = await run_heavy(import_csv, req.files, max_vessels=req.fleet)
+        done = await run_apart(functools.partial(import_csv, max_vessels=req.fleet), req.files)
     except PathsImportError as exc:
         raise ProblemError(422, "Cannot import", str(exc), slug="import") from exc
     return _imported(done)
