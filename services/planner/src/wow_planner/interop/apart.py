@@ -3,8 +3,8 @@
 Fitting a fleet's curves for .skyc, writing .vviz and reading an imported show are seconds of Python that
 hold the GIL. On the service's low-priority threads, a holder the kernel preempts on a busy machine (a SITL
 fleet beside it) would stall the event loop, and with it every preview the Studio asks for. In the worker
-they share neither the GIL nor the collector, and a file built to exhaust memory kills the worker (the
-request gets 503), not the planner.
+they share neither the GIL nor the collector, and a file that brings its reader down (out of memory, a
+crash in a native library) takes the worker with it (the request gets 503), not the planner.
 
 These take a show file's bytes and return bytes and plain values: a decoded show pickles far slower than
 its file. The imports (`import_skyc`, `import_csv`) run there as they are.
