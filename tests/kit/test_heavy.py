@@ -16,9 +16,9 @@ import pytest
 from fastapi import APIRouter, FastAPI, Request, Response
 from fastapi.testclient import TestClient
 from pydantic import BaseModel
+from wow_kit import heavy
 from wow_kit.apart import MAX_WAITING, answer_apart, warm_hook
 from wow_kit.app import create_service_app
-from wow_kit import heavy
 from wow_kit.heavy import preload_apart, run_apart, run_heavy
 from wow_kit.problems import ProblemError, install_problem_handlers
 from wow_planner.settings import PlannerSettings
