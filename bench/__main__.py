@@ -19,6 +19,7 @@ BENCHES = [
     "ingest",
     "commands",
     "assign_stall",
+    "cli_start",
     "studio",
 ]
 
