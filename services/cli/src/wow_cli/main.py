@@ -7,7 +7,7 @@ import os
 import sys
 from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, cast
 
 import typer
 
@@ -19,26 +19,21 @@ vessel_app = typer.Typer(no_args_is_help=True, help="The vessel agent.")
 _FORWARD = {"allow_extra_args": True, "ignore_unknown_options": True, "help_option_names": []}
 
 
-def _lazy(name: str, module: str, attr: str, *, group: bool = False) -> Callable[[typer.Typer], None]:
-    def register(app: typer.Typer) -> None:
-        found = getattr(importlib.import_module(f"wow_cli.{module}"), attr)
-        if group:
-            app.add_typer(found, name=name)
-        else:
-            app.command(name)(found)
-
-    return register
+def _add(app: typer.Typer, name: str, found: object, settings: dict[str, object]) -> None:
+    if isinstance(found, typer.Typer):
+        app.add_typer(found, name=name)
+    else:
+        app.command(name, **settings)(cast("Callable[..., None]", found))  # type: ignore[arg-type]
 
 
-def _here(name: str, fn: Callable[..., None], **settings: object) -> Callable[[typer.Typer], None]:
-    def register(app: typer.Typer) -> None:
-        app.command(name, **settings)(fn)  # type: ignore[arg-type]
-
-    return register
+def _lazy(name: str, module: str, attr: str) -> Callable[[typer.Typer], None]:
+    """Register what `wow_cli.{module}` names `attr` (a command or a sub-app), importing it only then."""
+    return lambda app: _add(app, name, getattr(importlib.import_module(f"wow_cli.{module}"), attr), {})
 
 
-def _group(name: str, group: typer.Typer) -> Callable[[typer.Typer], None]:
-    return lambda app: app.add_typer(group, name=name)
+def _here(name: str, found: object, **settings: object) -> Callable[[typer.Typer], None]:
+    """Register a command or sub-app this module defines."""
+    return lambda app: _add(app, name, found, settings)
 
 
 def build(only: str | None = None) -> typer.Typer:
@@ -122,14 +117,14 @@ def version() -> None:
 
 
 COMMANDS: dict[str, Callable[[typer.Typer], None]] = {
-    "deploy": _group("deploy", deploy_app),
-    "plan": _lazy("plan", "plan_cmd", "plan_app", group=True),
+    "deploy": _here("deploy", deploy_app),
+    "plan": _lazy("plan", "plan_cmd", "plan_app"),
     "analyze": _lazy("analyze", "analyze_cmd", "analyze"),
     "compile": _lazy("compile", "show_cmd", "compile_cmd"),
     "example": _lazy("example", "show_cmd", "example"),
-    "show": _lazy("show", "show_cmd", "show_app", group=True),
-    "import": _lazy("import", "import_cmd", "import_app", group=True),
-    "rtk": _lazy("rtk", "rtk_cmd", "rtk_app", group=True),
+    "show": _lazy("show", "show_cmd", "show_app"),
+    "import": _lazy("import", "import_cmd", "import_app"),
+    "rtk": _lazy("rtk", "rtk_cmd", "rtk_app"),
     "console": _lazy("console", "console_cmd", "console"),
     "stage": _lazy("stage", "demo_cmd", "stage"),
     "fault": _lazy("fault", "demo_cmd", "fault"),
@@ -137,7 +132,7 @@ COMMANDS: dict[str, Callable[[typer.Typer], None]] = {
     "env": _lazy("env", "env_cmd", "env"),
     "up": _here("up", up),
     "sim": _here("sim", sim, context_settings=_FORWARD),
-    "vessel": _group("vessel", vessel_app),
+    "vessel": _here("vessel", vessel_app),
     "version": _here("version", version),
 }
 """Every command, in the order `wow --help` lists them, by what registers it."""
