@@ -3,6 +3,8 @@
 #   make test  set everything up and run every check and test
 SHELL := /bin/bash
 export UV_PYTHON_DOWNLOADS := never
+# Two pytest workers: the `realtime` tests (tests/conftest.py) in one, one after another, the rest beside them.
+PYTEST_WORKERS ?= 2
 UV := $(shell command -v uv 2>/dev/null || echo "python3 -m uv")
 
 .PHONY: up test setup lint typecheck pytest bench
@@ -19,7 +21,7 @@ test: setup
 	$(UV) run ruff format --check .
 	$(UV) run mypy
 	cd web && npm run --silent typecheck && npm test --silent
-	$(UV) run pytest $(PYTEST_ARGS)
+	$(UV) run pytest -n $(PYTEST_WORKERS) --dist loadgroup $(PYTEST_ARGS)
 
 bench: setup
 	$(UV) run python -m bench

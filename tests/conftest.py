@@ -11,9 +11,24 @@ import pytest
 
 from tests.support.brokers import PrivateMosquitto, start_private_mosquitto
 
+REALTIME_GROUP = "realtime"
+"""The pytest-xdist group every `realtime` test shares: one worker runs them, one after another."""
 REDIS_URL = os.environ.get("WOW_TEST_REDIS_URL", "redis://127.0.0.1:6379/0")
 MQTT_URL = os.environ.get("WOW_TEST_MQTT_URL", "mqtt://127.0.0.1:1883")
 REPO = Path(__file__).resolve().parents[1]
+
+
+@pytest.hookimpl(tryfirst=True)  # before pytest-xdist reads the groups (`--dist loadgroup`)
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    """Under pytest-xdist each module's tests stay in one worker, in order: a module fixture (a live stack,
+    a private broker) starts once, and the Studio's steps build on each other. The `realtime` tests hold
+    wall-clock bounds (a show flown, a round trip's latency) and each starts a stack of its own, so they
+    also share one worker and never overlap one another; the rest of the suite runs beside them."""
+    for item in items:
+        if item.get_closest_marker("xdist_group"):
+            continue
+        group = REALTIME_GROUP if item.get_closest_marker("realtime") else item.nodeid.split("::", 1)[0]
+        item.add_marker(pytest.mark.xdist_group(group))
 
 
 @pytest.fixture

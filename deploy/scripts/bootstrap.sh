@@ -11,6 +11,14 @@ fi
 uv() { if command -v uv >/dev/null 2>&1; then command uv "$@"; else python3 -m uv "$@"; fi; }
 
 uv sync --all-packages --frozen --quiet
+# numba's kernels compiled once, by one process, before anything runs in parallel (wow_audio.kernels).
+kernels_stamp=.venv/.wow-kernels.sha256
+kernels_key=$(cat uv.lock services/audio/src/wow_audio/rhythm/beats.py | sha256sum | cut -d' ' -f1)
+if [ ! -f "$kernels_stamp" ] || [ "$(cat "$kernels_stamp")" != "$kernels_key" ]; then
+  echo "bootstrap: compiling the audio pipeline's numba kernels …" >&2
+  uv run --no-sync python -m wow_audio.kernels
+  echo "$kernels_key" > "$kernels_stamp"
+fi
 
 if command -v npm >/dev/null 2>&1; then
   if [ ! -d web/node_modules ] || [ web/package-lock.json -nt web/node_modules/.package-lock.json ]; then

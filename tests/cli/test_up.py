@@ -15,7 +15,7 @@ import pytest
 from wow_cli.stack.ports import free_port
 from wow_cli.stack.services import SERVICES
 
-pytestmark = [pytest.mark.integration, pytest.mark.slow]
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.realtime]
 
 
 def _get(url: str) -> tuple[int, dict[str, object]]:

@@ -20,7 +20,7 @@ import pytest
 
 from tests.support.stack import wow_up
 
-pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(1500)]
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.realtime, pytest.mark.timeout(1500)]
 DOC = Path(__file__).resolve().parents[2] / "docs" / "operations.md"
 FENCE = re.compile(r"^```bash\n(.*?)^```", re.S | re.M)
 

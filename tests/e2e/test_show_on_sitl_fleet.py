@@ -42,7 +42,7 @@ from tests.support.projects import project
 from tests.support.stack import wow_up
 
 # 15 min on a quiet machine is plenty (about 4); a slow shared one has taken 13 and more.
-pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(1800)]
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.realtime, pytest.mark.timeout(1800)]
 VESSELS = 8
 M = TypeVar("M", bound=BaseModel)
 

@@ -20,7 +20,7 @@ from tests.support.audio import write_click_track
 from tests.support.browser import chromium
 from tests.support.stack import wow_up
 
-pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.realtime, pytest.mark.timeout(900)]
 ROOT = Path(__file__).resolve().parents[2]
 SHOW_S = 30.0
 

@@ -19,6 +19,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from schemathesis import GenerationMode, openapi
 from schemathesis.core.result import Ok
+from wow_cli.stack.ports import free_port
 
 from tests.support.auth import ROLE_TOKENS
 from tests.support.campaign import figure
@@ -42,25 +43,22 @@ def _settings(name: str, tmp_path: Path, redis_url: str, mqtt_url: str, unique: 
         "data_dir": tmp_path / name,
         "redis_prefix": f"wowtest-{unique}-{name}",
     }
-    if name == "audio":
-        from wow_audio.settings import AudioSettings
+    extra: dict[str, Any] = {"warm_up": False} if name == "audio" else {}
+    cls = _settings_class(name)
+    # Each service runs alone: its neighbours' default addresses may be a live stack's (`wow up` beside
+    # the suite), which would answer this test's requests with its own refusals.
+    nowhere = f"http://127.0.0.1:{free_port()}"
+    for field in cls.model_fields:
+        if field.endswith("_url") and field not in common:
+            extra[field] = nowhere
+    return cls(**common, **extra)
 
-        return AudioSettings(**common, warm_up=False)  # type: ignore[arg-type]
-    if name == "planner":
-        from wow_planner.settings import PlannerSettings
 
-        return PlannerSettings(**common)  # type: ignore[arg-type]
-    if name == "showstore":
-        from wow_showstore.settings import ShowstoreSettings
-
-        return ShowstoreSettings(**common)  # type: ignore[arg-type]
-    if name == "telemetry":
-        from wow_telemetry.settings import TelemetrySettings
-
-        return TelemetrySettings(**common)  # type: ignore[arg-type]
-    from wow_operator.settings import OperatorSettings
-
-    return OperatorSettings(**common)  # type: ignore[arg-type]
+def _settings_class(name: str) -> Any:
+    module = __import__(f"wow_{name}.settings", fromlist=["_"])
+    return next(
+        getattr(module, n) for n in dir(module) if n.endswith("Settings") and n.lower() == f"{name}settings"
+    )
 
 
 def _app(name: str) -> Callable[[Any], FastAPI]:

@@ -31,7 +31,7 @@ from tests.support.campaign import figure
 from tests.support.mqtt import TestClient
 from tests.support.redis_server import PrivateRedis, start_private_redis
 
-pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(600)]
+pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.realtime, pytest.mark.timeout(600)]
 KEY = "operator-faults-fleet-key-0123456789abcdef"
 TOKEN = "operator-faults-token-123"
 AUTH = {"Authorization": f"Bearer {TOKEN}"}

@@ -17,6 +17,7 @@ from wow_audio import results
 from wow_audio.analysis.pipeline import Features
 from wow_audio.analyzer import Analyzer
 from wow_audio.intake import Checked
+from wow_audio.kernels import warm_up
 from wow_audio.repository import AudioRepository
 from wow_audio.settings import AudioSettings
 from wow_audio.upload import Received
@@ -120,12 +121,3 @@ def lifespan_hook(settings: AudioSettings):  # type: ignore[no-untyped-def]
         await svc.analyzer.drain()
 
     return hook
-
-
-def warm_up() -> None:
-    """Run the pipeline once on a second of noise so numba compiles (or loads from its cache) before the first
-    real track; a fresh process then analyses its first upload as fast as a warm one."""
-    from wow_audio.analysis.pipeline import analyze
-
-    rng = np.random.default_rng(0)
-    analyze((rng.standard_normal(22_050 * 8) * 0.1).astype(np.float32), 22_050)
