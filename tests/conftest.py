@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import uuid
 from collections.abc import Iterator
@@ -13,6 +14,9 @@ from tests.support.brokers import PrivateMosquitto, start_private_mosquitto
 
 REALTIME_GROUP = "realtime"
 """The pytest-xdist group every `realtime` test shares: one worker runs them, one after another."""
+BESIDE_REALTIME_NICE = 10
+"""Under pytest-xdist, every other test runs this much nicer than the `realtime` ones [nice steps]: the
+suite's CPU work fills the time a realtime test spends waiting, and takes little of what it needs."""
 REDIS_URL = os.environ.get("WOW_TEST_REDIS_URL", "redis://127.0.0.1:6379/0")
 MQTT_URL = os.environ.get("WOW_TEST_MQTT_URL", "mqtt://127.0.0.1:1883")
 REPO = Path(__file__).resolve().parents[1]
@@ -29,6 +33,18 @@ def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
             continue
         group = REALTIME_GROUP if item.get_closest_marker("realtime") else item.nodeid.split("::", 1)[0]
         item.add_marker(pytest.mark.xdist_group(group))
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item: pytest.Item) -> None:
+    """Each test (and what it starts) at its priority: normal for a realtime test, nicer for the rest, when
+    tests run on workers side by side. Raising the priority again needs the privilege (root, as in CI);
+    without it a worker stays nice, and the two run on equal terms."""
+    if "PYTEST_XDIST_WORKER" not in os.environ:
+        return
+    nice = 0 if item.get_closest_marker("realtime") else BESIDE_REALTIME_NICE
+    with contextlib.suppress(OSError):
+        os.setpriority(os.PRIO_PROCESS, 0, nice)
 
 
 @pytest.fixture
