@@ -2,13 +2,17 @@
 
 from __future__ import annotations
 
+import contextlib
 import subprocess
 import sys
+import threading
 import time
+from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from wow_audio.kernels import cache_lock, lock_path
+from wow_audio import kernels
+from wow_audio.kernels import cache_lock, first_use, lock_path
 
 WAITER = """
 import sys, time
@@ -48,3 +52,35 @@ def test_an_unusable_lock_path_runs_the_work_unlocked(tmp_path: Path) -> None:
     with cache_lock(tmp_path / "missing-dir" / "numba.lock"):
         ran.append(True)
     assert ran == [True]
+
+
+@pytest.fixture
+def locks_taken(monkeypatch: pytest.MonkeyPatch) -> list[int]:
+    """A cold process (no analysis finished yet), counting the times the cache lock is taken."""
+    taken: list[int] = []
+
+    @contextlib.contextmanager
+    def counting(path: Path | None = None) -> Iterator[None]:
+        taken.append(1)
+        yield
+
+    monkeypatch.setattr(kernels, "_warm", threading.Event())
+    monkeypatch.setattr(kernels, "cache_lock", counting)
+    return taken
+
+
+def test_only_the_first_analysis_of_a_process_takes_the_lock(locks_taken: list[int]) -> None:
+    for _ in range(3):
+        with first_use():
+            pass
+    assert locks_taken == [1]
+
+
+def test_a_failed_first_analysis_leaves_the_next_to_take_the_lock(locks_taken: list[int]) -> None:
+    with pytest.raises(RuntimeError), first_use():
+        raise RuntimeError("decoder crashed")
+    with first_use():
+        pass
+    with first_use():
+        pass
+    assert locks_taken == [1, 1]

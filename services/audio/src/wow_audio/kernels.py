@@ -4,9 +4,10 @@ numba's cache (`cache=True`) is not safe for processes that fill it at once: thr
 started together on a cold cache crashed with SIGSEGV in 3 runs of 15 on this project's CI machine
 (numba 0.68; the crash is in librosa's cached kernels), and a test run on two workers lost an audio
 service to it. So a process's first analysis, which compiles what the cache lacks or loads what it has,
-runs under one inter-process lock per environment; after it, analyses run side by side.
+runs under one inter-process lock per environment (`first_use`, around the pipeline's `analyze`); after
+it, analyses run side by side.
 
-`python -m wow_audio.kernels` does that once (the bootstrap runs it after installing).
+`python -m wow_audio.kernels` fills the cache once (the bootstrap runs it after installing).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import logging
 import os
 import sys
 import tempfile
+import threading
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -27,6 +29,9 @@ log = logging.getLogger(__name__)
 WARM_SR_HZ = 22_050
 WARM_S = 8.0
 """Long enough for every stage of the pipeline to run (the beat tracker wants at least 4 s) [s]."""
+_first = threading.Lock()
+_warm = threading.Event()
+"""Whether an analysis has finished in this process: every kernel it needs is compiled or loaded."""
 
 
 def lock_path() -> Path:
@@ -52,14 +57,27 @@ def cache_lock(path: Path | None = None) -> Iterator[None]:
         os.close(fd)  # closing releases the lock
 
 
+@contextlib.contextmanager
+def first_use() -> Iterator[None]:
+    """Around an analysis: the process's first runs under the cache lock, and other threads of the process
+    wait for it; once one has finished, analyses run free. One that fails leaves the next to take the lock."""
+    if not _warm.is_set():
+        with _first:
+            if not _warm.is_set():
+                with cache_lock():
+                    yield
+                _warm.set()
+                return
+    yield
+
+
 def warm_up() -> None:
-    """Run the pipeline once on a few seconds of noise, under the cache lock: numba compiles (or loads) every
-    kernel before the first real track, and never beside another process doing the same."""
+    """Run the pipeline once on a few seconds of noise, so numba compiles (or loads) every kernel before the
+    first real track."""
     from wow_audio.analysis.pipeline import analyze
 
     noise = np.random.default_rng(0).standard_normal(int(WARM_SR_HZ * WARM_S)) * 0.1
-    with cache_lock():
-        analyze(noise.astype(np.float32), WARM_SR_HZ)
+    analyze(noise.astype(np.float32), WARM_SR_HZ)
 
 
 if __name__ == "__main__":

@@ -46,9 +46,6 @@ def analyze(
         raise typer.Exit(2) from exc
     if not as_json:
         typer.echo(f"rhythm backend: {chosen.name} — licence: {chosen.licence}", err=True)
-    from wow_audio.kernels import warm_up
-
-    warm_up()  # beside another process filling numba's cache a first analysis can crash (wow_audio.kernels)
     started = time.perf_counter()
     try:
         with stages_for(["decoding", "analysing"], quiet=as_json) as progress:

@@ -201,7 +201,21 @@ def analyze(
     spec_sink: Callable[[int, F32], None] | None = None,
     backend: str = "wow",
 ) -> Features:
-    """Every feature of a mono track at its native rate."""
+    """Every feature of a mono track at its native rate (a process's first under numba's cache lock)."""
+    from wow_audio.kernels import first_use
+
+    with first_use():
+        return _analyze(mono, sr, progress=progress, spec_sink=spec_sink, backend=backend)
+
+
+def _analyze(
+    mono: F32,
+    sr: int,
+    *,
+    progress: Progress | None,
+    spec_sink: Callable[[int, F32], None] | None,
+    backend: str,
+) -> Features:
     from wow_audio.analysis.structure import rhythm, sections
     from wow_audio.rhythm.backends import get_backend
 
