@@ -142,6 +142,7 @@ def test_bad_uploads_are_refused_and_nothing_is_stored(client: TestClient, tmp_p
         code, body = _upload(client, path)
         assert code == status, (path.name, body)
         assert str(body["type"]).endswith(slug), body
+        assert str(tmp_path) not in str(body), body  # the server's own paths are not the client's business
     data = Path(client.app.state.audio.audio_dir)  # type: ignore[attr-defined]
     assert not data.exists() or not any(data.iterdir())
     tmp = Path(client.app.state.audio.tmp_dir)  # type: ignore[attr-defined]

@@ -9,6 +9,8 @@ import mido
 import numpy as np
 import pretty_midi
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from wow_audio.analysis.pipeline import mono_from_file
 from wow_audio.tempo_map import TempoMapError, grid_from_click, grid_from_midi
 from wow_proto.grid import grid_beats
@@ -73,3 +75,57 @@ def test_a_click_track_becomes_a_grid(tmp_path: Path) -> None:
     assert np.all(np.minimum(phase, 0.5 - phase) < 0.03)
     with pytest.raises(TempoMapError, match="no steady click"):
         grid_from_click(np.zeros(sr * 8, np.float32), sr)
+
+
+def _with_meter_bytes(numerator: int, denominator_power: int) -> bytes:
+    """A 3/4 map whose time signature's bytes are then set as a damaged or hostile file would set them."""
+    raw = bytearray(_tempo_map([(0, 120.0)], [(0, 3, 4)], bars=8))
+    at = raw.index(b"\xff\x58\x04") + 3
+    raw[at], raw[at + 1] = numerator, denominator_power
+    return bytes(raw)
+
+
+@pytest.mark.timeout(30)  # a 1/2^255 meter once made the beat step vanish and the beat loop never end
+@pytest.mark.parametrize(
+    ("numerator", "power", "reason"),
+    [
+        (0, 2, "bad-meter"),
+        (33, 2, "bad-meter"),
+        (3, 7, "bad-meter"),
+        (3, 255, "bad-meter"),
+        (3, 6, "tempo-range"),
+    ],
+)
+def test_a_time_signature_no_grid_holds_is_refused(numerator: int, power: int, reason: str) -> None:
+    with pytest.raises(TempoMapError) as err:
+        grid_from_midi(_with_meter_bytes(numerator, power), audio_duration_s=16.0)
+    assert err.value.reason == reason
+    assert len(str(err.value)) < 200  # 2^255 is not printed in full
+
+
+def test_an_smpte_timed_file_and_a_cut_header_are_refused_with_the_reason() -> None:
+    raw = bytearray(_tempo_map([(0, 120.0)], [(0, 4, 4)], bars=8))
+    raw[12:14] = bytes([0xE7, 0x28])  # division: −25 frames a second, 40 ticks a frame
+    with pytest.raises(TempoMapError) as err:
+        grid_from_midi(bytes(raw), audio_duration_s=16.0)
+    assert err.value.reason == "midi-smpte"
+    with pytest.raises(TempoMapError, match="ends early") as err:
+        grid_from_midi(bytes(raw[:14]), audio_duration_s=16.0)
+    assert err.value.reason == "not-midi"
+
+
+@settings(max_examples=1000, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.lists(st.tuples(st.integers(0, 60), st.integers(0, 255)), min_size=1, max_size=4))
+def test_a_damaged_midi_file_gives_a_grid_or_a_reason_and_nothing_else(damage: list[tuple[int, int]]) -> None:
+    """Bytes changed in the headers and the meta events at the start, where the tempo map lives."""
+    raw = bytearray(_tempo_map([(0, 100.0), (480 * 16, 140.0)], [(0, 4, 4), (480 * 24, 6, 8)], bars=24))
+    for at, value in damage:
+        raw[at % len(raw)] = value
+    try:
+        grid = grid_from_midi(bytes(raw), audio_duration_s=48.0)
+    except TempoMapError as exc:
+        reason = exc.reason
+    else:
+        assert grid.source == "midi" and grid.segments
+        return
+    assert reason

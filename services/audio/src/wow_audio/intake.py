@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import soundfile as sf
 
-from wow_audio.analysis.decode import SILENCE_PEAK, AudioRejectedError, probe
+from wow_audio.analysis.decode import SILENCE_PEAK, AudioRejectedError, probe, reason_of
 
 EXTENSION = {"WAV": ".wav", "WAVEX": ".wav", "FLAC": ".flac", "OGG": ".ogg", "MP3": ".mp3"}
 
@@ -41,7 +41,8 @@ def check_file(path: Path, max_duration_s: float) -> Checked:
                     raise AudioRejectedError("not-audio", "the audio holds non-finite samples")
                 peak = max(peak, float(np.max(np.abs(block), initial=0.0)))
     except (sf.LibsndfileError, RuntimeError) as exc:
-        raise AudioRejectedError("truncated", f"the audio data is damaged or cut short: {exc}") from exc
+        detail = f"the audio data is damaged or cut short: {reason_of(exc)}"
+        raise AudioRejectedError("truncated", detail) from exc
     if frames == 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
     _refuse_cut_short(path, info.format, frames, int(info.frames), float(info.samplerate))

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.grid import GridError, GridMap, grid_from_beats
+from wow_proto.grid import MAX_BEATS, GridError, GridMap, grid_from_beats
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -24,6 +24,11 @@ I64 = npt.NDArray[np.int64]
 MAX_MIDI_BYTES = 4 * 1024 * 1024
 LENGTH_TOLERANCE_S = 2.0
 LENGTH_TOLERANCE_FRACTION = 0.05
+MAX_BEATS_PER_BAR = 32
+MAX_BEAT_UNIT = 64
+"""A time signature's denominator beyond 1/64 notes is no meter a show is set to."""
+BEAT_BPM_RANGE = (10.0, 400.0)
+"""The beat tempi a grid holds [1/min], as `GridSegment` bounds them."""
 
 
 class TempoMapError(ValueError):
@@ -50,9 +55,16 @@ def _events(data: bytes):  # type: ignore[no-untyped-def]
         mf = mido.MidiFile(file=io.BytesIO(data))
         length_s = float(mf.length)
     except (OSError, EOFError, ValueError, KeyError, IndexError, TypeError) as exc:
-        raise TempoMapError(f"not a readable MIDI file: {exc}", "not-midi") from exc
+        said = str(exc) or ("the file ends early" if isinstance(exc, EOFError) else type(exc).__name__)
+        raise TempoMapError(f"not a readable MIDI file: {said}", "not-midi") from exc
     if mf.type == 2:
         raise TempoMapError("MIDI type 2 (independent sequences) has no single tempo map", "midi-type")
+    if mf.ticks_per_beat <= 0:  # mido reads an SMPTE division (frames per second) as a negative count
+        raise TempoMapError(
+            "the MIDI file is timed in SMPTE frames, not beats, so it holds no tempo map; "
+            "export it with a tempo (ticks per quarter note)",
+            "midi-smpte",
+        )
     tempos: list[tuple[int, int]] = [(0, 500_000)]
     meters: list[_Meter] = []
     end_tick = 0
@@ -63,13 +75,25 @@ def _events(data: bytes):  # type: ignore[no-untyped-def]
             if msg.type == "set_tempo":
                 tempos.append((tick, int(msg.tempo)))
             elif msg.type == "time_signature":
-                meters.append(_Meter(tick, int(msg.numerator), int(msg.denominator)))
+                meters.append(_checked_meter(tick, int(msg.numerator), int(msg.denominator)))
         end_tick = max(end_tick, tick)
     tempos.sort(key=lambda x: x[0])
     meters.sort(key=lambda m: m.tick)
     if not meters or meters[0].tick > 0:
         meters.insert(0, _Meter(0, 4, 4))  # the MIDI standard's default
     return mf.ticks_per_beat, tempos, meters, end_tick, length_s
+
+
+def _checked_meter(tick: int, numerator: int, denominator: int) -> _Meter:
+    """A time signature a grid can hold; the file's own bytes decide these, so they are checked."""
+    if not 1 <= numerator <= MAX_BEATS_PER_BAR or not 1 <= denominator <= MAX_BEAT_UNIT:
+        shown = denominator if denominator <= 1024 else f"2^{denominator.bit_length() - 1}"
+        raise TempoMapError(
+            f"the time signature {numerator}/{shown} at tick {tick} is no meter a grid holds "
+            f"(1–{MAX_BEATS_PER_BAR} beats of a whole to a 1/{MAX_BEAT_UNIT} note)",
+            "bad-meter",
+        )
+    return _Meter(tick, numerator, denominator)
 
 
 def _seconds(ticks: F64, tpq: int, tempos: list[tuple[int, int]]) -> F64:
@@ -85,23 +109,44 @@ def _seconds(ticks: F64, tpq: int, tempos: list[tuple[int, int]]) -> F64:
 
 
 def _beat_ticks(tpq: int, meters: list[_Meter], end_tick: int) -> tuple[F64, I64, I64]:
-    ticks: list[float] = []
-    pos: list[int] = []
-    bpb: list[int] = []
+    """Every beat's tick, its place in the bar (1 = downbeat) and its bar's length, meter by meter; the
+    last meter runs to the file's last event."""
+    ticks: list[F64] = []
+    pos: list[I64] = []
+    bpb: list[I64] = []
+    total = 0
     for i, m in enumerate(meters):
-        stop = meters[i + 1].tick if i + 1 < len(meters) else end_tick
+        last = i + 1 == len(meters)
+        stop = end_tick if last else meters[i + 1].tick
         compound = m.numerator % 3 == 0 and m.numerator > 3 and m.denominator >= 8
         beat = tpq * 4 / m.denominator * (3 if compound else 1)
         per_bar = m.numerator // 3 if compound else m.numerator
-        t = float(m.tick)
-        k = 0
-        while t < stop - 1e-6 or (i + 1 == len(meters) and t <= stop + 1e-6):
-            ticks.append(t)
-            pos.append(k % per_bar + 1)
-            bpb.append(per_bar)
-            k += 1
-            t = m.tick + k * beat
-    return np.asarray(ticks), np.asarray(pos, dtype=np.int64), np.asarray(bpb, dtype=np.int64)
+        count = max(0, int(np.floor((stop - m.tick) / beat + (1e-6 if last else -1e-6))) + 1)
+        total += count
+        if total > MAX_BEATS:
+            raise TempoMapError(f"the tempo map has more than {MAX_BEATS} beats", "too-many-beats")
+        k = np.arange(count, dtype=np.int64)
+        ticks.append(np.asarray(m.tick + k * beat, dtype=np.float64))
+        pos.append(k % per_bar + 1)
+        bpb.append(np.full(count, per_bar, dtype=np.int64))
+    return np.concatenate(ticks), np.concatenate(pos), np.concatenate(bpb)
+
+
+def _check_beat_tempi(times_s: F64) -> None:
+    """Refuses beats closer or further apart than any grid holds (a 1/64 meter at 120 quarter notes a
+    minute beats 1920 times a minute), rather than a grid that clamps them and says something else."""
+    if len(times_s) < 2:
+        return
+    bpm = 60.0 / np.maximum(np.diff(times_s), 1e-9)
+    lo, hi = BEAT_BPM_RANGE
+    bad = np.flatnonzero((bpm <= lo) | (bpm > hi))
+    if len(bad):
+        i = int(bad[0])
+        raise TempoMapError(
+            f"the tempo map's beats {i + 1} and {i + 2} come at {bpm[i]:.0f} a minute "
+            f"(a grid holds {lo:.0f}–{hi:.0f}): check its tempo and time signature",
+            "tempo-range",
+        )
 
 
 def check_length(map_s: float, audio_s: float, what: str) -> None:
@@ -122,6 +167,7 @@ def grid_from_midi(data: bytes, audio_duration_s: float, offset_s: float = 0.0) 
     ticks, pos, bpb = _beat_ticks(tpq, meters, end_tick)
     times = _seconds(ticks, tpq, tempos) + offset_s
     keep = (times >= 0) & (times <= audio_duration_s + 1e-6)
+    _check_beat_tempi(times[keep])
     try:
         return grid_from_beats(times[keep], pos[keep], bpb[keep], source="midi")
     except GridError as exc:

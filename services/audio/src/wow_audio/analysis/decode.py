@@ -22,6 +22,13 @@ class AudioRejectedError(ValueError):
         self.reason = reason
 
 
+def reason_of(exc: Exception) -> str:
+    """What libsndfile said, without the file's path: the path is the server's temporary file, which is
+    no business of the client's (and tells an attacker the service's layout)."""
+    said = getattr(exc, "error_string", None)
+    return str(said) if said else "the decoder could not read it"
+
+
 @dataclass(frozen=True)
 class Decoded:
     samples: npt.NDArray[np.float32]
@@ -64,7 +71,8 @@ def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileIn
     try:
         info = sf.info(str(path))
     except (sf.LibsndfileError, RuntimeError, TypeError) as exc:
-        raise AudioRejectedError("not-audio", f"not a readable wav, flac, ogg or mp3 file: {exc}") from exc
+        detail = f"not a readable wav, flac, ogg or mp3 file: {reason_of(exc)}"
+        raise AudioRejectedError("not-audio", detail) from exc
     if info.frames <= 0 or info.samplerate <= 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
     if info.format in ("WAV", "WAVEX") and _wav_truncated(path):
@@ -84,7 +92,8 @@ def decode(path: Path, max_duration_s: float = MAX_DURATION_S) -> Decoded:
     try:
         data, sr = sf.read(str(path), dtype="float32", always_2d=True)
     except (sf.LibsndfileError, RuntimeError) as exc:
-        raise AudioRejectedError("truncated", f"the audio data is damaged or cut short: {exc}") from exc
+        detail = f"the audio data is damaged or cut short: {reason_of(exc)}"
+        raise AudioRejectedError("truncated", detail) from exc
     # MP3 frame counts in the header are estimates; lossless formats must deliver every declared frame.
     if info.format in ("WAV", "FLAC", "WAVEX", "AIFF") and len(data) < info.frames:
         raise AudioRejectedError("truncated", f"the file declares {info.frames} frames but holds {len(data)}")
