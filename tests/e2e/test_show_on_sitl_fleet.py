@@ -115,7 +115,8 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     # Preflight refuses a show that has not flown in SITL, before anything else.
     job = console(data, f"sim {content_hash} lake-moderate", SimJob, timeout_s=600)
     assert job.state == "done" and job.result is not None and job.result.passed, job
-    assert job.result.vessels == VESSELS and job.result.min_separation_m >= job.result.min_separation_limit_m
+    closest, limit = job.result.min_separation_m, job.result.min_separation_limit_m
+    assert job.result.vessels == VESSELS and closest is not None and closest >= limit
 
     upload = console(data, f"upload {content_hash}", UploadReport)
     assert upload.ok and {v.show_hash for v in upload.vessels} == {content_hash}

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from datetime import UTC, datetime
 
 import pytest
@@ -125,3 +126,13 @@ def test_the_sitl_verdict_holds_the_report_to_both_limits() -> None:
     too_close = verdict(_report(0.2, 0.7), req, 0.75, when)
     assert not too_far.passed and "deviation" in too_far.reasons[0]
     assert not too_close.passed and "separation" in too_close.reasons[0]
+
+
+def test_a_one_vessel_show_has_no_closest_approach_and_is_judged_on_its_deviation() -> None:
+    req = SimJobRequest(content_hash=EXAMPLE_HASH, max_deviation_m=0.5)
+    when = datetime(2026, 12, 13, tzinfo=UTC)
+    alone = verdict(_report(0.2, math.inf), req, 0.75, when)  # what the SITL fleet says of one hull
+    assert alone.passed and alone.min_separation_m is None
+    assert "none" in alone.closest_approach
+    assert type(alone).model_validate_json(alone.model_dump_json()) == alone
+    assert not verdict(_report(0.6, math.inf), req, 0.75, when).passed

@@ -92,3 +92,36 @@ def test_models_are_immutable() -> None:
     example: BaseModel = all_examples()["Telemetry"]
     with pytest.raises(ValidationError):
         example.seq = 5  # type: ignore[attr-defined]
+
+
+def _float_paths(node: Any, path: tuple[str | int, ...] = ()) -> list[tuple[str | int, ...]]:
+    if isinstance(node, float):
+        return [path]
+    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else []
+    return [found for key, child in items for found in _float_paths(child, (*path, key))]
+
+
+def _with(node: Any, path: tuple[str | int, ...], value: float) -> Any:
+    if not path:
+        return value
+    copy = dict(node) if isinstance(node, dict) else list(node)
+    copy[path[0]] = _with(node[path[0]], path[1:], value)  # type: ignore[index]
+    return copy
+
+
+FLOATY = sorted(n for n in MODELS if _float_paths(json.loads(all_examples()[n].model_dump_json())))
+
+
+def test_most_models_carry_a_float() -> None:
+    assert len(FLOATY) > len(MODELS) // 2  # the law below must have something to hold
+
+
+@pytest.mark.parametrize("name", FLOATY)
+def test_nan_and_infinity_are_refused_in_every_float(name: str) -> None:
+    """JSON has neither, but a body can spell them (`NaN`, `Infinity`) and pydantic reads both by default; a
+    NaN compares false with every limit, so one in a position could pass a separation check."""
+    raw = json.loads(all_examples()[name].model_dump_json())
+    for path in _float_paths(raw)[:40]:
+        for value in (float("nan"), float("inf"), float("-inf")):
+            with pytest.raises(ValidationError, match="finite"):
+                MODELS[name].model_validate_json(json.dumps(_with(raw, path, value)))

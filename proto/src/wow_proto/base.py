@@ -13,6 +13,9 @@ class WowModel(BaseModel):
     model_config = ConfigDict(
         extra="forbid",
         frozen=True,
+        # JSON has no NaN or Infinity, yet pydantic reads both from a body by default; a NaN position
+        # compares false with every limit, so one could pass a separation check it breaks.
+        allow_inf_nan=False,
         populate_by_name=False,
         ser_json_bytes="base64",
         val_json_bytes="base64",

@@ -45,7 +45,9 @@ class SkycError(ValueError):
 
 
 class SkycModel(BaseModel):
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, extra="ignore", frozen=True)
+    model_config = ConfigDict(
+        alias_generator=to_camel, populate_by_name=True, extra="ignore", frozen=True, allow_inf_nan=False
+    )
 
     def dump(self) -> dict[str, Any]:
         """The JSON object as the format spells it (camelCase, no empty optionals)."""

@@ -52,7 +52,10 @@ class SimValidation(WowModel):
     pos_rmse_m: float = Field(ge=0, description="Fleet ground-truth position RMSE [m]")
     heading_rmse_deg: float = Field(ge=0, description="Fleet ground-truth heading RMSE [deg]")
     max_deviation_m: float = Field(ge=0, description="Largest ground-truth position error of any vessel [m]")
-    min_separation_m: float = Field(ge=0, description="Closest ground-truth approach, centre to centre [m]")
+    min_separation_m: float | None = Field(
+        ge=0,
+        description="Closest ground-truth approach, centre to centre; none for a one-vessel show [m]",
+    )
     max_deviation_limit_m: float = Field(gt=0, description="Passing needs max_deviation_m at most this [m]")
     min_separation_limit_m: float = Field(
         gt=0, description="Passing needs min_separation_m at least this [m]"
@@ -65,6 +68,11 @@ class SimValidation(WowModel):
         default=None, description="The show's own figures on its flown curve, as compile reports them"
     )
     per_vessel: list[SimVesselScore] = Field(default_factory=list, max_length=5000)
+
+    @property
+    def closest_approach(self) -> str:
+        """min_separation_m for a person to read: "1.23 m", or why there is none."""
+        return "none (one vessel)" if self.min_separation_m is None else f"{self.min_separation_m:.2f} m"
 
 
 class StoredShow(WowModel):

@@ -23,7 +23,9 @@ VVIZ_VERSION = "1.0"
 
 
 class VvizModel(BaseModel):
-    model_config = ConfigDict(alias_generator=to_camel, populate_by_name=True, extra="ignore", frozen=True)
+    model_config = ConfigDict(
+        alias_generator=to_camel, populate_by_name=True, extra="ignore", frozen=True, allow_inf_nan=False
+    )
 
     def dump(self) -> dict[str, object]:
         return self.model_dump(mode="json", by_alias=True, exclude_none=True)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
 
+from pydantic import ValidationError
 from wow_proto.commands import Ack, Command, LoadShowArgs
 from wow_proto.timebase import GpsSeconds
 
@@ -70,6 +71,8 @@ class AgentRuntime:
         """Every ack produced, newest last (also published when there is a link)."""
         self._steps = 0
         self._tele_seq = 0
+        self.unreportable = 0
+        """Telemetry samples the wire model refused (a non-finite estimate, say), and so never sent [1]."""
         self._last_status: tuple[object, ...] | None = None
         self._fetched: list[_Fetched] = []
         self._lock = threading.Lock()
@@ -107,17 +110,27 @@ class AgentRuntime:
 
     def _report(self, clock: ClockReading, out: Actuation) -> None:
         assert self.link is not None
-        sample = telemetry(
-            self.agent,
-            self._tele_seq,
-            clock,
-            out,
-            self.backend.battery_soc(),
-            self.backend.battery_voltage_v(),
-            self.link.stats(),
-        )
+        try:
+            sample = telemetry(
+                self.agent,
+                self._tele_seq,
+                clock,
+                out,
+                self.backend.battery_soc(),
+                self.backend.battery_voltage_v(),
+                self.link.stats(),
+            )
+        except ValidationError as exc:
+            # A report that cannot be said must not stop the thrusters: the loop flies on, the shore sees
+            # the gap in seq and goes stale on its own.
+            self.unreportable += 1
+            if self.unreportable in (1, 10, 100) or self.unreportable % 1000 == 0:
+                n, seq = self.unreportable, self._tele_seq
+                log.error("telemetry sample %d not sent (%d so far): %s", seq, n, exc)
+            sample = None
         self._tele_seq += 1
-        self.link.telemetry(sample)
+        if sample is not None:
+            self.link.telemetry(sample)
         key = (self.agent.mode, self.agent.player.content_hash if self.agent.player else None)
         if key != self._last_status:
             self._last_status = key

@@ -269,7 +269,7 @@ export class LivePanel {
     }
     if (job.state === "failed" || !job.result) throw new Error(job.error ?? "the simulation failed");
     const r = job.result;
-    const flown = `SITL ${r.passed ? "passed" : "FAILED"}: max deviation ${r.max_deviation_m.toPrecision(3)} m, min separation ${r.min_separation_m.toPrecision(3)} m`;
+    const flown = `SITL ${r.passed ? "passed" : "FAILED"}: max deviation ${r.max_deviation_m.toPrecision(3)} m, min separation ${r.min_separation_m == null ? "none (one vessel)" : `${r.min_separation_m.toPrecision(3)} m`}`;
     const p = r.planned;
     const show = p ? `; the show: max speed ${p.max_speed_mps.toPrecision(3)} m/s, max accel ${p.max_accel_mps2.toPrecision(3)} m/s², closest ${p.min_separation_m?.toPrecision(3) ?? "—"} m` : "";
     const why = r.reasons?.length ? ` (${r.reasons.slice(0, 3).join("; ")})` : "";

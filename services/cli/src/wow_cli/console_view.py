@@ -98,7 +98,7 @@ def sim_view(job: SimJob) -> RenderableType:
         f"  position RMSE {res.pos_rmse_m * 100:.1f} cm, heading RMSE {res.heading_rmse_deg:.2f}°",
         f"  largest deviation {res.max_deviation_m * 100:.1f} cm "
         f"(limit {res.max_deviation_limit_m * 100:.0f} cm)",
-        f"  closest approach {res.min_separation_m:.2f} m (limit {res.min_separation_limit_m:.2f} m)",
+        f"  closest approach {res.closest_approach} (limit {res.min_separation_limit_m:.2f} m)",
         *(f"  - {reason}" for reason in res.reasons),
     ]
     return Text("\n".join(lines))

@@ -60,7 +60,7 @@ def _sim(job: SimJob) -> tuple[bool, str]:
         return False, f"SITL {job.state}: {job.error or 'no verdict'}"
     line = (
         f"SITL {'passed' if res.passed else 'FAILED'} under {res.scenario}: largest deviation "
-        f"{res.max_deviation_m:.2f} m, closest approach {res.min_separation_m:.2f} m"
+        f"{res.max_deviation_m:.2f} m, closest approach {res.closest_approach}"
     )
     return res.passed, line + (f" ({'; '.join(res.reasons[:5])})" if res.reasons else "")
 

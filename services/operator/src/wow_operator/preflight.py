@@ -76,7 +76,7 @@ def _sim_check(stored: StoredShow, slots: int) -> PreflightCheck:
         name="show-sim",
         ok=True,
         detail=f"passed SITL ({sim.scenario}): max deviation {sim.max_deviation_m:.2f} m, "
-        f"min separation {sim.min_separation_m:.2f} m",
+        f"min separation {sim.closest_approach}",
     )
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
+import math
 import secrets
 from collections.abc import AsyncIterator, Awaitable, Callable
 from datetime import datetime
@@ -46,8 +47,10 @@ def verdict(
     reasons = [] if planned is None else [f"show: {p}" for p in planned.problems]
     if report.max_pos_err_m > req.max_deviation_m:
         reasons.append(f"max deviation {report.max_pos_err_m:.2f} m > {req.max_deviation_m:.2f} m")
-    if report.min_separation_m < min_separation_m:
-        reasons.append(f"min separation {report.min_separation_m:.2f} m < {min_separation_m:.2f} m")
+    # One vessel has no one to pass: the SITL report says infinity, which no wire model carries.
+    closest_m = report.min_separation_m if math.isfinite(report.min_separation_m) else None
+    if closest_m is not None and closest_m < min_separation_m:
+        reasons.append(f"min separation {closest_m:.2f} m < {min_separation_m:.2f} m")
     return SimValidation(
         scenario=report.scenario,
         seed=req.seed,
@@ -56,7 +59,7 @@ def verdict(
         pos_rmse_m=report.pos_rmse_m,
         heading_rmse_deg=report.heading_rmse_deg,
         max_deviation_m=report.max_pos_err_m,
-        min_separation_m=report.min_separation_m,
+        min_separation_m=closest_m,
         max_deviation_limit_m=req.max_deviation_m,
         min_separation_limit_m=min_separation_m,
         passed=not reasons,
