@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
-from wow_proto.grid import GridAnchor, GridMap, GridSegment, grid_beats, grid_from_beats
+from wow_proto.grid import GridAnchor, GridError, GridMap, GridSegment, grid_beats, grid_from_beats
 
 
 def test_segments_change_tempo_and_meter_from_a_bar_on() -> None:
@@ -52,6 +52,14 @@ def test_bad_grids_are_refused() -> None:
         GridMap(segments=[seg], anchors=[GridAnchor(beat=4, t_s=3.0), GridAnchor(beat=2, t_s=4.0)])
     with pytest.raises(ValidationError):
         GridSegment(start_s=0.0, tempo_bpm=0.0, beats_per_bar=4)
+
+
+@pytest.mark.timeout(10)  # a first downbeat at 1e9 s once built a list of 6.7e9 pickup beats first
+@pytest.mark.parametrize("start_s", [1e9, -1e9])
+def test_a_grid_of_too_many_beats_is_refused_before_any_is_made(start_s: float) -> None:
+    grid = GridMap(segments=[GridSegment(start_s=start_s, tempo_bpm=400, beats_per_bar=4)])
+    with pytest.raises(GridError, match="more than"):
+        grid_beats(grid, 600.0)
 
 
 @settings(max_examples=100, deadline=None)

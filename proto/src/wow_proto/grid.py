@@ -94,6 +94,8 @@ def _nominal(grid: GridMap, duration_s: float) -> tuple[F64, I64, I64]:
     first = grid.segments[0]
     lowest = min([a.beat for a in grid.anchors], default=0)
     pickup = max(int(np.ceil(first.start_s / first.beat_s)) + 1, -lowest)
+    if pickup > MAX_BEATS:  # before they are made: a first downbeat an hour in is a quarter million beats
+        raise GridError(f"the grid would have more than {MAX_BEATS} beats before its first downbeat")
     times = [first.start_s - k * first.beat_s for k in range(pickup, 0, -1)]
     pos = [(-k) % first.beats_per_bar + 1 for k in range(pickup, 0, -1)]
     bars = [0] * pickup
