@@ -54,8 +54,12 @@ class SkycModel(BaseModel):
         return self.model_dump(mode="json", by_alias=True, exclude_none=True)
 
 
+def _number(c: object) -> bool:
+    return isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c)
+
+
 def _finite(v: Vec3 | list[float], what: str) -> Vec3:
-    if len(v) != 3 or not all(isinstance(c, int | float) and math.isfinite(c) for c in v):
+    if not isinstance(v, list | tuple) or len(v) != 3 or not all(_number(c) for c in v):
         raise SkycError(f"{what} must be three finite numbers, got {v!r}")
     return (float(v[0]), float(v[1]), float(v[2]))
 
@@ -411,6 +415,8 @@ def loader_problems(raw_zip: bytes) -> list[str]:
             spec = json.loads(z.read(SHOW_JSON))
     except (zipfile.BadZipFile, KeyError, ValueError) as exc:
         return [f"not a .skyc file: {exc}"]
+    except RecursionError:  # json nests no deeper than the interpreter's stack; a show needs five levels
+        return ["not a .skyc file: show.json nests too deeply"]
     if not isinstance(spec, dict):
         return ["show.json is not an object"]
     problems = [] if spec.get("version") == 1 else ["only version 1 files are supported"]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import base64
 import math
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -12,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import Compiler
-from wow_planner.interop.paths_import import PathsImportError, import_csv, import_skyc
+from wow_planner.interop.paths_import import PathsImport, PathsImportError, import_csv, import_skyc
 from wow_planner.interop.skyc_export import export_skyc
 from wow_planner.motion.formation import path_positions, sample_formation
 from wow_planner.motion.shapes import ShapeError
@@ -131,6 +132,8 @@ def test_music_in_the_file_comes_out_beside_the_project() -> None:
         ({"version": 1, "swarm": {"drones": [_drone([[5, [0, 0, 0]], [1, [1, 0, 0]]])]}}, "backwards"),
         ({"version": 1, "swarm": {"drones": [_drone([[0, [0, "x", 0]]])]}}, "finite"),
         ({"version": 1, "swarm": {"drones": [_drone([[0, [0, 0, 0]], [9000, [1, 0, 0]]])]}}, "at most 7200"),
+        ({"version": 1, "swarm": {"drones": [_drone([[0, [0, 0, 0]], [1, [1, 0, 0], [7.5]]])]}}, "finite"),
+        ({"version": 1, "swarm": {"drones": [_drone([[0, [0, 0, 0]], [5, [0, 3e5, 0]]])]}}, r"reach 3e\+05"),
         (
             {
                 "version": 1,
@@ -144,6 +147,57 @@ def test_music_in_the_file_comes_out_beside_the_project() -> None:
 def test_files_that_break_the_format_are_refused_with_the_reason(spec: Json, reason: str) -> None:
     with pytest.raises(PathsImportError, match=reason):
         import_skyc(skyc_zip(spec))
+
+
+def test_a_show_json_nested_past_the_stack_is_refused() -> None:
+    with pytest.raises(PathsImportError, match="nests too deeply"):
+        import_skyc(skyc_zip(None, {"show.json": b"[" * 100_000 + b"]" * 100_000}, show_json=False))
+
+
+_NUMBER = st.one_of(st.integers(-(10**6), 10**6), st.floats(allow_nan=False, allow_infinity=False))
+_ANY = st.recursive(
+    st.one_of(st.none(), st.booleans(), _NUMBER, st.text(max_size=4)),
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=3), st.dictionaries(st.text(max_size=4), inner, max_size=3)
+    ),
+    max_leaves=6,
+)
+_VEC = st.one_of(st.lists(_NUMBER, min_size=3, max_size=3), _ANY)
+_POINT = st.one_of(st.tuples(_NUMBER, _VEC, st.lists(_VEC, max_size=2)).map(list), _ANY)
+
+
+def _outcome(make: Callable[[], PathsImport]) -> tuple[PathsImport | None, str]:
+    """The import, or the reason it was refused: any other exception fails the test."""
+    try:
+        return make(), ""
+    except PathsImportError as exc:
+        return None, str(exc)
+
+
+@settings(max_examples=300, deadline=None)
+@given(points=st.lists(_POINT, min_size=1, max_size=5), yaw=_ANY, name=_ANY)
+def test_any_show_json_gives_a_project_or_a_reason(points: list[Any], yaw: Any, name: Any) -> None:
+    """A control point that is a number, or a path a light-year out, used to raise TypeError or a
+    project model's ValidationError (a 500 through the planner)."""
+    spec = {"version": 1, "swarm": {"drones": [_drone(points, yawControl=yaw, name=name)]}}
+    done, reason = _outcome(lambda: import_skyc(skyc_zip(spec)))
+    assert (done is not None and done.project.fleet.vessel_count == 1) or reason
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.lists(st.lists(st.one_of(_NUMBER.map(str), st.text(max_size=4)), max_size=4), max_size=6))
+def test_any_csv_text_gives_a_project_or_a_reason(rows: list[list[str]]) -> None:
+    """The csv module's own errors (a stray carriage return inside a field) used to escape as csv.Error."""
+    text = "\n".join(",".join(r) for r in rows)
+    done, reason = _outcome(lambda: import_csv({"boat.csv": text}))
+    assert (done is not None and done.project.fleet.vessel_count == 1) or reason
+
+
+def test_old_mac_line_ends_are_read_and_a_field_past_the_csv_limit_is_refused() -> None:
+    done = import_csv({"boat.csv": "0,0,0\r10,5,0\r"})  # the csv module's own newline handling
+    assert done.project.duration_s == 10.0
+    with pytest.raises(PathsImportError, match=r"boat\.csv: not a CSV file the reader can split"):
+        import_csv({"boat.csv": "0,0,0\n1,2," + "3" * 200_000})
 
 
 def test_more_vehicles_than_the_fleet_and_non_zips_are_refused() -> None:

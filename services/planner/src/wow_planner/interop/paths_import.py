@@ -19,13 +19,14 @@ import json
 import math
 import uuid
 import zipfile
+from collections.abc import Iterator
 from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
 from pydantic import ValidationError
 from wow_proto.clips import MAX_PATH_KEYS, MotionParams, PathsShape, VesselPath
-from wow_proto.geo import GeoPoint, Point2, Polygon
+from wow_proto.geo import LOCAL_EXTENT_M, GeoPoint, Point2, Polygon
 from wow_proto.project import FleetConfig, MotionClip, Project, Tracks
 from wow_proto.skyc import SHOW_JSON, SkycError, SkycShow, loader_problems
 
@@ -125,7 +126,7 @@ def _skyc_end_s(show: SkycShow) -> float:
             ends.append(float(tr.landing_time))
     end = max(ends)
     if end > MAX_SHOW_S:
-        raise PathsImportError(f"the show lasts {end:.0f} s; a project holds at most {MAX_SHOW_S:.0f} s")
+        raise PathsImportError(f"the show lasts {end:.6g} s; a project holds at most {MAX_SHOW_S:.0f} s")
     return end
 
 
@@ -180,9 +181,16 @@ _HEADING = ("heading_rad",)
 def _csv_vehicle(name: str, text: str) -> _Vehicle:
     """Without a header the columns are t,x,y[,z]; a header names them (t or t_s, x or x_m, y or y_m, and
     optionally heading_rad, as our own CSV export writes), and other columns are ignored."""
+    try:
+        return _csv_rows(name, csv.reader(io.StringIO(text, newline="")))
+    except csv.Error as exc:  # a stray carriage return or NUL, as the csv module's own dialect sees it
+        raise PathsImportError(f"{name}: not a CSV file the reader can split: {exc}") from exc
+
+
+def _csv_rows(name: str, reader: Iterator[list[str]]) -> _Vehicle:
     rows: list[list[float]] = []
     cols: tuple[int, int, int, int | None] | None = None
-    for line_no, row in enumerate(csv.reader(io.StringIO(text)), start=1):
+    for line_no, row in enumerate(reader, start=1):
         cells = [c.strip() for c in row]
         if not cells or all(not c for c in cells) or cells[0].startswith("#"):
             continue
@@ -257,6 +265,19 @@ def _check_count(n: int, max_vessels: int | None, what: str) -> None:
 
 
 def _project(vehicles: list[_Vehicle], source: str, origin: GeoPoint | None, end_s: float) -> Project:
+    reach = max(float(np.max(np.abs(v.xy_m), initial=0.0)) for v in vehicles)
+    if reach > LOCAL_EXTENT_M - AREA_PAD_M:
+        raise PathsImportError(
+            f"{source}: the paths reach {reach:.3g} m from the origin; a show's local frame spans "
+            f"at most ±{LOCAL_EXTENT_M - AREA_PAD_M:.0f} m"
+        )
+    try:
+        return _project_of(vehicles, source, origin, end_s)
+    except ValidationError as exc:  # the file's numbers reach past a limit the project model holds
+        raise PathsImportError(f"{source}: the paths make no project: {_first_error(exc)}") from exc
+
+
+def _project_of(vehicles: list[_Vehicle], source: str, origin: GeoPoint | None, end_s: float) -> Project:
     duration = math.ceil(end_s * 10 - 1e-6) / 10
     paths = [
         VesselPath(
