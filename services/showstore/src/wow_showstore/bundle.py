@@ -10,6 +10,7 @@ from __future__ import annotations
 import hashlib
 import io
 import zipfile
+import zlib
 from dataclasses import dataclass
 from datetime import datetime
 
@@ -18,6 +19,9 @@ from wow_proto.show_codec import decode_show
 from wow_proto.store import BundleManifest
 
 MAX_ENTRIES = 1100
+MAX_UNPACKED_BYTES = 512 * 1024 * 1024
+"""What a bundle may unpack to, summed over its members as its directory declares them (Python's zipfile
+reads no member past its declared size): the body limit bounds the zip, this bounds a zip bomb."""
 
 
 class BundleError(ValueError):
@@ -53,17 +57,32 @@ def unpack(raw: bytes) -> Bundle:
         names = set(z.namelist())
         if len(names) > MAX_ENTRIES:
             raise BundleError(f"{len(names)} entries; a bundle has at most {MAX_ENTRIES}")
+        unpacked = sum(i.file_size for i in z.infolist())
+        if unpacked > MAX_UNPACKED_BYTES:
+            raise BundleError(
+                f"it unpacks to {unpacked // 2**20} MiB; a bundle unpacks to at most "
+                f"{MAX_UNPACKED_BYTES // 2**20} MiB"
+            )
         for required in ("manifest.json", "project.json"):
             if required not in names:
                 raise BundleError(f"missing {required}")
         try:
-            manifest = BundleManifest.model_validate_json(z.read("manifest.json"))
-            project = Project.model_validate_json(z.read("project.json"))
+            manifest = BundleManifest.model_validate_json(_read(z, "manifest.json"))
+            project = Project.model_validate_json(_read(z, "project.json"))
         except ValueError as exc:
             raise BundleError(f"manifest or project does not validate: {str(exc).splitlines()[0]}") from exc
         if project.id != manifest.project_id:
             raise BundleError("project.json is not the project the manifest names")
         return Bundle(manifest, project, _audio(z, manifest, names), _shows(z, manifest, names))
+
+
+def _read(z: zipfile.ZipFile, name: str) -> bytes:
+    """A member's bytes, or why they cannot be had: a damaged member fails its CRC or its inflation, an
+    encrypted one needs a password, another compression method is not one zipfile has."""
+    try:
+        return z.read(name)
+    except (zipfile.BadZipFile, zlib.error, EOFError, RuntimeError, NotImplementedError) as exc:
+        raise BundleError(f"{name} cannot be read from the zip: {exc}") from exc
 
 
 def _audio(z: zipfile.ZipFile, manifest: BundleManifest, names: set[str]) -> bytes | None:
@@ -72,7 +91,7 @@ def _audio(z: zipfile.ZipFile, manifest: BundleManifest, names: set[str]) -> byt
     name = f"audio/{manifest.audio_id}"
     if name not in names:
         raise BundleError(f"the manifest lists audio {manifest.audio_id[:12]}… but the zip lacks it")
-    data = z.read(name)
+    data = _read(z, name)
     if hashlib.sha256(data).hexdigest() != manifest.audio_id:
         raise BundleError("the audio does not match its id")
     return data
@@ -84,7 +103,7 @@ def _shows(z: zipfile.ZipFile, manifest: BundleManifest, names: set[str]) -> dic
         name = f"shows/{digest}.wowshow"
         if name not in names:
             raise BundleError(f"the manifest lists show {digest[:12]}… but the zip lacks it")
-        data = z.read(name)
+        data = _read(z, name)
         try:
             header = decode_show(data, verify=True).header
         except ValueError as exc:
