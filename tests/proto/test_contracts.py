@@ -125,3 +125,14 @@ def test_nan_and_infinity_are_refused_in_every_float(name: str) -> None:
         for value in (float("nan"), float("inf"), float("-inf")):
             with pytest.raises(ValidationError, match="finite"):
                 MODELS[name].model_validate_json(json.dumps(_with(raw, path, value)))
+
+
+@pytest.mark.parametrize(
+    ("field", "value"), [("x_m", 1e308), ("y_m", -2e5), ("surge_mps", 1e3), ("heading_rad", 1e300)]
+)
+def test_a_reported_state_past_any_boat_is_refused(field: str, value: float) -> None:
+    """Finite, but the shore's deviation from the show would not be: a vessel cannot make it overflow."""
+    raw = json.loads(all_examples()["Telemetry"].model_dump_json())
+    raw["state"][field] = value
+    with pytest.raises(ValidationError, match=f"state.{field}"):
+        MODELS["Telemetry"].model_validate(raw)

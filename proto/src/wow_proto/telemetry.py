@@ -8,6 +8,7 @@ from typing import Literal
 from pydantic import Field
 
 from wow_proto.base import WowModel
+from wow_proto.geo import LOCAL_EXTENT_M
 from wow_proto.ids import Sha256Hex, VesselId
 from wow_proto.timebase import GPS_TIME_DESC, GpsTime
 
@@ -64,15 +65,31 @@ class VesselFault(StrEnum):
     armed, its power off): the vessel stops its thrusters."""
 
 
+MAX_SPEED_MPS = 100.0
+"""Fastest a reported velocity may be [m/s]: many times any hull's, and far from overflowing anything."""
+MAX_ANGLE_RAD = 1.0e6
+"""Largest a reported heading [rad] or yaw rate [rad/s] may be: a heading may be unwrapped, not that far."""
+
+
 class PoseState(WowModel):
     """Planar state x = [x, y, ψ, u, v, r]."""
 
-    x_m: float = Field(description="Position east [m; local ENU]")
-    y_m: float = Field(description="Position north [m; local ENU]")
-    heading_rad: float = Field(description="Heading ψ, 0 = east, counter-clockwise positive [rad; ENU]")
-    surge_mps: float = Field(description="Surge velocity u [m/s; body frame]")
-    sway_mps: float = Field(description="Sway velocity v [m/s; body frame]")
-    yaw_rate_radps: float = Field(description="Yaw rate r [rad/s]")
+    # Bounded so that what the shore computes from a sample stays finite: a position of 1e308 m is finite,
+    # but its distance from the show is not.
+    x_m: float = Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="Position east [m; local ENU]")
+    y_m: float = Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="Position north [m; local ENU]")
+    heading_rad: float = Field(
+        ge=-MAX_ANGLE_RAD,
+        le=MAX_ANGLE_RAD,
+        description="Heading ψ, 0 = east, counter-clockwise positive [rad; ENU]",
+    )
+    surge_mps: float = Field(
+        ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS, description="Surge velocity u [m/s; body frame]"
+    )
+    sway_mps: float = Field(
+        ge=-MAX_SPEED_MPS, le=MAX_SPEED_MPS, description="Sway velocity v [m/s; body frame]"
+    )
+    yaw_rate_radps: float = Field(ge=-MAX_ANGLE_RAD, le=MAX_ANGLE_RAD, description="Yaw rate r [rad/s]")
 
 
 class StateUncertainty(WowModel):
