@@ -225,3 +225,16 @@ def test_a_stored_show_announces_itself_and_carries_its_sitl_verdict(
             assert missing.status_code == 404
     finally:
         listener.close()
+
+
+def test_a_project_named_in_any_script_exports_its_bundle_under_that_name(client: TestClient) -> None:
+    """A header is Latin-1: a name in Japanese, or with a quote or a line break in it, once made a 500."""
+    from urllib.parse import unquote
+
+    name = '水の祭り "2027"\r\nX-Injected: 1'
+    doc = _doc(name)
+    assert client.post("/v1/projects", json=doc, headers=TOKEN).status_code == 201
+    got = client.get(f"/v1/projects/{doc['id']}/bundle")
+    assert got.status_code == 200 and "x-injected" not in got.headers
+    disposition = got.headers["content-disposition"]
+    assert unquote(disposition.split("filename*=UTF-8''", 1)[1]) == f"{name}.wowbundle.zip"

@@ -16,6 +16,7 @@ from fastapi import APIRouter, Depends, Header, Path, Request, Response
 from fastapi.responses import FileResponse, JSONResponse
 from wow_kit.auth import Authorized, SimWorker, require_reader
 from wow_kit.context import ServiceContext
+from wow_kit.download import attachment
 from wow_kit.problems import ProblemError
 from wow_proto.events import ShowStored
 from wow_proto.project import Project
@@ -234,9 +235,7 @@ async def export_bundle(project_id: ProjectId, request: Request) -> Response:
     )
     raw = bundle.pack(bundle.Bundle(manifest, project, audio, files))
     name = f"{project.name[:40] or project_id}.wowbundle.zip".replace("/", "_")
-    return Response(
-        raw, media_type="application/zip", headers={"Content-Disposition": f'attachment; filename="{name}"'}
-    )
+    return Response(raw, media_type="application/zip", headers=attachment(name))
 
 
 @router.post("/bundles", status_code=201)
