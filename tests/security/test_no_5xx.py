@@ -19,7 +19,13 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from schemathesis import GenerationMode, openapi
 from schemathesis.core.result import Ok
+from wow_audio.settings import AudioSettings
 from wow_cli.stack.ports import free_port
+from wow_kit.settings import ServiceSettings
+from wow_operator.settings import OperatorSettings
+from wow_planner.settings import PlannerSettings
+from wow_showstore.settings import ShowstoreSettings
+from wow_telemetry.settings import TelemetrySettings
 
 from tests.support.auth import ROLE_TOKENS
 from tests.support.campaign import figure
@@ -27,6 +33,13 @@ from tests.support.campaign import figure
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.timeout(900)]
 TOKEN = "test-token-123"
 EXAMPLES = 12
+SETTINGS: dict[str, type[ServiceSettings]] = {
+    "audio": AudioSettings,
+    "planner": PlannerSettings,
+    "showstore": ShowstoreSettings,
+    "telemetry": TelemetrySettings,
+    "operator": OperatorSettings,
+}
 SKIP = {("GET", "/v1/fleet/stream")}  # server-sent events: an endless response, tested elsewhere
 SLOW_REQUEST_S = 35.0
 """Above the longest wait an endpoint may be asked for (wait_s ≤ 30 s), with room for the request itself."""
@@ -44,21 +57,14 @@ def _settings(name: str, tmp_path: Path, redis_url: str, mqtt_url: str, unique: 
         "redis_prefix": f"wowtest-{unique}-{name}",
     }
     extra: dict[str, Any] = {"warm_up": False} if name == "audio" else {}
-    cls = _settings_class(name)
+    cls = SETTINGS[name]
     # Each service runs alone: its neighbours' default addresses may be a live stack's (`wow up` beside
     # the suite), which would answer this test's requests with its own refusals.
     nowhere = f"http://127.0.0.1:{free_port()}"
     for field in cls.model_fields:
         if field.endswith("_url") and field not in common:
             extra[field] = nowhere
-    return cls(**common, **extra)
-
-
-def _settings_class(name: str) -> Any:
-    module = __import__(f"wow_{name}.settings", fromlist=["_"])
-    return next(
-        getattr(module, n) for n in dir(module) if n.endswith("Settings") and n.lower() == f"{name}settings"
-    )
+    return cls.model_validate(common | extra)
 
 
 def _app(name: str) -> Callable[[Any], FastAPI]:
