@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import hashlib
+import io
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -92,6 +94,33 @@ def test_the_player_gets_the_uploaded_bytes_with_ranges(client: TestClient, tmp_
     part = client.get(url, headers={"Range": "bytes=100-199"})
     assert part.status_code == 206 and part.content == path.read_bytes()[100:200]
     assert client.get(f"/v1/audio/{'0' * 64}/file").status_code == 404
+
+
+@pytest.mark.parametrize("subtype", ["PCM_16", "PCM_24", "FLOAT"])
+def test_an_aiff_master_is_kept_as_flac_with_every_sample(
+    client: TestClient, tmp_path: Path, subtype: str
+) -> None:
+    """Logic and GarageBand bounce AIFF, which no browser plays: the store keeps the same samples as FLAC
+    (integers bit for bit; float within 24-bit rounding), under the FLAC's own id, and dedups re-uploads."""
+    rng = np.random.default_rng(1)
+    samples = (rng.uniform(-0.9, 0.9, (44_100 * 2, 2)) * np.hanning(44_100 * 2)[:, None]).astype(np.float32)
+    master = tmp_path / "master.aif"
+    sf.write(str(master), samples, 44_100, format="AIFF", subtype=subtype)
+    status, info = _upload(client, master)
+    assert status == 201 and info["format"] == "FLAC" and info["filename"] == "master.flac"
+    kept = client.get(f"/v1/audio/{info['audio_id']}/file")
+    assert kept.status_code == 200 and hashlib.sha256(kept.content).hexdigest() == info["audio_id"]
+    assert info["size_bytes"] == len(kept.content)
+    dtype = "float64" if subtype == "FLOAT" else "int32"
+    got, rate = sf.read(io.BytesIO(kept.content), dtype=dtype)
+    want, _ = sf.read(str(master), dtype=dtype)
+    assert rate == 44_100 and got.shape == want.shape
+    if subtype == "FLOAT":
+        assert np.max(np.abs(got - want)) < 2**-22
+    else:
+        assert np.array_equal(got, want)
+    again_status, again = _upload(client, master)  # the same AIFF again: the same FLAC, the same id
+    assert again_status == 200 and again["audio_id"] == info["audio_id"]
 
 
 def test_band_peaks_and_custom_bands(client: TestClient, tmp_path: Path) -> None:

@@ -28,9 +28,9 @@ from wow_proto.grid import GridMap, grid_from_beats
 from wow_audio import documents, results, tempo_map
 from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
-from wow_audio.intake import check_file
+from wow_audio.intake import KEPT_AS_FLAC, Checked, as_flac, check_file
 from wow_audio.service import AudioService
-from wow_audio.upload import UploadError, declared_too_large, receive_upload
+from wow_audio.upload import Received, UploadError, declared_too_large, receive_upload
 
 AudioId = Annotated[str, Path(pattern=r"^[0-9a-f]{64}$", description="sha256 of the file")]
 router = APIRouter(prefix="/v1/audio", tags=["audio"], dependencies=[Depends(require_reader)])
@@ -59,15 +59,26 @@ async def upload(request: Request, _who: Authorized) -> JSONResponse:
         raise ProblemError(exc.status, "Upload refused", str(exc), slug=exc.reason) from exc
     try:
         checked = await asyncio.to_thread(check_file, received.path, svc.settings.max_duration_min * 60)
+        if checked.format in KEPT_AS_FLAC:
+            received, checked = await asyncio.to_thread(_as_flac, received, checked)
     except AudioRejectedError as exc:
         received.path.unlink(missing_ok=True)
         raise ProblemError(422, "Not usable audio", str(exc), slug=exc.reason) from exc
+    except BaseException:
+        received.path.unlink(missing_ok=True)
+        raise
     info, created = await svc.register(received, checked)
     return JSONResponse(
         info.model_dump(mode="json"),
         status_code=201 if created else 200,
         headers={"Location": f"/v1/audio/{info.audio_id}"},
     )
+
+
+def _as_flac(received: Received, checked: Checked) -> tuple[Received, Checked]:
+    """The upload as the store keeps it: the FLAC's bytes, and so its id, replace the AIFF's."""
+    kept = as_flac(received.path, checked)
+    return Received(kept.path, kept.sha256, kept.size_bytes, received.filename), kept.checked
 
 
 @router.get("/{audio_id}", response_model=AudioInfo)
@@ -160,7 +171,7 @@ async def grid_from_midi_file(
 
 @router.post("/{audio_id}/grid/click", response_model=GridMap)
 async def grid_from_click_file(audio_id: AudioId, request: Request, _who: Authorized) -> GridMap:
-    """A grid from a click track of the song (a WAV, FLAC, OGG or MP3 file as the body)."""
+    """A grid from a click track of the song (a WAV, FLAC, AIFF, OGG or MP3 file as the body)."""
     svc = _svc(request)
     info = await svc.info(audio_id)
     data = await _body(request, svc.settings.max_upload_bytes)

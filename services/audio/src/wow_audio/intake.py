@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import hashlib
+import os
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +13,10 @@ import soundfile as sf
 from wow_audio.analysis.decode import SILENCE_PEAK, AudioRejectedError, probe, reason_of
 
 EXTENSION = {"WAV": ".wav", "WAVEX": ".wav", "FLAC": ".flac", "OGG": ".ogg", "MP3": ".mp3"}
+KEPT_AS_FLAC = {"AIFF"}
+"""Masters a DAW bounces that no browser plays (Logic and GarageBand write AIFF): decoded by libsndfile,
+checked like any upload, and kept as lossless FLAC, which the Studio's player and every tool here read."""
+ACCEPTED = "wav, flac, aiff, ogg or mp3"
 
 
 @dataclass(frozen=True)
@@ -28,10 +34,8 @@ class Checked:
 def check_file(path: Path, max_duration_s: float) -> Checked:
     """Decode the whole file block by block (so nothing large is held) and refuse what a show cannot use."""
     info = probe(path, max_duration_s)
-    if info.format not in EXTENSION:
-        raise AudioRejectedError(
-            "not-audio", f"{info.format} files are not accepted; send wav, flac, ogg or mp3"
-        )
+    if info.format not in EXTENSION and info.format not in KEPT_AS_FLAC:
+        raise AudioRejectedError("not-audio", f"{info.format} files are not accepted; send {ACCEPTED}")
     peak, frames = 0.0, 0
     try:
         with sf.SoundFile(str(path)) as fh:
@@ -81,3 +85,44 @@ def ogg_has_end_of_stream(path: Path) -> bool:
     at = tail.rfind(b"OggS")
     # capture pattern (4), version (1), header_type (1): a complete final page has EOS set.
     return at >= 0 and at + 5 < len(tail) and tail[at + 4] == 0 and bool(tail[at + 5] & 0x04)
+
+
+@dataclass(frozen=True)
+class Kept:
+    """The file the store keeps for an upload: its path, sha256 and size, and how it was checked."""
+
+    path: Path
+    sha256: str
+    size_bytes: int
+    checked: Checked
+
+
+def as_flac(path: Path, checked: Checked) -> Kept:
+    """The checked upload at path re-encoded as FLAC beside it (the original removed): 16-bit sources stay
+    16-bit, deeper ones become 24-bit, FLAC's deepest. Written block by block, like the check.
+
+    Integer samples go through as int32, which libsndfile shifts exactly (through float it scales by
+    2^15 one way and 2^15 − 1 the other, so no sample would come back the same); float ones are clipped
+    to full scale first."""
+    out = path.with_suffix(".flac.part")
+    with sf.SoundFile(str(path)) as src:
+        subtype = "PCM_16" if src.subtype in ("PCM_S8", "PCM_U8", "PCM_16") else "PCM_24"
+        integer = src.subtype.startswith("PCM_")
+        with sf.SoundFile(
+            str(out), "w", samplerate=src.samplerate, channels=src.channels, format="FLAC", subtype=subtype
+        ) as dst:
+            dtype = "int32" if integer else "float32"
+            for block in src.blocks(blocksize=1 << 18, dtype=dtype, always_2d=True):
+                dst.write(block if integer else np.clip(block, -1.0, 1.0))
+    digest, size = _digest(out)
+    os.replace(out, path)
+    return Kept(path, digest, size, replace(checked, format="FLAC"))
+
+
+def _digest(path: Path) -> tuple[str, int]:
+    h, size = hashlib.sha256(), 0
+    with path.open("rb") as fh:
+        while chunk := fh.read(1 << 20):
+            h.update(chunk)
+            size += len(chunk)
+    return h.hexdigest(), size

@@ -18,7 +18,7 @@ def _round(values: object, digits: int = 4) -> list[float]:
 
 
 def analyze(
-    file: Annotated[Path, typer.Argument(help="wav, flac, ogg or mp3", exists=False)],
+    file: Annotated[Path, typer.Argument(help="wav, flac, aiff, ogg or mp3", exists=False)],
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object and nothing else")] = False,
     backend: Annotated[
         str,
