@@ -123,6 +123,41 @@ def test_an_aiff_master_is_kept_as_flac_with_every_sample(
     assert again_status == 200 and again["audio_id"] == info["audio_id"]
 
 
+def _ffmpeg(*args: str) -> None:
+    import subprocess
+
+    import imageio_ffmpeg
+
+    subprocess.run([imageio_ffmpeg.get_ffmpeg_exe(), "-loglevel", "error", "-y", *args], check=True)
+
+
+def test_an_m4a_is_decoded_to_flac_on_the_beat_and_a_damaged_one_refused(
+    client: TestClient, tmp_path: Path
+) -> None:
+    """AAC in MPEG-4 (what GarageBand and Apple Music write): decoded by ffmpeg with the encoder's priming
+    cut, so the stored FLAC lines up with the source sample for sample, and analysed like any track."""
+    source = write_click_track(tmp_path / "click.wav", fmt="WAV", duration_s=8.0, stereo=False)
+    song = tmp_path / "song.m4a"
+    _ffmpeg("-i", str(source), "-c:a", "aac", "-b:a", "192k", str(song))
+    status, info = _upload(client, song)
+    assert status == 201 and info["format"] == "FLAC" and info["filename"] == "song.flac", info
+    kept = client.get(f"/v1/audio/{info['audio_id']}/file").content
+    assert hashlib.sha256(kept).hexdigest() == info["audio_id"]
+    got, _ = sf.read(io.BytesIO(kept), dtype="float32")
+    want, _ = sf.read(str(source), dtype="float32")
+    head = 44_100 * 2
+    lag = int(np.argmax(np.correlate(got[:head], want[:head], "full"))) - (head - 1)
+    assert lag == 0 and abs(len(got) - len(want)) < 64
+    assert _wait_ready(client, str(info["audio_id"]))["tempo_bpm"] == pytest.approx(120, abs=0.5)
+
+    damaged = tmp_path / "damaged.m4a"
+    damaged.write_bytes(song.read_bytes()[:40] + bytes(4000))
+    code, body = _upload(client, damaged)
+    assert code == 422 and str(body["type"]).endswith("not-audio") and "m4a" in str(body["detail"]), body
+    tmp = Path(client.app.state.audio.tmp_dir)  # type: ignore[attr-defined]
+    assert not any(tmp.iterdir())  # nothing left of the refused upload or its decode
+
+
 def test_band_peaks_and_custom_bands(client: TestClient, tmp_path: Path) -> None:
     path = write_click_track(tmp_path / "c.wav", duration_s=10.0, stereo=False, sr=22_050)
     _, info = _upload(client, path)

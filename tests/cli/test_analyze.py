@@ -43,3 +43,18 @@ def test_analyze_refuses_bad_files(tmp_path: Path) -> None:
     assert proc.returncode == 2
     assert proc.stdout == ""
     assert "not-audio" in proc.stderr
+
+
+def test_analyze_reads_an_m4a_as_the_audio_service_does(tmp_path: Path) -> None:
+    import imageio_ffmpeg
+
+    source = write_click_track(tmp_path / "click.wav", fmt="WAV", duration_s=10.0)
+    song = tmp_path / "song.m4a"
+    ffmpeg = imageio_ffmpeg.get_ffmpeg_exe()
+    subprocess.run([ffmpeg, "-loglevel", "error", "-i", str(source), "-c:a", "aac", str(song)], check=True)
+    proc = _run(str(song), "--json")
+    assert proc.returncode == 0, proc.stderr
+    summary = AnalyzeSummary.model_validate(json.loads(proc.stdout))
+    assert summary.tempo_bpm == pytest.approx(120.0, abs=0.5)
+    assert summary.downbeats_s[0] == pytest.approx(0.5, abs=0.03)  # the encoder's priming is cut
+    assert not any(tmp_path.glob("*.flac"))  # the decode went to a temporary copy

@@ -46,7 +46,7 @@ class AudioInfo(WowModel):
     audio_id: Sha256Hex
     filename: str = Field(max_length=255)
     format: str = Field(
-        max_length=16, description="Container as stored: WAV, FLAC, OGG or MP3 (an AIFF is kept as FLAC)"
+        max_length=16, description="Container as stored: WAV, FLAC, OGG or MP3 (AIFF and M4A kept as FLAC)"
     )
     sample_rate_hz: int = Field(gt=0, description="Native sample rate [Hz]")
     channels: int = Field(gt=0, description="Channel count [1]")

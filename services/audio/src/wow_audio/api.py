@@ -28,7 +28,7 @@ from wow_proto.grid import GridMap, grid_from_beats
 from wow_audio import documents, results, tempo_map
 from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
-from wow_audio.intake import KEPT_AS_FLAC, Checked, as_flac, check_file
+from wow_audio.intake import Checked, kept_file
 from wow_audio.service import AudioService
 from wow_audio.upload import Received, UploadError, declared_too_large, receive_upload
 
@@ -58,9 +58,7 @@ async def upload(request: Request, _who: Authorized) -> JSONResponse:
     except UploadError as exc:
         raise ProblemError(exc.status, "Upload refused", str(exc), slug=exc.reason) from exc
     try:
-        checked = await asyncio.to_thread(check_file, received.path, svc.settings.max_duration_min * 60)
-        if checked.format in KEPT_AS_FLAC:
-            received, checked = await asyncio.to_thread(_as_flac, received, checked)
+        received, checked = await asyncio.to_thread(_kept, received, svc.settings.max_duration_min * 60)
     except AudioRejectedError as exc:
         received.path.unlink(missing_ok=True)
         raise ProblemError(422, "Not usable audio", str(exc), slug=exc.reason) from exc
@@ -75,9 +73,11 @@ async def upload(request: Request, _who: Authorized) -> JSONResponse:
     )
 
 
-def _as_flac(received: Received, checked: Checked) -> tuple[Received, Checked]:
-    """The upload as the store keeps it: the FLAC's bytes, and so its id, replace the AIFF's."""
-    kept = as_flac(received.path, checked)
+def _kept(received: Received, max_duration_s: float) -> tuple[Received, Checked]:
+    """The upload as the store keeps it: a re-encoded file's bytes, and so its id, replace what was sent."""
+    kept = kept_file(received.path, max_duration_s)
+    if not kept.sha256:
+        return received, kept.checked
     return Received(kept.path, kept.sha256, kept.size_bytes, received.filename), kept.checked
 
 
@@ -171,7 +171,7 @@ async def grid_from_midi_file(
 
 @router.post("/{audio_id}/grid/click", response_model=GridMap)
 async def grid_from_click_file(audio_id: AudioId, request: Request, _who: Authorized) -> GridMap:
-    """A grid from a click track of the song (a WAV, FLAC, AIFF, OGG or MP3 file as the body)."""
+    """A grid from a click track of the song (a WAV, FLAC, AIFF, OGG, MP3 or M4A file as the body)."""
     svc = _svc(request)
     info = await svc.info(audio_id)
     data = await _body(request, svc.settings.max_upload_bytes)
@@ -182,14 +182,17 @@ async def grid_from_click_file(audio_id: AudioId, request: Request, _who: Author
 
 
 def _click_grid(data: bytes, audio_duration_s: float, tmp_dir: pathlib.Path) -> GridMap:
-    from wow_audio.analysis.decode import probe
+    from wow_audio.analysis.decode import MAX_DURATION_S, probe
     from wow_audio.analysis.pipeline import mono_from_file
+    from wow_audio.intake import flac_from_mp4, is_mp4
 
     tmp_dir.mkdir(parents=True, exist_ok=True)
     with tempfile.NamedTemporaryFile(dir=tmp_dir, suffix=".audio") as fh:
         fh.write(data)
         fh.flush()
         path = pathlib.Path(fh.name)
+        if is_mp4(path):
+            flac_from_mp4(path, MAX_DURATION_S)  # cut nearer the song's length, a long click would fit it
         probe(path)
         mono, sr = mono_from_file(path)
     tempo_map.check_length(len(mono) / sr, audio_duration_s, "click track")

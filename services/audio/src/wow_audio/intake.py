@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import subprocess
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -16,7 +17,11 @@ EXTENSION = {"WAV": ".wav", "WAVEX": ".wav", "FLAC": ".flac", "OGG": ".ogg", "MP
 KEPT_AS_FLAC = {"AIFF"}
 """Masters a DAW bounces that no browser plays (Logic and GarageBand write AIFF): decoded by libsndfile,
 checked like any upload, and kept as lossless FLAC, which the Studio's player and every tool here read."""
-ACCEPTED = "wav, flac, aiff, ogg or mp3"
+ACCEPTED = "wav, flac, aiff, ogg, mp3 or m4a"
+MP4_BRANDS = (b"M4A ", b"M4B ", b"mp41", b"mp42", b"isom", b"iso2", b"dash")
+"""ISO base media (MPEG-4) brands an AAC or ALAC file is written with: what GarageBand, iTunes and Apple
+Music write. libsndfile reads none of them; ffmpeg's mov demuxer does."""
+FFMPEG_TIMEOUT_S = 300
 
 
 @dataclass(frozen=True)
@@ -126,3 +131,62 @@ def _digest(path: Path) -> tuple[str, int]:
             h.update(chunk)
             size += len(chunk)
     return h.hexdigest(), size
+
+
+def is_mp4(path: Path) -> bool:
+    with path.open("rb") as fh:
+        head = fh.read(12)
+    return head[4:8] == b"ftyp" and head[8:12] in MP4_BRANDS
+
+
+def flac_from_mp4(path: Path, max_duration_s: float) -> None:
+    """Replace an MPEG-4 audio file at path by its first audio stream as FLAC (16-bit: what AAC carries).
+
+    ffmpeg decodes hostile bytes here, so it gets only what it needs: the mov demuxer named (no format
+    probing), the file protocol, no stdin, one audio stream, a duration cap one second past the limit (a
+    small file can hold hours of low-rate audio) and a timeout. ffmpeg applies the file's edit list, so
+    the AAC encoder's priming samples are cut and the beats keep their time."""
+    import imageio_ffmpeg
+
+    out = path.with_suffix(".m4a.flac")
+    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-hide_banner", "-loglevel", "error"]
+    cmd += ["-protocol_whitelist", "file", "-f", "mov", "-i", str(path), "-map", "0:a:0", "-vn", "-sn", "-dn"]
+    cmd += [
+        "-t",
+        f"{max_duration_s + 1:.0f}",
+        "-c:a",
+        "flac",
+        "-sample_fmt",
+        "s16",
+        "-f",
+        "flac",
+        "-y",
+        str(out),
+    ]
+    try:
+        done = subprocess.run(cmd, capture_output=True, check=False, timeout=FFMPEG_TIMEOUT_S)
+    except subprocess.TimeoutExpired as exc:
+        out.unlink(missing_ok=True)
+        raise AudioRejectedError("not-audio", f"the m4a took over {FFMPEG_TIMEOUT_S} s to decode") from exc
+    if done.returncode != 0 or not out.exists() or out.stat().st_size == 0:
+        out.unlink(missing_ok=True)
+        said = done.stderr.decode(errors="replace").strip().splitlines()
+        why = said[-1].rsplit(": ", 1)[-1] if said else "no audio stream"
+        raise AudioRejectedError("not-audio", f"not a readable m4a file: {why}")
+    os.replace(out, path)
+
+
+def kept_file(path: Path, max_duration_s: float) -> Kept:
+    """What the store keeps for the upload at path, checked: the file as sent, or re-encoded as FLAC in its
+    place when no browser or libsndfile reads it (AIFF, MPEG-4 audio). sha256 is empty when the file is the
+    one sent (its hash was taken as it arrived)."""
+    decoded = is_mp4(path)
+    if decoded:
+        flac_from_mp4(path, max_duration_s)
+    checked = check_file(path, max_duration_s)
+    if checked.format in KEPT_AS_FLAC:
+        return as_flac(path, checked)
+    if decoded:
+        digest, size = _digest(path)
+        return Kept(path, digest, size, checked)
+    return Kept(path, "", path.stat().st_size, checked)

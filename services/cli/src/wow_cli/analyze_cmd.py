@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import shutil
 import sys
+import tempfile
 import time
 from pathlib import Path
 from typing import Annotated
 
 import numpy as np
+import numpy.typing as npt
 import typer
 
 from wow_cli.progress import stages_for
@@ -17,8 +20,25 @@ def _round(values: object, digits: int = 4) -> list[float]:
     return [round(float(v), digits) for v in values]  # type: ignore[attr-defined]
 
 
+def _decoded(file: Path) -> tuple[npt.NDArray[np.float32], int]:
+    """The track as mono samples [1; full scale] and its rate [Hz]; an m4a through ffmpeg first, as the
+    audio service takes it."""
+    from wow_audio.analysis.decode import MAX_DURATION_S, probe
+    from wow_audio.analysis.pipeline import mono_from_file
+    from wow_audio.intake import flac_from_mp4, is_mp4
+
+    if not is_mp4(file):
+        probe(file)
+        return mono_from_file(file)
+    with tempfile.TemporaryDirectory() as tmp:
+        copy = Path(shutil.copy(file, Path(tmp) / "track.m4a"))
+        flac_from_mp4(copy, MAX_DURATION_S)
+        probe(copy)
+        return mono_from_file(copy)
+
+
 def analyze(
-    file: Annotated[Path, typer.Argument(help="wav, flac, aiff, ogg or mp3", exists=False)],
+    file: Annotated[Path, typer.Argument(help="wav, flac, aiff, ogg, mp3 or m4a", exists=False)],
     as_json: Annotated[bool, typer.Option("--json", help="Print one JSON object and nothing else")] = False,
     backend: Annotated[
         str,
@@ -28,9 +48,8 @@ def analyze(
     ] = "wow",
 ) -> None:
     """Analyse a track: tempo, beats, bars, onsets and sections."""
-    from wow_audio.analysis.decode import AudioRejectedError, probe
+    from wow_audio.analysis.decode import AudioRejectedError
     from wow_audio.analysis.pipeline import analyze as run_pipeline
-    from wow_audio.analysis.pipeline import mono_from_file
     from wow_proto.audio import AnalyzeSummary
 
     if not file.is_file():
@@ -50,8 +69,7 @@ def analyze(
     try:
         with stages_for(["decoding", "analysing"], quiet=as_json) as progress:
             with progress.stage("decoding"):
-                probe(file)
-                mono, sr = mono_from_file(file)
+                mono, sr = _decoded(file)
             with progress.stage("analysing"):
                 feats = run_pipeline(mono, sr, backend=chosen.name)
     except AudioRejectedError as exc:
