@@ -185,6 +185,15 @@ def test_refuses_commands_out_of_order_and_bad_shows() -> None:
     assert solo.send(SetParamArgs(name="geofence.margin_m", value=2.0)).result is AckResult.COMPLETED
     assert solo.agent.cfg.geofence_margin_m == 2.0
     assert solo.send(SetParamArgs(name="motor.kill", value=1.0)).result is AckResult.REJECTED
+    # A signed command still cannot switch a failsafe off: 1000 m for 1.0, a return charge of nothing.
+    for name, value in (
+        ("geofence.margin_m", 1000.0),
+        ("geofence.margin_m", -1.0),
+        ("failsafe.battery_return_soc", 0.0),
+    ):
+        refused = solo.send(SetParamArgs(name=name, value=value))
+        assert refused.result is AckResult.REJECTED and "outside" in (refused.reason or ""), refused
+    assert solo.agent.cfg.geofence_margin_m == 2.0 and solo.agent.cfg.battery_return_soc == 0.15
 
 
 def test_the_players_spline_is_the_shows_own_curve() -> None:

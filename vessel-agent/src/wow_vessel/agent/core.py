@@ -64,6 +64,13 @@ STOPPING_FAULTS = frozenset({VesselFault.IMU_FAULT, VesselFault.THRUST_FAULT})
 NO_START_FAULTS = frozenset({VesselFault.GNSS_NO_FIX, VesselFault.GNSS_RTK_FLOAT}) | STOPPING_FAULTS
 
 
+TUNABLE = {
+    "geofence.margin_m": ("geofence_margin_m", 0.0, 20.0),
+    "failsafe.battery_return_soc": ("battery_return_soc", 0.05, 0.9),
+}
+"""Operator-tunable parameter → (AgentConfig attribute, lowest, highest value accepted)."""
+
+
 @dataclass
 class AgentConfig:
     vessel_id: str
@@ -84,14 +91,15 @@ class AgentConfig:
     wave: WaveConfig = field(default_factory=WaveConfig)
 
     def set_param(self, name: str, value: float | bool | str) -> str | None:
-        """Apply an operator's set_param; returns why not, or None."""
-        tunable = {
-            "geofence.margin_m": "geofence_margin_m",
-            "failsafe.battery_return_soc": "battery_return_soc",
-        }
-        if name not in tunable or isinstance(value, bool) or not isinstance(value, float | int):
-            return f"unknown or non-numeric parameter {name!r}; tunable: {', '.join(sorted(tunable))}"
-        setattr(self, tunable[name], float(value))
+        """Apply an operator's set_param; returns why not, or None. Each parameter has the range the
+        boat accepts it in: a signed command is the operator's, but a margin of 1000 m (for 1.0) would
+        switch the geofence off, and a return charge of 0 the battery failsafe."""
+        if name not in TUNABLE or isinstance(value, bool) or not isinstance(value, float | int):
+            return f"unknown or non-numeric parameter {name!r}; tunable: {', '.join(sorted(TUNABLE))}"
+        attr, lo, hi = TUNABLE[name]
+        if not lo <= value <= hi:
+            return f"{name} = {value:g} is outside the {lo:g}–{hi:g} the boat accepts"
+        setattr(self, attr, float(value))
         return None
 
 
