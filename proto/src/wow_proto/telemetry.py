@@ -65,6 +65,8 @@ class VesselFault(StrEnum):
     armed, its power off): the vessel stops its thrusters."""
 
 
+MAX_CURRENT_A = 10_000.0
+"""Largest pack current a sample may report [A]: a short circuit's, not a float's."""
 MAX_SPEED_MPS = 100.0
 """Fastest a reported velocity may be [m/s]: many times any hull's, and far from overflowing anything."""
 MAX_ANGLE_RAD = 1.0e6
@@ -120,7 +122,9 @@ class JetState(WowModel):
 class BatteryState(WowModel):
     voltage_v: float = Field(ge=0, description="Pack voltage [V]")
     state_of_charge: float = Field(ge=0.0, le=1.0, description="State of charge [1; 0–1]")
-    current_a: float = Field(default=0.0, description="Pack current, discharge positive [A]")
+    current_a: float = Field(
+        default=0.0, ge=-MAX_CURRENT_A, le=MAX_CURRENT_A, description="Pack current, discharge positive [A]"
+    )
 
 
 class LinkStats(WowModel):
@@ -165,8 +169,12 @@ class VesselStatus(WowModel):
     show_hash: Sha256Hex | None = None
     agent_version: str | None = Field(default=None, max_length=64)
     gps_time_s: float | None = Field(default=None, ge=0.0, description="Last GPS time seen " + GPS_TIME_DESC)
-    home_x_m: float | None = Field(default=None, description="Home point east [m; local ENU]")
-    home_y_m: float | None = Field(default=None, description="Home point north [m; local ENU]")
+    home_x_m: float | None = Field(
+        default=None, ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="Home point east [m; local ENU]"
+    )
+    home_y_m: float | None = Field(
+        default=None, ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="Home point north [m; local ENU]"
+    )
 
     @classmethod
     def offline(cls, vessel_id: str) -> VesselStatus:
