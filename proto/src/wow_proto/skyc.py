@@ -405,15 +405,15 @@ def loader_problems(raw_zip: bytes) -> list[str]:
     trajectory whose points are a non-empty list and whose takeoff and landing times are numbers if given;
     an outdoor or indoor environment with a list of cameras; every ``$ref`` found in the ZIP; light
     programs of version 1 that decode; yaw controls of version 1 with a list of setpoints. Empty: loadable."""
-    import io
     import json
-    import zipfile
+
+    from wow_proto.zips import open_zip, read_member
 
     try:
-        with zipfile.ZipFile(io.BytesIO(raw_zip)) as z:
+        with open_zip(raw_zip) as z:
             names = set(z.namelist())
-            spec = json.loads(z.read(SHOW_JSON))
-    except (zipfile.BadZipFile, KeyError, ValueError) as exc:
+            spec = json.loads(read_member(z, SHOW_JSON))
+    except (KeyError, ValueError) as exc:  # ZipReadError and json's errors are ValueErrors
         return [f"not a .skyc file: {exc}"]
     except RecursionError:  # json nests no deeper than the interpreter's stack; a show needs five levels
         return ["not a .skyc file: show.json nests too deeply"]

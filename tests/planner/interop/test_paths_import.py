@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import base64
+import io
+import json
 import math
+import zipfile
 from collections.abc import Callable
 from typing import Any
 
@@ -147,6 +150,18 @@ def test_music_in_the_file_comes_out_beside_the_project() -> None:
 def test_files_that_break_the_format_are_refused_with_the_reason(spec: Json, reason: str) -> None:
     with pytest.raises(PathsImportError, match=reason):
         import_skyc(skyc_zip(spec))
+
+
+def test_a_skyc_with_a_damaged_member_is_refused_with_its_name() -> None:
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as z:
+        z.writestr("show.json", json.dumps(_skybrush_like()))
+    raw = bytearray(buf.getvalue())
+    info = zipfile.ZipFile(io.BytesIO(bytes(raw))).getinfo("show.json")
+    body = info.header_offset + 30 + len(info.filename.encode()) + len(info.extra)
+    raw[body] = 0xFF  # show.json's deflate stream opens with a reserved block type: zlib.error, not a CRC
+    with pytest.raises(PathsImportError, match=r"show\.json"):
+        import_skyc(bytes(raw))
 
 
 def test_a_show_json_nested_past_the_stack_is_refused() -> None:

@@ -10,13 +10,13 @@ from __future__ import annotations
 import hashlib
 import io
 import zipfile
-import zlib
 from dataclasses import dataclass
 from datetime import datetime
 
 from wow_proto.project import Project
 from wow_proto.show_codec import decode_show
 from wow_proto.store import BundleManifest
+from wow_proto.zips import ZipReadError, open_zip, read_member
 
 MAX_ENTRIES = 1100
 MAX_UNPACKED_BYTES = 512 * 1024 * 1024
@@ -50,19 +50,13 @@ def pack(bundle: Bundle) -> bytes:
 
 def unpack(raw: bytes) -> Bundle:
     try:
-        z = zipfile.ZipFile(io.BytesIO(raw))
-    except zipfile.BadZipFile as exc:
-        raise BundleError("not a zip file") from exc
+        z = open_zip(raw, MAX_UNPACKED_BYTES)
+    except ZipReadError as exc:
+        raise BundleError(str(exc)) from exc
     with z:
         names = set(z.namelist())
         if len(names) > MAX_ENTRIES:
             raise BundleError(f"{len(names)} entries; a bundle has at most {MAX_ENTRIES}")
-        unpacked = sum(i.file_size for i in z.infolist())
-        if unpacked > MAX_UNPACKED_BYTES:
-            raise BundleError(
-                f"it unpacks to {unpacked // 2**20} MiB; a bundle unpacks to at most "
-                f"{MAX_UNPACKED_BYTES // 2**20} MiB"
-            )
         for required in ("manifest.json", "project.json"):
             if required not in names:
                 raise BundleError(f"missing {required}")
@@ -77,12 +71,10 @@ def unpack(raw: bytes) -> Bundle:
 
 
 def _read(z: zipfile.ZipFile, name: str) -> bytes:
-    """A member's bytes, or why they cannot be had: a damaged member fails its CRC or its inflation, an
-    encrypted one needs a password, another compression method is not one zipfile has."""
     try:
-        return z.read(name)
-    except (zipfile.BadZipFile, zlib.error, EOFError, RuntimeError, NotImplementedError) as exc:
-        raise BundleError(f"{name} cannot be read from the zip: {exc}") from exc
+        return read_member(z, name)
+    except ZipReadError as exc:
+        raise BundleError(str(exc)) from exc
 
 
 def _audio(z: zipfile.ZipFile, manifest: BundleManifest, names: set[str]) -> bytes | None:

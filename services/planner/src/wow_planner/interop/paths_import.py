@@ -29,6 +29,7 @@ from wow_proto.clips import MAX_PATH_KEYS, MotionParams, PathsShape, VesselPath
 from wow_proto.geo import LOCAL_EXTENT_M, GeoPoint, Point2, Polygon
 from wow_proto.project import FleetConfig, MotionClip, Project, Tracks
 from wow_proto.skyc import SHOW_JSON, SkycError, SkycShow, loader_problems
+from wow_proto.zips import ZipReadError, open_zip, read_member
 
 F64 = npt.NDArray[np.float64]
 KEY_HZ = 5.0
@@ -71,13 +72,16 @@ def import_skyc(raw: bytes, filename: str = "show.skyc", *, max_vessels: int | N
     problems = loader_problems(raw)
     if problems:
         raise PathsImportError(f"{filename} is not a show Skybrush can load: " + "; ".join(problems[:5]))
-    with zipfile.ZipFile(io.BytesIO(raw)) as z:
-        spec = json.loads(z.read(SHOW_JSON))
+    with open_zip(raw) as z:
+        spec = json.loads(read_member(z, SHOW_JSON))
         try:
             show = SkycShow.model_validate(spec)
         except (ValidationError, SkycError) as exc:
             raise PathsImportError(f"{filename}: {_first_error(exc)}") from exc
-        music = _music(z, show)
+        try:
+            music = _music(z, show)
+        except ZipReadError as exc:
+            raise PathsImportError(f"{filename}: {exc}") from exc
     _check_count(len(show.swarm.drones), max_vessels, filename)
     theta = _orientation_rad(show)
     end = _skyc_end_s(show)
@@ -107,14 +111,9 @@ def import_skyc(raw: bytes, filename: str = "show.skyc", *, max_vessels: int | N
 def _check_unpacked_size(raw: bytes, filename: str) -> None:
     """A ZIP says how large its members unpack; refuse a bomb before anything is unpacked."""
     try:
-        with zipfile.ZipFile(io.BytesIO(raw)) as z:
-            total = sum(i.file_size for i in z.infolist())
-    except zipfile.BadZipFile as exc:
-        raise PathsImportError(f"{filename} is not a .skyc file (not a ZIP): {exc}") from exc
-    if total > MAX_UNPACKED_BYTES:
-        raise PathsImportError(
-            f"{filename} unpacks to {total // 2**20} MiB; at most {MAX_UNPACKED_BYTES // 2**20} MiB is read"
-        )
+        open_zip(raw, MAX_UNPACKED_BYTES).close()
+    except ZipReadError as exc:
+        raise PathsImportError(f"{filename} is not a .skyc file we read: {exc}") from exc
 
 
 def _skyc_end_s(show: SkycShow) -> float:
@@ -156,7 +155,7 @@ def _music(z: zipfile.ZipFile, show: SkycShow) -> tuple[str, bytes] | None:
     if audio is None:
         return None
     name = audio.filename or audio.data.ref.rsplit("/", 1)[-1]
-    return name, z.read(audio.data.ref)
+    return name, read_member(z, audio.data.ref)
 
 
 # ---- CSV ------------------------------------------------------------------------------------------------
