@@ -151,18 +151,8 @@ def flac_from_mp4(path: Path, max_duration_s: float) -> None:
     out = path.with_suffix(".m4a.flac")
     cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-hide_banner", "-loglevel", "error"]
     cmd += ["-protocol_whitelist", "file", "-f", "mov", "-i", str(path), "-map", "0:a:0", "-vn", "-sn", "-dn"]
-    cmd += [
-        "-t",
-        f"{max_duration_s + 1:.0f}",
-        "-c:a",
-        "flac",
-        "-sample_fmt",
-        "s16",
-        "-f",
-        "flac",
-        "-y",
-        str(out),
-    ]
+    cmd += ["-t", f"{max_duration_s + 1:.0f}", "-c:a", "flac", "-sample_fmt", "s16"]
+    cmd += ["-f", "flac", "-y", str(out)]
     try:
         done = subprocess.run(cmd, capture_output=True, check=False, timeout=FFMPEG_TIMEOUT_S)
     except subprocess.TimeoutExpired as exc:
