@@ -182,7 +182,7 @@ def _csv_vehicle(name: str, text: str) -> _Vehicle:
     optionally heading_rad, as our own CSV export writes), and other columns are ignored."""
     try:
         return _csv_rows(name, csv.reader(io.StringIO(text, newline="")))
-    except csv.Error as exc:  # a stray carriage return or NUL, as the csv module's own dialect sees it
+    except csv.Error as exc:  # a field past the csv module's size limit, say
         raise PathsImportError(f"{name}: not a CSV file the reader can split: {exc}") from exc
 
 
