@@ -3,24 +3,17 @@
 from __future__ import annotations
 
 from pydantic import Field, field_validator
+from pyrtcm.rtcmhelpers import calc_crc24q
 
 from wow_proto.base import WowModel
 from wow_proto.timebase import GpsTime
 
 RTCM3_PREAMBLE = 0xD3
-_CRC24Q_POLY = 0x1864CFB
 
 
 def crc24q(data: bytes) -> int:
-    """The CRC-24Q checksum that closes every RTCM3 frame."""
-    crc = 0
-    for byte in data:
-        crc ^= byte << 16
-        for _ in range(8):
-            crc <<= 1
-            if crc & 0x1000000:
-                crc ^= _CRC24Q_POLY
-    return crc & 0xFFFFFF
+    """The CRC-24Q checksum that closes every RTCM3 frame (pyrtcm's)."""
+    return int(calc_crc24q(data))
 
 
 def rtcm3_frame(payload: bytes) -> bytes:
