@@ -136,3 +136,20 @@ def test_a_reported_state_past_any_boat_is_refused(field: str, value: float) -> 
     raw["state"][field] = value
     with pytest.raises(ValidationError, match=f"state.{field}"):
         MODELS["Telemetry"].model_validate(raw)
+
+
+@pytest.mark.parametrize(
+    ("path", "value"),
+    [
+        (("tracks", "motion", 0, "params", "x_m"), 1e9),
+        (("tracks", "motion", 0, "params", "phase"), 1e300),
+        (("tracks", "motion", 0, "params", "rotation_rad"), -1e300),
+    ],
+)
+def test_a_project_number_past_any_show_is_refused_on_the_wire(
+    path: tuple[str | int, ...], value: float
+) -> None:
+    """Finite, but what the planner computes from it need not be: refused where the document is read."""
+    raw = json.loads(all_examples()["Project"].model_dump_json())
+    with pytest.raises(ValidationError, match=str(path[-1])):
+        MODELS["Project"].model_validate(_with(raw, path, value))

@@ -54,11 +54,19 @@ def test_bad_grids_are_refused() -> None:
         GridSegment(start_s=0.0, tempo_bpm=0.0, beats_per_bar=4)
 
 
-@pytest.mark.timeout(10)  # a first downbeat at 1e9 s once built a list of 6.7e9 pickup beats first
-@pytest.mark.parametrize("start_s", [1e9, -1e9])
-def test_a_grid_of_too_many_beats_is_refused_before_any_is_made(start_s: float) -> None:
+@pytest.mark.parametrize("start_s", [1e9, -1e9, float("nan")])
+def test_a_grid_time_past_a_day_is_refused_on_the_wire(start_s: float) -> None:
+    """At 1e9 s the grid once built 6.7e9 pickup beats before it refused them."""
+    with pytest.raises(ValidationError):
+        GridSegment(start_s=start_s, tempo_bpm=400, beats_per_bar=4)
+
+
+@pytest.mark.parametrize(
+    ("start_s", "why"), [(86_400.0, "before its first downbeat"), (-86_400.0, "more than")]
+)
+def test_a_grid_of_too_many_beats_is_refused_before_any_is_made(start_s: float, why: str) -> None:
     grid = GridMap(segments=[GridSegment(start_s=start_s, tempo_bpm=400, beats_per_bar=4)])
-    with pytest.raises(GridError, match="more than"):
+    with pytest.raises(GridError, match=why):
         grid_beats(grid, 600.0)
 
 

@@ -13,6 +13,7 @@ from pydantic import Field, model_validator
 
 from wow_proto.base import WowModel
 from wow_proto.curves import Curve
+from wow_proto.geo import LOCAL_EXTENT_M, MAX_ANGLE_RAD
 
 Color = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", description="sRGB colour as #rrggbb")]
 ZoneName = Literal["internal", "waterline", "submersible"]
@@ -203,14 +204,33 @@ class MotionModulator(WowModel):
 
 class MotionParams(WowModel):
     shape: Shape = Field(default_factory=CircleShape)
-    x_m: float = Field(default=0.0, description="Bounding-box centre east [m; local ENU]")
-    y_m: float = Field(default=0.0, description="Bounding-box centre north [m; local ENU]")
-    rotation_rad: float = Field(default=0.0, description="Rotation θ, counter-clockwise [rad]")
+    x_m: float = Field(
+        default=0.0,
+        ge=-LOCAL_EXTENT_M,
+        le=LOCAL_EXTENT_M,
+        description="Bounding-box centre east [m; local ENU]",
+    )
+    y_m: float = Field(
+        default=0.0,
+        ge=-LOCAL_EXTENT_M,
+        le=LOCAL_EXTENT_M,
+        description="Bounding-box centre north [m; local ENU]",
+    )
+    rotation_rad: float = Field(
+        default=0.0, ge=-MAX_ANGLE_RAD, le=MAX_ANGLE_RAD, description="Rotation θ, counter-clockwise [rad]"
+    )
     scale_m: float = Field(default=10.0, gt=0, description="Bounding-box width (major extent) [m]")
     aspect: float = Field(default=1.0, gt=0, le=10, description="Height over width of the bounding box [1]")
-    phase: float = Field(default=0.0, description="Shift along the path, as a fraction of its length [1]")
+    phase: float = Field(
+        default=0.0, ge=-1e6, le=1e6, description="Shift along the path, as a fraction of its length [1]"
+    )
     heading_mode: HeadingMode = "fixed"
-    heading_rad: float = Field(default=1.5707963267948966, description="Heading when fixed [rad; ENU]")
+    heading_rad: float = Field(
+        default=1.5707963267948966,
+        ge=-MAX_ANGLE_RAD,
+        le=MAX_ANGLE_RAD,
+        description="Heading when fixed [rad; ENU]",
+    )
     curves: dict[Literal["x_m", "y_m", "rotation_rad", "scale_m", "aspect", "phase"], Curve] = Field(
         default_factory=dict
     )

@@ -18,6 +18,9 @@ class GeoPoint(WowModel):
 LOCAL_EXTENT_M = 1.0e5
 """Farthest a point of the local ENU frame may be from its origin [m]: a show area is kilometres across,
 and the frame is flat only that far anyway."""
+MAX_ANGLE_RAD = 1.0e6
+"""Largest an angle [rad] or an angular rate [rad/s] may be on the wire: an angle may be unwrapped, not
+that far, and what is computed from it stays finite."""
 
 
 class Point2(WowModel):

@@ -30,12 +30,20 @@ MAX_BEATS = 200_000
 """More beats than a 2-hour show at 1,600 BPM: a grid beyond it is refused, not generated."""
 
 
+MAX_TRACK_TIME_S = 86_400.0
+"""Furthest from the track's start a grid time may be [s]: a day, far past any song."""
+
+
 class GridError(ValueError):
     """A grid that cannot be built: overlapping segments, anchors out of order, too many beats."""
 
 
 class GridSegment(WowModel):
-    start_s: float = Field(description="Downbeat where the segment begins [s; track time]")
+    start_s: float = Field(
+        ge=-MAX_TRACK_TIME_S,
+        le=MAX_TRACK_TIME_S,
+        description="Downbeat where the segment begins [s; track time]",
+    )
     tempo_bpm: float = Field(gt=10, le=400, description="Beat tempo [1/min]")
     beats_per_bar: int = Field(ge=1, le=32, description="Beats in each bar [1]")
     beat_unit: int = Field(default=4, description="Notated beat value: 4 = quarter, 8 = dotted quarter [1]")
@@ -48,7 +56,9 @@ class GridSegment(WowModel):
 
 class GridAnchor(WowModel):
     beat: int = Field(ge=-10_000, le=MAX_BEATS, description="Beat index from the first downbeat [1]")
-    t_s: float = Field(description="Where that beat sits [s; track time]")
+    t_s: float = Field(
+        ge=-MAX_TRACK_TIME_S, le=MAX_TRACK_TIME_S, description="Where that beat sits [s; track time]"
+    )
 
 
 GridSource = Literal["analysis", "manual", "tap", "midi", "click"]

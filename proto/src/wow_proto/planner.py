@@ -79,7 +79,9 @@ class PreviewRequest(WowModel):
     project: Project
     analysis: AudioAnalysis | None = None
     t0_s: float = Field(default=0.0, ge=0, description="Window start [s; show time]")
-    t1_s: float | None = Field(default=None, description="Window end; None = the show's end [s; show time]")
+    t1_s: float | None = Field(
+        default=None, ge=0, le=1e6, description="Window end; None = the show's end [s; show time]"
+    )
     rate_hz: float = Field(default=10.0, gt=0, le=25, description="Output sample rate [Hz]")
     vessels: list[int] | None = Field(default=None, max_length=5000, description="Vessel indices; None = all")
     base_preview_id: PreviewId | None = Field(

@@ -93,7 +93,9 @@ class AudioRef(WowModel):
     filename: str = Field(default="", max_length=255)
     duration_s: float | None = Field(default=None, gt=0, description="Track length [s]")
     sample_rate_hz: int | None = Field(default=None, gt=0, description="Native sample rate [Hz]")
-    offset_s: float = Field(default=0.0, description="Show time at which the track starts [s; show time]")
+    offset_s: float = Field(
+        default=0.0, ge=-86_400, le=86_400, description="Show time at which the track starts [s; show time]"
+    )
     grid: GridMap | None = Field(
         default=None,
         description="The artist's beat grid; None uses the analysis. Never overwritten by a re-analysis",

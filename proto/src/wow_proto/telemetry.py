@@ -8,7 +8,7 @@ from typing import Literal
 from pydantic import Field
 
 from wow_proto.base import WowModel
-from wow_proto.geo import LOCAL_EXTENT_M
+from wow_proto.geo import LOCAL_EXTENT_M, MAX_ANGLE_RAD
 from wow_proto.ids import Sha256Hex, VesselId
 from wow_proto.timebase import GPS_TIME_DESC, GpsTime
 
@@ -69,8 +69,6 @@ MAX_CURRENT_A = 10_000.0
 """Largest pack current a sample may report [A]: a short circuit's, not a float's."""
 MAX_SPEED_MPS = 100.0
 """Fastest a reported velocity may be [m/s]: many times any hull's, and far from overflowing anything."""
-MAX_ANGLE_RAD = 1.0e6
-"""Largest a reported heading [rad] or yaw rate [rad/s] may be: a heading may be unwrapped, not that far."""
 
 
 class PoseState(WowModel):
