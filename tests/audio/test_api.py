@@ -96,16 +96,19 @@ def test_the_player_gets_the_uploaded_bytes_with_ranges(client: TestClient, tmp_
     assert client.get(f"/v1/audio/{'0' * 64}/file").status_code == 404
 
 
-@pytest.mark.parametrize("subtype", ["PCM_16", "PCM_24", "FLOAT"])
+@pytest.mark.parametrize(
+    ("container", "subtype"),
+    [("AIFF", "PCM_16"), ("AIFF", "PCM_24"), ("AIFF", "FLOAT"), ("CAF", "PCM_24"), ("W64", "PCM_16")],
+)
 def test_an_aiff_master_is_kept_as_flac_with_every_sample(
-    client: TestClient, tmp_path: Path, subtype: str
+    client: TestClient, tmp_path: Path, container: str, subtype: str
 ) -> None:
     """Logic and GarageBand bounce AIFF, which no browser plays: the store keeps the same samples as FLAC
     (integers bit for bit; float within 24-bit rounding), under the FLAC's own id, and dedups re-uploads."""
     rng = np.random.default_rng(1)
     samples = (rng.uniform(-0.9, 0.9, (44_100 * 2, 2)) * np.hanning(44_100 * 2)[:, None]).astype(np.float32)
-    master = tmp_path / "master.aif"
-    sf.write(str(master), samples, 44_100, format="AIFF", subtype=subtype)
+    master = tmp_path / f"master.{container.lower()}"
+    sf.write(str(master), samples, 44_100, format=container, subtype=subtype)
     status, info = _upload(client, master)
     assert status == 201 and info["format"] == "FLAC" and info["filename"] == "master.flac"
     kept = client.get(f"/v1/audio/{info['audio_id']}/file")

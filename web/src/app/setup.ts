@@ -22,10 +22,10 @@ function modal(host: HTMLElement, title: string, testid: string): { box: HTMLEle
 export class AudioStep {
   constructor(host: HTMLElement, doc: Project, onAudio: (doc: Project) => void) {
     const { box, close } = modal(host, "Master audio", "audio-step");
-    const input = h("input", { type: "file", accept: "audio/*,.wav,.flac,.aif,.aiff,.ogg,.mp3,.m4a", "data-testid": "audio-file" });
+    const input = h("input", { type: "file", accept: "audio/*,.wav,.flac,.aif,.aiff,.caf,.w64,.ogg,.mp3,.m4a", "data-testid": "audio-file" });
     const bar = h("progress", { max: 1, value: 0, "data-testid": "upload-progress" });
     const status = h("p", { class: "status", "data-testid": "analysis-status", text: doc.audio ? `current: ${doc.audio.filename || doc.audio.audio_id.slice(0, 12)}` : "no audio yet" });
-    box.append(h("p", { text: "WAV, FLAC, AIFF, OGG, MP3 or M4A. The audio service analyses beats, onsets, sections and bands." }), input, bar, status);
+    box.append(h("p", { text: "WAV, FLAC, AIFF, CAF, OGG, MP3 or M4A. The audio service analyses beats, onsets, sections and bands." }), input, bar, status);
     input.onchange = async () => {
       const file = input.files?.[0];
       if (!file) return;

@@ -14,10 +14,11 @@ import soundfile as sf
 from wow_audio.analysis.decode import SILENCE_PEAK, AudioRejectedError, probe, reason_of
 
 EXTENSION = {"WAV": ".wav", "WAVEX": ".wav", "FLAC": ".flac", "OGG": ".ogg", "MP3": ".mp3"}
-KEPT_AS_FLAC = {"AIFF"}
-"""Masters a DAW bounces that no browser plays (Logic and GarageBand write AIFF): decoded by libsndfile,
-checked like any upload, and kept as lossless FLAC, which the Studio's player and every tool here read."""
-ACCEPTED = "wav, flac, aiff, ogg, mp3 or m4a"
+KEPT_AS_FLAC = {"AIFF", "CAF", "W64", "RF64"}
+"""Masters a DAW bounces that no browser plays (Logic and GarageBand write AIFF and CAF; Wave64 and RF64
+are WAV past 4 GB): decoded by libsndfile, checked like any upload, and kept as lossless FLAC, which the
+Studio's player and every tool here read."""
+ACCEPTED = "wav, flac, aiff, caf, ogg, mp3 or m4a"
 MP4_BRANDS = (b"M4A ", b"M4B ", b"mp41", b"mp42", b"isom", b"iso2", b"dash")
 """ISO base media (MPEG-4) brands an AAC or ALAC file is written with: what GarageBand, iTunes and Apple
 Music write. libsndfile reads none of them; ffmpeg's mov demuxer does."""

@@ -71,7 +71,7 @@ def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileIn
     try:
         info = sf.info(str(path))
     except (sf.LibsndfileError, RuntimeError, TypeError) as exc:
-        detail = f"not a readable wav, flac, aiff, ogg, mp3 or m4a file: {reason_of(exc)}"
+        detail = f"not a readable wav, flac, aiff, caf, ogg, mp3 or m4a file: {reason_of(exc)}"
         raise AudioRejectedError("not-audio", detail) from exc
     if info.frames <= 0 or info.samplerate <= 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
