@@ -35,7 +35,7 @@ def accuracy(scenario: str) -> dict[str, object]:
         heading_rmse_deg=round(ours.heading_rmse_deg, 3),
         reference_heading_rmse_deg=round(plain.heading_rmse_deg, 3),
         max_pos_err_m=round(ours.max_pos_err_m, 4),
-        min_separation_m=round(ours.min_separation_m, 3),
+        min_separation_m=None if ours.min_separation_m is None else round(ours.min_separation_m, 3),
         tick_p99_ms=round(ours.tick_p99_ms, 3),
     )
 

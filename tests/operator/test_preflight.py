@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from datetime import UTC, datetime
 
 import pytest
@@ -113,7 +112,7 @@ def test_a_show_not_flown_in_sitl_or_not_valid_is_refused() -> None:
     assert _run(_ready(), _stored(report=invalid))[(None, "show-valid")] is False
 
 
-def _report(max_err: float, min_sep: float) -> SimReport:
+def _report(max_err: float, min_sep: float | None) -> SimReport:
     score = VesselScore("vessel-01", 0.02, 0.5, max_err, 0)
     return SimReport("calm", 2, 60.0, 0.02, 0.5, max_err, 1.0, 2.0, 10.0, 6.0, min_sep, [score])
 
@@ -131,8 +130,8 @@ def test_the_sitl_verdict_holds_the_report_to_both_limits() -> None:
 def test_a_one_vessel_show_has_no_closest_approach_and_is_judged_on_its_deviation() -> None:
     req = SimJobRequest(content_hash=EXAMPLE_HASH, max_deviation_m=0.5)
     when = datetime(2026, 12, 13, tzinfo=UTC)
-    alone = verdict(_report(0.2, math.inf), req, 0.75, when)  # what the SITL fleet says of one hull
+    alone = verdict(_report(0.2, None), req, 0.75, when)  # what the SITL fleet says of one hull
     assert alone.passed and alone.min_separation_m is None
     assert "none" in alone.closest_approach
     assert type(alone).model_validate_json(alone.model_dump_json()) == alone
-    assert not verdict(_report(0.6, math.inf), req, 0.75, when).passed
+    assert not verdict(_report(0.6, None), req, 0.75, when).passed

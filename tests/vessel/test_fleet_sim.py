@@ -21,8 +21,8 @@ def test_the_test_show_moves_at_up_to_0_6_mps_and_never_crowds() -> None:
         x, y, _ = testshow.formation(n, t)
         speed = np.hypot(np.gradient(x, t, axis=0), np.gradient(y, t, axis=0))
         assert 0.5 < speed.max() <= 0.6
-        if n > 1:
-            assert min_separation_m(np.stack([x, y], axis=2)[::10]) > 2.0
+        closest = min_separation_m(np.stack([x, y], axis=2)[::10])
+        assert (closest is None) if n == 1 else (closest is not None and closest > 2.0)
 
 
 def test_a_small_fleet_flies_within_spec_and_reports_per_vessel() -> None:
@@ -30,7 +30,7 @@ def test_a_small_fleet_flies_within_spec_and_reports_per_vessel() -> None:
     assert report.vessels == 3 and len(report.per_vessel) == 3
     assert report.show_s == pytest.approx(40.1, abs=0.11)
     assert report.pos_rmse_m < 0.03 and report.max_pos_err_m < 0.15
-    assert report.min_separation_m > 2.0
+    assert report.min_separation_m is not None and report.min_separation_m > 2.0
     assert 0 < report.tick_p50_ms <= report.tick_p99_ms
     rows = report.truth["vessel-02"]
     assert len(rows) == 401 and rows[0][0] == pytest.approx(0.0, abs=0.011)

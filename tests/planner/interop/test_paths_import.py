@@ -294,4 +294,6 @@ def test_an_imported_skyc_show_flies_in_sitl() -> None:
     flown, reference = run(spec, raw), run(spec, original)
     assert flown.pos_rmse_m <= 0.03 and flown.pos_rmse_m <= reference.pos_rmse_m + 0.005
     assert flown.heading_rmse_deg <= reference.heading_rmse_deg + 0.3  # the import flies as the original
-    assert flown.min_separation_m >= imported.project.fleet.separation_m
+    assert (
+        flown.min_separation_m is not None and flown.min_separation_m >= imported.project.fleet.separation_m
+    )

@@ -318,7 +318,8 @@ def _print_table(r: SimReport) -> None:
     print(f"{r.vessels} vessels, {r.scenario}, {r.show_s:.0f} s of show, {r.realtime_factor:.2f}× real time")
     print(
         f"fleet: position RMSE {r.pos_rmse_m * 100:.2f} cm, heading RMSE {r.heading_rmse_deg:.2f}°, "
-        f"max {r.max_pos_err_m * 100:.1f} cm, min separation {r.min_separation_m:.2f} m"
+        f"max {r.max_pos_err_m * 100:.1f} cm, min separation "
+        + ("none (one vessel)" if r.min_separation_m is None else f"{r.min_separation_m:.2f} m")
     )
     print(f"control tick p50 {r.tick_p50_ms:.2f} ms, p99 {r.tick_p99_ms:.2f} ms")
     for v in r.per_vessel:

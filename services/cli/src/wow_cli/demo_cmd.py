@@ -9,7 +9,6 @@ wow report                      # per-vessel RMSE, max deviation, ground-truth m
 from __future__ import annotations
 
 import io
-import math
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -214,8 +213,7 @@ def truth_min_separation_m(data_dir: Path, since_gps_s: float) -> float | None:
     for j, rows in enumerate(tracks.values()):
         for t, xy in rows.items():
             pos[index[t], j] = xy
-    best = min_separation_m(pos)
-    return None if math.isinf(best) else best
+    return min_separation_m(pos)
 
 
 def report(

@@ -11,7 +11,6 @@ from __future__ import annotations
 import asyncio
 import contextlib
 import logging
-import math
 import secrets
 from collections.abc import AsyncIterator, Awaitable, Callable
 from datetime import datetime
@@ -47,8 +46,7 @@ def verdict(
     reasons = [] if planned is None else [f"show: {p}" for p in planned.problems]
     if report.max_pos_err_m > req.max_deviation_m:
         reasons.append(f"max deviation {report.max_pos_err_m:.2f} m > {req.max_deviation_m:.2f} m")
-    # One vessel has no one to pass: the SITL report says infinity, which no wire model carries.
-    closest_m = report.min_separation_m if math.isfinite(report.min_separation_m) else None
+    closest_m = report.min_separation_m  # None: one vessel, no one to pass
     if closest_m is not None and closest_m < min_separation_m:
         reasons.append(f"min separation {closest_m:.2f} m < {min_separation_m:.2f} m")
     return SimValidation(

@@ -82,8 +82,9 @@ class SimReport:
     realtime_factor: float
     """Simulated seconds per wall-clock second of the simulation loop, pre-roll included and set-up (show
     decoding, process start) excluded; with several workers, of the slowest one [1]."""
-    min_separation_m: float
-    """Closest ground-truth approach of any two hulls (centre to centre) during the show [m]."""
+    min_separation_m: float | None
+    """Closest ground-truth approach of any two hulls (centre to centre) during the show; None when no two
+    hulls were ever on the water together (a one-vessel show) [m]."""
     per_vessel: list[VesselScore]
     truth: dict[str, list[list[float]]] = field(default_factory=dict)
     """Per vessel: [t_s (show time), x_m, y_m, heading_rad] at 10 Hz."""
@@ -251,19 +252,19 @@ def _summarise(
     return _Part(scores, sq_pos, sq_head, len(times) * len(boats), ticks, positions, kept, sim_s)
 
 
-def min_separation_m(positions: F64) -> float:
+def min_separation_m(positions: F64) -> float | None:
     """Smallest centre distance between any two vessels over time; positions (T, n, 2), NaN where a
-    vessel has no sample at that time."""
-    if positions.shape[1] < 2:
-        return math.inf
+    vessel has no sample at that time. None when no two vessels share a time: nothing to separate (an
+    infinity would be no distance, and JSON has none)."""
     best = math.inf
-    for frame in positions:
-        d = np.hypot(frame[:, None, 0] - frame[None, :, 0], frame[:, None, 1] - frame[None, :, 1])
-        np.fill_diagonal(d, np.inf)
-        d = d[~np.isnan(d)]
-        if d.size:
-            best = min(best, float(d.min()))
-    return best
+    if positions.shape[1] >= 2:
+        for frame in positions:
+            d = np.hypot(frame[:, None, 0] - frame[None, :, 0], frame[:, None, 1] - frame[None, :, 1])
+            np.fill_diagonal(d, np.inf)
+            d = d[~np.isnan(d)]
+            if d.size:
+                best = min(best, float(d.min()))
+    return None if math.isinf(best) else best
 
 
 def run(spec: SimSpec, show_raw: bytes | None = None) -> SimReport:
