@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Iterator
 from pathlib import Path
@@ -37,6 +38,12 @@ def client(tmp_path: Path, redis_url: str, mqtt_url: str, unique: str) -> Iterat
             time.sleep(0.05)
         time.sleep(0.3)  # the routes subscribe on connect
         yield c
+
+
+def _malformed(client: TestClient) -> float:
+    lines = client.get("/metrics").text.splitlines()
+    counted = [line for line in lines if line.startswith("wow_mqtt_malformed_total{")]
+    return sum(float(line.rsplit(" ", 1)[1]) for line in counted)
 
 
 def _wait(predicate, timeout_s: float = 5.0) -> None:  # type: ignore[no-untyped-def]
@@ -77,6 +84,18 @@ def test_ingest_history_alerts_and_bad_payloads(client: TestClient, mqtt_url: st
         _wait(lambda: "malformed" in client.get("/metrics").text)
         _wait(lambda: "low-battery" in client.get(f"/v1/fleet/{vid}").json()["flags"])  # after a flush
         assert client.get("/v1/fleet/nobody-here").status_code == 404
+
+        # JSON has no NaN, but a hostile client can write one, and pydantic would read it: a NaN position
+        # compares false with every deviation limit. It is counted and dropped like any malformed sample.
+        before = _malformed(client)
+        hostile = re.sub(
+            rb'"x_m":[^,}]+', b'"x_m":NaN', low.model_copy(update={"seq": 21}).to_json_bytes(), count=1
+        )
+        assert b'"x_m":NaN' in hostile
+        vessel.publish(topic, hostile, qos=0)
+        _wait(lambda: _malformed(client) > before)
+        time.sleep(0.3)  # past a flush: the view must still hold the last good sample
+        assert client.get(f"/v1/fleet/{vid}").json()["telemetry"]["seq"] == 20
     finally:
         vessel.close()
         listener.close()
