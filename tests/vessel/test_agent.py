@@ -236,3 +236,20 @@ def test_go_to_start_drives_to_the_first_pose_on_time_and_a_slot_picks_the_track
     assert np.hypot(*(solo.truth_xy() - [first.x_m, first.y_m])) < 0.15
     late = solo.send(GoToStartArgs(depart_gps_s=depart - 100, arrive_gps_s=depart - 50))
     assert late.result is AckResult.REJECTED
+
+
+def test_a_non_finite_estimate_stops_the_thrusters_mid_show(monkeypatch: pytest.MonkeyPatch) -> None:
+    """A diverged filter: every command computed from it would be NaN, and a NaN thrust is no command.
+    The vessel stops, says why in its status, and stays stopped when the estimate looks sane again."""
+    solo = Solo(line_show(duration_s=20.0))
+    _armed(solo)
+    solo.run(5.0)
+    assert _mode(solo) is VesselMode.RUNNING
+    good = solo.agent.nav.pose
+    monkeypatch.setattr(solo.agent.nav, "pose", lambda: np.full(6, np.nan))
+    solo.run(0.2)
+    assert _mode(solo) is VesselMode.FAULT and VesselFault.ESTIMATE_INVALID in solo.agent.faults
+    assert not np.any(solo.agent.actuation(float(solo.now)).thrust_n)
+    monkeypatch.setattr(solo.agent.nav, "pose", good)
+    solo.run(1.0)
+    assert _mode(solo) is VesselMode.FAULT and not np.any(solo.agent.actuation(float(solo.now)).thrust_n)

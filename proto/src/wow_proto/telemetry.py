@@ -63,6 +63,9 @@ class VesselFault(StrEnum):
     THRUST_FAULT = "thrust_fault"
     """The ESC outputs cannot be written, or thrust is commanded and no current drawn (an ESC that never
     armed, its power off): the vessel stops its thrusters."""
+    ESTIMATE_INVALID = "estimate_invalid"
+    """The estimator's state or uncertainty is not finite (a diverged filter): the controller would steer
+    on nothing, so the vessel stops its thrusters until its agent is restarted."""
 
 
 MAX_CURRENT_A = 10_000.0

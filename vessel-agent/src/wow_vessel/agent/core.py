@@ -186,7 +186,7 @@ class VesselAgent:
 
     def actuation(self, t_s: float) -> Actuation:
         """What to drive until the next IMU sample: the plan's wrench plus the wave correction."""
-        if self.mode is VesselMode.FAULT:
+        if self.mode is VesselMode.FAULT or VesselFault.ESTIMATE_INVALID in self.faults:
             self._thrust = np.zeros(4)
         elif self._plan.pose is None or not self.nav.ready:
             self._thrust = self._probe(t_s) if self._wants_control() else np.zeros(4)
@@ -194,6 +194,8 @@ class VesselAgent:
             cx, cy = self.wave.correction(float(self.nav.heading_rad))
             tau = self._tau_plan + np.array([cx, cy, 0.0])
             self._thrust = allocate(tau, self.mpc.b_pinv, self.vessel.thruster_max_n)
+        if not np.all(np.isfinite(self._thrust)):  # between control ticks, before the estimate is judged
+            self._thrust = np.zeros(4)
         lights, jet_on, jet_h = self._payload_now
         return Actuation(self._thrust, lights, jet_on, jet_h)
 
@@ -219,6 +221,7 @@ class VesselAgent:
         self.faults.discard(VesselFault.SOLVER_FALLBACK)
         self._check_clock(clock)
         self._check_devices(device_faults)
+        self._check_estimate()
         self._check_battery(battery_soc)
         if self.mode is VesselMode.FAULT:
             self._payload_now = self._payload()
@@ -276,6 +279,16 @@ class VesselAgent:
             self._enter_hold()
         elif VesselFault.BATTERY_MONITOR in new and self.mode not in (VesselMode.IDLE, VesselMode.RETURNING):
             self._enter_return(0.4)
+
+    def _check_estimate(self) -> None:
+        """A non-finite estimate stops the thrusters: every command computed from it would be NaN."""
+        finite = bool(np.all(np.isfinite(self.nav.pose()))) and math.isfinite(self.nav.position_std_m)
+        if finite or VesselFault.ESTIMATE_INVALID in self.faults:
+            return
+        self.faults.add(VesselFault.ESTIMATE_INVALID)
+        if self.mode is not VesselMode.IDLE:
+            self.mode = VesselMode.FAULT
+            self._plan = _Plan(None, "fault")
 
     def _check_battery(self, soc: float) -> None:
         low = soc < self.cfg.battery_return_soc
