@@ -121,8 +121,8 @@ class AgentRuntime:
                 self.link.stats(),
             )
         except ValidationError as exc:
-            # A report that cannot be said must not stop the thrusters: the loop flies on, the shore sees
-            # the gap in seq and goes stale on its own.
+            # A report that cannot be said must not stop the loop (the failsafes run in it): the status
+            # still goes out, and the shore sees the gap in seq and goes stale on its own.
             self.unreportable += 1
             if self.unreportable in (1, 10, 100) or self.unreportable % 1000 == 0:
                 n, seq = self.unreportable, self._tele_seq
