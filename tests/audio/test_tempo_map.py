@@ -103,6 +103,16 @@ def test_a_time_signature_no_grid_holds_is_refused(numerator: int, power: int, r
     assert len(str(err.value)) < 200  # 2^255 is not printed in full
 
 
+def test_a_key_signature_no_key_has_is_refused_as_not_midi() -> None:
+    """mido raises its own KeySignatureError (an Exception, no ValueError) for 9 sharps: it was a 500."""
+    raw = bytearray(_with_meter_bytes(9, 39))
+    at = raw.index(b"\xff\x58\x04")
+    raw[at + 1] = 0x59  # the time signature's bytes read as a key signature: 9 sharps, mode 39
+    with pytest.raises(TempoMapError) as err:
+        grid_from_midi(bytes(raw), audio_duration_s=16.0)
+    assert err.value.reason == "not-midi"
+
+
 def test_an_smpte_timed_file_and_a_cut_header_are_refused_with_the_reason() -> None:
     raw = bytearray(_tempo_map([(0, 120.0)], [(0, 4, 4)], bars=8))
     raw[12:14] = bytes([0xE7, 0x28])  # division: −25 frames a second, 40 ticks a frame

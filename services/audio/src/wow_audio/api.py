@@ -76,7 +76,7 @@ async def upload(request: Request, _who: Authorized) -> JSONResponse:
 def _kept(received: Received, max_duration_s: float) -> tuple[Received, Checked]:
     """The upload as the store keeps it: a re-encoded file's bytes, and so its id, replace what was sent."""
     kept = kept_file(received.path, max_duration_s)
-    if not kept.sha256:
+    if kept.sha256 is None:
         return received, kept.checked
     return Received(kept.path, kept.sha256, kept.size_bytes, received.filename), kept.checked
 

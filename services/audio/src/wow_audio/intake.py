@@ -98,7 +98,8 @@ class Kept:
     """The file the store keeps for an upload: its path, sha256 and size, and how it was checked."""
 
     path: Path
-    sha256: str
+    sha256: str | None
+    """None when the file is the one sent: its hash was taken as it arrived."""
     size_bytes: int
     checked: Checked
 
@@ -169,8 +170,7 @@ def flac_from_mp4(path: Path, max_duration_s: float) -> None:
 
 def kept_file(path: Path, max_duration_s: float) -> Kept:
     """What the store keeps for the upload at path, checked: the file as sent, or re-encoded as FLAC in its
-    place when no browser or libsndfile reads it (AIFF, MPEG-4 audio). sha256 is empty when the file is the
-    one sent (its hash was taken as it arrived)."""
+    place when no browser or libsndfile reads it (AIFF, CAF, MPEG-4 audio)."""
     decoded = is_mp4(path)
     if decoded:
         flac_from_mp4(path, max_duration_s)
@@ -180,4 +180,4 @@ def kept_file(path: Path, max_duration_s: float) -> Kept:
     if decoded:
         digest, size = _digest(path)
         return Kept(path, digest, size, checked)
-    return Kept(path, "", path.stat().st_size, checked)
+    return Kept(path, None, path.stat().st_size, checked)

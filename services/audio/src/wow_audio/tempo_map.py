@@ -48,13 +48,14 @@ class _Meter:
 
 def _events(data: bytes):  # type: ignore[no-untyped-def]
     import mido
+    from mido.midifiles.meta import KeySignatureError  # a key of 9 sharps: an Exception of its own
 
     if len(data) > MAX_MIDI_BYTES:
         raise TempoMapError(f"the MIDI file is larger than {MAX_MIDI_BYTES // 1024} KiB", "too-large")
     try:
         mf = mido.MidiFile(file=io.BytesIO(data))
         length_s = float(mf.length)
-    except (OSError, EOFError, ValueError, KeyError, IndexError, TypeError) as exc:
+    except (OSError, EOFError, ValueError, KeyError, IndexError, TypeError, KeySignatureError) as exc:
         said = str(exc) or ("the file ends early" if isinstance(exc, EOFError) else type(exc).__name__)
         raise TempoMapError(f"not a readable MIDI file: {said}", "not-midi") from exc
     if mf.type == 2:
