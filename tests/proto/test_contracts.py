@@ -153,3 +153,19 @@ def test_a_project_number_past_any_show_is_refused_on_the_wire(
     raw = json.loads(all_examples()["Project"].model_dump_json())
     with pytest.raises(ValidationError, match=str(path[-1])):
         MODELS["Project"].model_validate(_with(raw, path, value))
+
+
+@pytest.mark.parametrize(
+    ("model", "path", "value"),
+    [
+        ("VesselStatus", ("home_x_m",), 1e9),
+        ("VesselStatus", ("home_y_m",), -1e9),
+        ("Telemetry", ("battery", "current_a"), 1e300),
+    ],
+)
+def test_a_vessel_cannot_report_a_home_or_a_current_past_any_boat(
+    model: str, path: tuple[str | int, ...], value: float
+) -> None:
+    raw = json.loads(all_examples()[model].model_dump_json())
+    with pytest.raises(ValidationError, match=str(path[-1])):
+        MODELS[model].model_validate(_with(raw, path, value))
