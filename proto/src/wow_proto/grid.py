@@ -30,6 +30,9 @@ MAX_BEATS = 200_000
 """More beats than a 2-hour show at 1,600 BPM: a grid beyond it is refused, not generated."""
 
 
+MIN_TEMPO_BPM, MAX_TEMPO_BPM = 10.0, 400.0
+"""A segment's beat tempo lies in (MIN, MAX] [1/min]."""
+MAX_BEATS_PER_BAR = 32
 MAX_TRACK_TIME_S = 86_400.0
 """Furthest from the track's start a grid time may be [s]: a day, far past any song."""
 
@@ -44,8 +47,8 @@ class GridSegment(WowModel):
         le=MAX_TRACK_TIME_S,
         description="Downbeat where the segment begins [s; track time]",
     )
-    tempo_bpm: float = Field(gt=10, le=400, description="Beat tempo [1/min]")
-    beats_per_bar: int = Field(ge=1, le=32, description="Beats in each bar [1]")
+    tempo_bpm: float = Field(gt=MIN_TEMPO_BPM, le=MAX_TEMPO_BPM, description="Beat tempo [1/min]")
+    beats_per_bar: int = Field(ge=1, le=MAX_BEATS_PER_BAR, description="Beats in each bar [1]")
     beat_unit: int = Field(default=4, description="Notated beat value: 4 = quarter, 8 = dotted quarter [1]")
     subdivision: Literal[2, 3] = Field(default=2, description="Tatums per beat: 3 for compound meters [1]")
 
@@ -181,8 +184,7 @@ def grid_from_beats(
         span = beats_s[stop] - beats_s[d] if stop > d else 0.5
         bpm = 60.0 * max(int(stop) - int(d), 1) / float(span)
         m = int(beats_per_bar[d]) if len(beats_per_bar) else 4
-        segments.append(
-            GridSegment(start_s=float(beats_s[d]), tempo_bpm=float(np.clip(bpm, 10.5, 400)), beats_per_bar=m)
-        )
+        tempo = float(np.clip(bpm, MIN_TEMPO_BPM + 0.5, MAX_TEMPO_BPM))
+        segments.append(GridSegment(start_s=float(beats_s[d]), tempo_bpm=tempo, beats_per_bar=m))
     anchors = [GridAnchor(beat=k - d0, t_s=float(t)) for k, t in enumerate(beats_s)]
     return GridMap(source=source, segments=segments, anchors=anchors)

@@ -16,7 +16,15 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from wow_proto.grid import MAX_BEATS, GridError, GridMap, grid_from_beats
+from wow_proto.grid import (
+    MAX_BEATS,
+    MAX_BEATS_PER_BAR,
+    MAX_TEMPO_BPM,
+    MIN_TEMPO_BPM,
+    GridError,
+    GridMap,
+    grid_from_beats,
+)
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -24,11 +32,8 @@ I64 = npt.NDArray[np.int64]
 MAX_MIDI_BYTES = 4 * 1024 * 1024
 LENGTH_TOLERANCE_S = 2.0
 LENGTH_TOLERANCE_FRACTION = 0.05
-MAX_BEATS_PER_BAR = 32
 MAX_BEAT_UNIT = 64
 """A time signature's denominator beyond 1/64 notes is no meter a show is set to."""
-BEAT_BPM_RANGE = (10.0, 400.0)
-"""The beat tempi a grid holds [1/min], as `GridSegment` bounds them."""
 
 
 class TempoMapError(ValueError):
@@ -139,7 +144,7 @@ def _check_beat_tempi(times_s: F64) -> None:
     if len(times_s) < 2:
         return
     bpm = 60.0 / np.maximum(np.diff(times_s), 1e-9)
-    lo, hi = BEAT_BPM_RANGE
+    lo, hi = MIN_TEMPO_BPM, MAX_TEMPO_BPM
     bad = np.flatnonzero((bpm <= lo) | (bpm > hi))
     if len(bad):
         i = int(bad[0])
