@@ -1,7 +1,8 @@
 """The production drivers against the emulated devices, each broken the way a real one breaks.
 
-Each case runs the Pi backend's own loop (10 ms ticks on the wall clock) against ``HilBoat`` for a few
-seconds and asks what the backend reports: a named fault, never an exception.
+Each case runs the Pi backend's own loop (10 ms ticks) against ``HilBoat`` for a few seconds of the bench's
+clock (conftest: the emulator steps while the loop sleeps) and asks what the backend reports: a named
+fault, never an exception.
 """
 
 from __future__ import annotations
@@ -24,7 +25,8 @@ IDLE = Actuation(np.zeros(4), DARK, False, 0.0)
 
 
 def _fly(boat: PiBoat, seconds: float, out: Actuation = IDLE) -> list[float]:
-    """Run the backend's loop; returns the GNSS epochs it delivered [s; GPS time]."""
+    """Run the backend's loop for this many seconds of the bench's clock; returns the GNSS epochs it
+    delivered [s; GPS time]."""
     epochs: list[float] = []
     for _ in range(round(seconds * 100)):
         batch = boat.poll()

@@ -32,6 +32,7 @@ from wow_proto.timebase import gps_from_unix, unix_from_gps
 from wow_proto.vessel import REFERENCE_VESSEL
 
 from wow_vessel.backend import DARK, Actuation, GnssFix
+from wow_vessel.clocks import SYSTEM, Clocks
 from wow_vessel.drivers.pwm import expected_current_a
 from wow_vessel.hardware import NEUTRAL_US, SPAN_US
 from wow_vessel.hil.registers import AccDie, GyroDie, ImuState, Ina226Model, PackState
@@ -186,8 +187,10 @@ class HilBoat:
         faults: list[Fault] | None = None,
         seed: int = 0,
         week_shift_s: int = 0,
+        clocks: Clocks = SYSTEM,
     ) -> None:
         self.root, self.map, self.origin = root, devices, origin
+        self.clocks = clocks
         self.faults = faults or []
         self.week_shift_s = week_shift_s
         self.vessel = REFERENCE_VESSEL
@@ -199,7 +202,7 @@ class HilBoat:
         esc_chip, pump_chip = build_pwm(root, devices)
         pwm = under(root, "/sys/class/pwm")
         self.escs = [
-            Esc(pwm / f"pwmchip{esc_chip}" / f"pwm{c}", self.vessel.thruster_max_n)
+            Esc(pwm / f"pwmchip{esc_chip}" / f"pwm{c}", self.vessel.thruster_max_n, clocks.monotonic)
             for c in devices.esc_channels
         ]
         self.pump = PwmReadback(pwm / f"pwmchip{pump_chip}" / f"pwm{devices.pump_channel}")
@@ -235,14 +238,10 @@ class HilBoat:
     def _lights_in(self, data: bytes) -> None:
         self.lights = data
 
-    def start(
-        self,
-        now_unix: Callable[[], float] = time.time,
-        sleep: Callable[[float], None] = time.sleep,
-        monotonic: Callable[[], float] = time.monotonic,
-    ) -> None:
+    def start(self) -> None:
         self.buses.start()
-        zero = _aligned_gps_zero(now_unix, sleep)
+        now_unix, monotonic = self.clocks.realtime, self.clocks.monotonic
+        zero = _aligned_gps_zero(now_unix, self.clocks.sleep)
         # The anchor is taken here, not when run() begins: building the fleet and starting the thread
         # take tens of ms on a busy machine, and physics that starts late runs that far behind the PPS
         # edges it writes, which the agent's clock follows. An offset of 30 ms costs about a degree of
@@ -348,19 +347,27 @@ class HilBoat:
             self.pack.amps = amps + PUMP_A_AT_MAX * pump
 
     # ---- real time ---------------------------------------------------------------------------------
+    def catch_up(self, now_s: float) -> int:
+        """Step every tick that has begun by now_s [s; this boat's monotonic clock]; returns how many."""
+        steps = 0
+        while self._mono_zero + self.t_s <= now_s + 1e-9:
+            self.step()
+            steps += 1
+        return steps
+
     def run(self, stop: threading.Event, duration_s: float | None = None) -> None:
-        """Step at wall-clock pace until stop is set (or duration_s of simulation has passed)."""
-        t0 = self._mono_zero
+        """Step at the pace of this boat's clocks until stop is set (or duration_s of simulation has
+        passed)."""
+        mono, sleep = self.clocks.monotonic, self.clocks.sleep
         late = 0
         while not stop.is_set() and (duration_s is None or self.t_s < duration_s):
-            self.step()
-            ahead = t0 + self.t_s - time.monotonic()
-            if ahead > 0:
-                time.sleep(ahead)
-            elif ahead < -0.05:
+            behind = mono() - (self._mono_zero + self.t_s)
+            if behind > 0.05:
                 late += 1
                 if late % 100 == 1:
-                    log.warning("the emulator is %.0f ms behind real time", -ahead * 1000)
+                    log.warning("the emulator is %.0f ms behind real time", behind * 1000)
+            self.catch_up(mono())
+            sleep(max(0.0, self._mono_zero + self.t_s - mono()))
 
     def close(self) -> None:
         self.buses.close()

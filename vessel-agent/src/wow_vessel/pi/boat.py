@@ -18,9 +18,7 @@ from __future__ import annotations
 
 import logging
 import math
-import time
 from collections import deque
-from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -28,6 +26,7 @@ from wow_proto.telemetry import ClockStatus, VesselFault
 from wow_proto.timebase import GpsSeconds, gps_from_unix
 
 from wow_vessel.backend import Actuation, ClockReading, GnssFix, ImuSample, SensorBatch
+from wow_vessel.clocks import SYSTEM, Clocks
 from wow_vessel.drivers.clock import GpsClock
 from wow_vessel.drivers.gnss import Carrier, GpsWeekTime
 from wow_vessel.drivers.pwm import expected_current_a
@@ -113,14 +112,12 @@ class PiBoat:
         self,
         dev: Devices,
         watch: ThrustWatch,
-        monotonic: Callable[[], float] = time.monotonic,
-        realtime: Callable[[], float] = time.time,
-        sleep: Callable[[float], None] = time.sleep,
+        clocks: Clocks = SYSTEM,
     ) -> None:
         self.dev, self.watch = dev, watch
-        self._mono, self._real, self._sleep = monotonic, realtime, sleep
+        self._mono, self._real, self._sleep = clocks.monotonic, clocks.realtime, clocks.sleep
         self.gps = GpsClock()
-        start = monotonic()
+        start = self._mono()
         self._next_tick = start
         self._polls = 0
         self._week: GpsWeekTime | None = None

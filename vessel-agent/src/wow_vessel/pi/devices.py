@@ -18,6 +18,7 @@ from typing import Any, Protocol
 from pydantic import BaseModel, ConfigDict, Field
 from wow_proto.geo import GeoPoint
 
+from wow_vessel.clocks import SYSTEM, Clocks
 from wow_vessel.drivers.battery import Battery, I2cBus, Ina226, Shunt
 from wow_vessel.drivers.gnss import GnssReceiver, SerialPort
 from wow_vessel.drivers.imu import Bmi088, SpiDevice
@@ -175,9 +176,11 @@ class Devices:
                 t.close()
 
 
-def open_devices(root: Path, m: DeviceMap, origin: GeoPoint, max_thrust_n: float) -> Devices:
+def open_devices(
+    root: Path, m: DeviceMap, origin: GeoPoint, max_thrust_n: float, clocks: Clocks = SYSTEM
+) -> Devices:
     """Open, identify and start every device; DeviceMissingError (or the driver's own OSError) names the
-    first that is missing or wrong."""
+    first that is missing or wrong. The drivers that wait or stamp time read ``clocks``."""
     opened: list[Any] = []
 
     def keep(transport: Any) -> Any:
@@ -190,13 +193,14 @@ def open_devices(root: Path, m: DeviceMap, origin: GeoPoint, max_thrust_n: float
         imu = Bmi088(
             keep(open_spi(root, m.imu_spi_bus, m.imu_acc_cs, IMU_SPI_HZ)),
             keep(open_spi(root, m.imu_spi_bus, m.imu_gyro_cs, IMU_SPI_HZ)),
+            sleep=clocks.sleep,
         )
         imu.start()
         bus = keep(open_i2c(root, m.battery_i2c_bus))
         monitor = Ina226(bus, m.battery_address, Shunt(resistance_ohm=m.shunt_ohm))
         monitor.start()
         escs = [open_pwm(root, m.esc_pwm_chip, c) for c in m.esc_channels]
-        pps = PpsInput(under(root, m.pps))
+        pps = PpsInput(under(root, m.pps), realtime=clocks.realtime, monotonic=clocks.monotonic)
         lights = LightZones(keep(open_spi_writer(root, m.lights_spi_bus, m.lights_spi_cs, LIGHTS_SPI_HZ)))
         jet = JetPump(open_pwm(root, m.pump_pwm_chip, m.pump_channel, PUMP_PERIOD_NS))
         valve = Valve(keep(open_gpio(root, m.valve_gpio_chip, m.valve_line)))
@@ -210,7 +214,7 @@ def open_devices(root: Path, m: DeviceMap, origin: GeoPoint, max_thrust_n: float
         pps=pps,
         imu=imu,
         battery=Battery(monitor, m.pack_capacity_ah),
-        thrusters=Thrusters(escs, max_thrust_n),
+        thrusters=Thrusters(escs, max_thrust_n, clock=clocks.monotonic),
         lights=lights,
         jet=jet,
         valve=valve,
