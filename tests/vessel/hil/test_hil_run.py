@@ -21,14 +21,21 @@ def _vessel(*args: str) -> list[str]:
     return [sys.executable, "-m", "wow_vessel.cli", *args]
 
 
-def _scheduled_as_on_the_boat(pid: int) -> None:
-    """The scheduling the agent's unit gives it on the Pi (deploy/vessel/wow-vessel.service: SCHED_FIFO
-    50), for the agent and for the emulator, which stands for hardware that nothing else on the machine can
-    starve. Without it, a busy shared CI machine measures its own load, not the boat's code (four busy
-    loops beside this test: 81 cm / 25° RMSE; with it, 2.1 cm / 0.7°). Set on the child just after it
-    starts, before its interpreter has made threads (they inherit it). Without the privilege, as it is."""
+AGENT_FIFO, HARDWARE_FIFO = 50, 60
+"""Real-time priorities: the agent's, as its unit gives it on the Pi (deploy/vessel/wow-vessel.service:
+SCHED_FIFO 50), and the emulator's above it. The emulator stands for hardware, which nothing on the boat can
+starve, the agent included: threads of one FIFO priority never preempt each other, so at equal priority a
+busy agent on two cores can hold the emulator off (a CI run at equal priority: the emulator 93 ms behind,
+heading RMSE 1.07°)."""
+
+
+def _scheduled(pid: int, priority: int) -> None:
+    """SCHED_FIFO for the child. Without it, a busy shared CI machine measures its own load, not the
+    boat's code (four busy loops beside this test: 81 cm / 25° RMSE; with it, 2.1 cm / 0.7°). Set on the
+    child just after it starts, before its interpreter has made threads (they inherit it). Without the
+    privilege, as it is."""
     with contextlib.suppress(OSError):
-        os.sched_setscheduler(pid, os.SCHED_FIFO, os.sched_param(50))
+        os.sched_setscheduler(pid, os.SCHED_FIFO, os.sched_param(priority))
 
 
 def test_the_agent_flies_the_show_through_the_production_drivers(
@@ -46,7 +53,7 @@ def test_the_agent_flies_the_show_through_the_production_drivers(
         ),
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
     )  # fmt: skip
-    _scheduled_as_on_the_boat(hil.pid)
+    _scheduled(hil.pid, HARDWARE_FIFO)
     try:
         _wait_for(config)
         agent_log = (tmp_path / "agent.log").open("wb")
@@ -54,7 +61,7 @@ def test_the_agent_flies_the_show_through_the_production_drivers(
             _vessel("run", "--config", str(config), "--device-root", str(root)),
             env=env, stdout=agent_log, stderr=subprocess.STDOUT,
         )  # fmt: skip
-        _scheduled_as_on_the_boat(agent.pid)
+        _scheduled(agent.pid, AGENT_FIFO)
         try:
             out, _ = hil.communicate(timeout=SHOW_S + 150)
         finally:
