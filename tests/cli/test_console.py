@@ -18,6 +18,9 @@ from wow_proto.examples import telemetry
 from wow_proto.fleet import Deviation, FleetView, ShowScore, VesselView
 from wow_proto.operator import CommandReport, CommandRequest
 
+CONSOLE_TIMEOUT_S = 180
+"""One `wow console --send` run [s]: a few seconds on a quiet machine, past a minute on a loaded CI one."""
+
 
 def test_lines_become_command_requests() -> None:
     assert command_request(parse("lights-off vessel-03")) == CommandRequest(
@@ -139,26 +142,44 @@ def test_scripted_send_goes_through_the_operator(
             "--send",
             "lights-off vessel-09",
         ]
-        done = subprocess.run([*args, "--json"], capture_output=True, text=True, timeout=60, check=False)
+        done = subprocess.run(
+            [*args, "--json"], capture_output=True, text=True, timeout=CONSOLE_TIMEOUT_S, check=False
+        )
         assert done.returncode == 0, done.stderr
         report = CommandReport.model_validate_json(done.stdout)
         assert report.command.seq >= int(report.command.issued_at_gps_s * 1000)  # numbered in GPS ms
         assert [(o.vessel_id, o.state) for o in report.outcomes] == [("vessel-09", "no_answer")]
         unconfirmed = subprocess.run(
-            [a for a in args if a != "--yes"], capture_output=True, text=True, timeout=60, check=False
+            [a for a in args if a != "--yes"],
+            capture_output=True,
+            text=True,
+            timeout=CONSOLE_TIMEOUT_S,
+            check=False,
         )
         assert unconfirmed.returncode == 2 and "--yes" in unconfirmed.stderr
         bad = subprocess.run(
-            [*args[:-1], "self-destruct vessel-09"], capture_output=True, text=True, timeout=60, check=False
+            [*args[:-1], "self-destruct vessel-09"],
+            capture_output=True,
+            text=True,
+            timeout=CONSOLE_TIMEOUT_S,
+            check=False,
         )
         assert bad.returncode == 2 and "unknown command 'self-destruct'" in bad.stderr
         table = subprocess.run(
-            [*args[:-1], "hold vessel-09"], capture_output=True, text=True, timeout=60, check=False
+            [*args[:-1], "hold vessel-09"],
+            capture_output=True,
+            text=True,
+            timeout=CONSOLE_TIMEOUT_S,
+            check=False,
         )
         assert table.returncode == 0, table.stderr
         assert "0 of 1 acked" in table.stdout and "no answer" in table.stdout  # a table, not raw JSON
         refused = subprocess.run(
-            [*args[:-1], "start " + "ab" * 32 + " 5"], capture_output=True, text=True, timeout=60, check=False
+            [*args[:-1], "start " + "ab" * 32 + " 5"],
+            capture_output=True,
+            text=True,
+            timeout=CONSOLE_TIMEOUT_S,
+            check=False,
         )
         assert refused.returncode == 1 and "refused (409)" in refused.stderr and "usage" not in refused.stderr
         token = {"Authorization": "Bearer test-token-123"}

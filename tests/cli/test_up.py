@@ -97,7 +97,9 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
         line = proc.stdout.readline().decode()
         elapsed = time.monotonic() - started
         assert line.startswith("WOW_READY"), proc.stderr.read().decode() if proc.stderr else ""
-        assert elapsed < 40, f"stack took {elapsed:.1f} s"  # a cold start of every service on 2 shared cores
+        # A cold start of every service on 2 shared cores: about 17 s on a quiet machine, 52 s on a CI
+        # machine running at a third of its pace; a stack that hangs on a timeout takes far longer.
+        assert elapsed < 90, f"stack took {elapsed:.1f} s"
         children = _descendants(proc.pid)
         assert len(children) >= len(SERVICES) + 5  # services, gateway, broker, redis, two vessels
         for svc in SERVICES:

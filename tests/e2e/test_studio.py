@@ -121,7 +121,7 @@ def test_1_create_a_project_upload_audio_and_draw_the_area(page: Page, tmp_path_
     status = page.get_by_test_id("analysis-status")
     page.wait_for_function(
         "document.querySelector('[data-testid=analysis-status]')?.textContent.includes('ready')",
-        timeout=90_000,
+        timeout=240_000,  # a 60 s song: about 10 s on a quiet machine, past 90 s on a loaded CI machine
     )
     assert page.get_by_test_id("upload-progress").get_attribute("value") == "1"
     assert "BPM" in (status.text_content() or "")
