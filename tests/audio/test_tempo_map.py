@@ -56,6 +56,18 @@ def test_a_midi_tempo_map_becomes_the_grid_pretty_midi_reads() -> None:
     assert np.allclose(downs[: len(expected)], expected, atol=1e-4)
 
 
+def test_a_compound_meter_is_labelled_as_notated_and_its_change_from_a_simple_one_is_a_new_segment() -> None:
+    """2/4 and 6/8 both have two beats a bar; what differs is the beat's notation (a quarter in twos, a
+    dotted quarter of eighths in threes), and the grid keeps it."""
+    bar24, bar68 = 480 * 2, 480 * 3
+    data = _tempo_map([(0, 120.0)], [(0, 2, 4), (bar24 * 4, 6, 8), (bar24 * 4 + bar68 * 4, 3, 8)], bars=8)
+    length = float(mido.MidiFile(file=io.BytesIO(data)).length)
+    g = grid_from_midi(data, audio_duration_s=length)
+    meters = [(s.beats_per_bar, s.beat_unit, s.subdivision) for s in g.segments]
+    assert meters == [(2, 4, 2), (2, 8, 3), (3, 8, 2)]
+    assert [round(s.start_s, 6) for s in g.segments] == [0.0, 4.0, 10.0]  # 4 bars of 1 s, then 4 of 1.5 s
+
+
 def test_a_tempo_map_of_another_length_or_not_midi_is_refused_with_the_reason() -> None:
     data = _tempo_map([(0, 120.0)], [(0, 4, 4)], bars=30)  # 60 s
     with pytest.raises(TempoMapError, match=r"lasts 60.0 s but the audio 180.0 s") as err:

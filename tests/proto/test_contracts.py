@@ -169,3 +169,59 @@ def test_a_vessel_cannot_report_a_home_or_a_current_past_any_boat(
     raw = json.loads(all_examples()[model].model_dump_json())
     with pytest.raises(ValidationError, match=str(path[-1])):
         MODELS[model].model_validate(_with(raw, path, value))
+
+
+AUTHORED = [
+    "Project", "GridMap", "CompileRequest", "VideoRequest", "PreviewRequest", "ValidateRequest",
+    "FormationPreviewRequest", "TransitionPreviewRequest", "CsvImportRequest",
+]  # fmt: skip
+"""What an author's client writes: the project document and the requests built from it."""
+
+
+def _unbounded_numbers(node: Any, defs: dict[str, Any], at: str, seen: set[str]) -> list[str]:
+    """Every number or integer schema under node (through $ref, properties, items, tuples, unions and
+    maps) that lacks a lower or an upper bound; an enum or a constant bounds itself."""
+    if not isinstance(node, dict):
+        return []
+    ref = node.get("$ref")
+    if isinstance(ref, str):
+        name = ref.rsplit("/", 1)[-1]
+        return [] if name in seen else _unbounded_numbers(defs[name], defs, name, seen | {name})
+    found: list[str] = []
+    if node.get("type") in ("number", "integer") and "enum" not in node and "const" not in node:
+        low = "minimum" in node or "exclusiveMinimum" in node
+        high = "maximum" in node or "exclusiveMaximum" in node
+        if not (low and high):
+            found.append(at)
+    for key, sub in node.get("properties", {}).items():
+        found += _unbounded_numbers(sub, defs, f"{at}.{key}", seen)
+    for key in ("items", "additionalProperties"):
+        found += _unbounded_numbers(node.get(key), defs, f"{at}[]", seen)
+    for key in ("prefixItems", "anyOf", "oneOf", "allOf"):
+        for sub in node.get(key, []):
+            found += _unbounded_numbers(sub, defs, at, seen)
+    return found
+
+
+@pytest.mark.parametrize("name", AUTHORED)
+def test_every_number_an_author_sends_is_bounded_both_ways(name: str) -> None:
+    """A finite number can still be one no show has (a modulator depth of 1e300, a 1e9 s stagger): the
+    planner's arithmetic on it need not stay finite. Each is refused where the document is read."""
+    schema = MODELS[name].model_json_schema()
+    loose = sorted(set(_unbounded_numbers(schema, schema.get("$defs", {}), name, set())))
+    assert not loose, f"numbers without both bounds: {loose}"
+
+
+@pytest.mark.parametrize(
+    ("path", "value"),
+    [
+        (("tracks", "intensity", 0, "params", "chain", 0, "gain"), 1e300),
+        (("fleet", "vessel", "mass_kg"), 1e30),
+        (("fleet", "vessel", "thruster_angle_rad"), 0.0),
+        (("fleet", "origin", "alt_m"), 1e9),
+    ],
+)
+def test_a_stage_or_a_hull_past_any_show_is_refused(path: tuple[str | int, ...], value: float) -> None:
+    raw = json.loads(all_examples()["Project"].model_dump_json())
+    with pytest.raises(ValidationError, match=str(path[-1])):
+        MODELS["Project"].model_validate(_with(raw, path, value))

@@ -3,20 +3,36 @@
 from __future__ import annotations
 
 from enum import StrEnum
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field
 
 from wow_proto.base import WowModel
+from wow_proto.grid import MAX_BEATS_PER_BAR, MAX_TRACK_TIME_S
 from wow_proto.ids import Sha256Hex
 from wow_proto.show import PackedArray
+
+MAX_SAMPLE_RATE_HZ = 768_000
+"""The highest native sample rate a track may declare [Hz]: past every converter sold."""
+MAX_ANALYSED_BPM = 1000.0
+"""The fastest tempo an analysis may report [1/min]: past every tracker's range, so a client's inline
+analysis cannot carry a tempo no track has."""
+MAX_FEATURE_VALUE = 1.0e6
+"""The largest magnitude of a per-frame feature [its unit]: spectral ones are in Hz, the rest in [0, 1]."""
+TrackTime = Annotated[float, Field(ge=-MAX_TRACK_TIME_S, le=MAX_TRACK_TIME_S)]
+"""[s; track time]"""
+Unit = Annotated[float, Field(ge=0, le=1)]
+"""[1; 0–1]"""
+BarPosition = Annotated[int, Field(ge=1, le=MAX_BEATS_PER_BAR)]
+BarLength = Annotated[int, Field(ge=1, le=MAX_BEATS_PER_BAR)]
+Feature = Annotated[float, Field(ge=-MAX_FEATURE_VALUE, le=MAX_FEATURE_VALUE)]
 
 
 class AnalyzeSummary(WowModel):
     """What `wow analyze FILE --json` prints: one object on stdout."""
 
     duration_s: float = Field(ge=0, description="Track length [s]")
-    sample_rate_hz: int = Field(gt=0, description="Native sample rate [Hz]")
+    sample_rate_hz: int = Field(gt=0, le=MAX_SAMPLE_RATE_HZ, description="Native sample rate [Hz]")
     tempo_bpm: float = Field(ge=0, description="Global tempo [1/min]")
     beats_s: list[float] = Field(description="Tracked beat times [s; track time]")
     downbeats_s: list[float] = Field(description="First beat of each bar [s; track time]")
@@ -48,7 +64,7 @@ class AudioInfo(WowModel):
     format: str = Field(
         max_length=16, description="Container as stored: WAV, FLAC, OGG or MP3 (AIFF and M4A kept as FLAC)"
     )
-    sample_rate_hz: int = Field(gt=0, description="Native sample rate [Hz]")
+    sample_rate_hz: int = Field(gt=0, le=MAX_SAMPLE_RATE_HZ, description="Native sample rate [Hz]")
     channels: int = Field(gt=0, description="Channel count [1]")
     duration_s: float = Field(gt=0, description="Track length [s]")
     size_bytes: int = Field(gt=0, description="File size [bytes]")
@@ -61,19 +77,25 @@ class AudioInfo(WowModel):
 class RhythmSection(WowModel):
     """A stretch of the track with one tempo and meter, and how sure the analysis is of it."""
 
-    start_s: float = Field(ge=0, description="Section start [s; track time]")
-    end_s: float = Field(ge=0, description="Section end [s; track time]")
-    tempo_bpm: float = Field(ge=0, description="Median beat tempo in the section; 0 = no pulse [1/min]")
+    start_s: float = Field(ge=0, le=MAX_TRACK_TIME_S, description="Section start [s; track time]")
+    end_s: float = Field(ge=0, le=MAX_TRACK_TIME_S, description="Section end [s; track time]")
+    tempo_bpm: float = Field(
+        ge=0, le=MAX_ANALYSED_BPM, description="Median beat tempo in the section; 0 = no pulse [1/min]"
+    )
     beats_per_bar: int = Field(ge=0, le=32, description="Bar length; 0 = no pulse [beats]")
     confidence: float = Field(ge=0, le=1, description="How clearly beats and bars were heard [1; 0–1]")
 
 
 class BeatGrid(WowModel):
-    tempo_bpm: float = Field(ge=0, description="Global tempo; 0 = no steady pulse [1/min]")
-    beats_s: list[float] = Field(description="Beat times [s; track time]")
-    beat_positions: list[int] = Field(description="Position of each beat in its bar, 1 = downbeat [1]")
-    downbeats_s: list[float] = Field(description="Downbeat times [s; track time]")
-    beats_per_bar: list[int] = Field(
+    tempo_bpm: float = Field(
+        ge=0, le=MAX_ANALYSED_BPM, description="Global tempo; 0 = no steady pulse [1/min]"
+    )
+    beats_s: list[TrackTime] = Field(description="Beat times [s; track time]")
+    beat_positions: list[BarPosition] = Field(
+        description="Position of each beat in its bar, 1 = downbeat [1]"
+    )
+    downbeats_s: list[TrackTime] = Field(description="Downbeat times [s; track time]")
+    beats_per_bar: list[BarLength] = Field(
         default_factory=list, description="Bar length each beat belongs to [beats]; empty for old analyses"
     )
     steady: bool = Field(
@@ -85,13 +107,13 @@ class BeatGrid(WowModel):
 
 
 class OnsetList(WowModel):
-    onsets_s: list[float] = Field(description="Onset times [s; track time]")
-    onset_strength: list[float] = Field(description="Normalised strength per onset [1; 0–1]")
+    onsets_s: list[TrackTime] = Field(description="Onset times [s; track time]")
+    onset_strength: list[Unit] = Field(description="Normalised strength per onset [1; 0–1]")
 
 
 class SectionList(WowModel):
-    sections_s: list[float] = Field(description="Section start times [s; track time]")
-    energy_peaks_s: list[float] = Field(description="Global RMS energy peaks [s; track time]")
+    sections_s: list[TrackTime] = Field(description="Section start times [s; track time]")
+    energy_peaks_s: list[TrackTime] = Field(description="Global RMS energy peaks [s; track time]")
 
 
 class WaveformLevel(WowModel):
@@ -115,7 +137,7 @@ class FeatureSet(WowModel):
     frame_rate_hz: float = Field(gt=0, le=1000, description="Feature frames per second [Hz]")
     n_frames: int = Field(ge=0, le=MAX_FRAMES, description="Frame count [1]")
     format: Literal["json", "f32"]
-    arrays: dict[str, list[float]] = Field(
+    arrays: dict[str, list[Feature]] = Field(
         default_factory=dict,
         description="frame_times_s [s], rms [1], spectral_centroid_hz [Hz], spectral_rolloff_hz [Hz], "
         "zero_crossing_rate [1], onset_envelope [1] and one unit-peak envelope per band [1]",
@@ -139,7 +161,7 @@ class AudioAnalysis(WowModel):
     """Everything the show compiler reads of an analysed track, in one document (track time throughout)."""
 
     audio_id: Sha256Hex
-    duration_s: float = Field(gt=0, description="Track length [s]")
+    duration_s: float = Field(gt=0, le=MAX_TRACK_TIME_S, description="Track length [s]")
     beats: BeatGrid
     onsets: OnsetList
     sections: SectionList

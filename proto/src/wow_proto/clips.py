@@ -6,14 +6,27 @@ Parameters named in a clip's ``curves`` are animated over the clip by keyframes.
 
 from __future__ import annotations
 
-import math
 from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
 from wow_proto.base import WowModel
-from wow_proto.curves import Curve
+from wow_proto.curves import MAX_PARAM_VALUE, Curve
 from wow_proto.geo import LOCAL_EXTENT_M, MAX_ANGLE_RAD
+from wow_proto.timebase import MAX_SHOW_S
+from wow_proto.vessel import MAX_FLEET
+
+MAX_TIME_CONSTANT_S = 600.0
+"""The longest smoothing, attack, release, decay or lead a clip may ask for [s]."""
+MAX_BAND_HZ = 96_000.0
+"""The highest band edge [Hz]: the Nyquist frequency of a 192 kHz master."""
+MAX_SEED = 2**32 - 1
+"""The largest random seed [1]: one every client's number type holds exactly."""
+Param = Annotated[float, Field(ge=-MAX_PARAM_VALUE, le=MAX_PARAM_VALUE)]
+Coordinate = Annotated[float, Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M)]
+"""[m; local ENU]"""
+Angle = Annotated[float, Field(ge=-MAX_ANGLE_RAD, le=MAX_ANGLE_RAD)]
+"""[rad]"""
 
 Color = Annotated[str, Field(pattern=r"^#[0-9a-fA-F]{6}$", description="sRGB colour as #rrggbb")]
 ZoneName = Literal["internal", "waterline", "submersible"]
@@ -95,18 +108,18 @@ MAX_PATH_KEYS = 100_000
 class VesselPath(WowModel):
     """One vessel's path, keyed by time, as another tool (Skybrush, a CSV per vehicle) planned it."""
 
-    t_s: list[float] = Field(
+    t_s: list[Annotated[float, Field(ge=0, le=MAX_SHOW_S)]] = Field(
         min_length=1,
         max_length=MAX_PATH_KEYS,
         description="Key times, strictly increasing [s; from the clip's start]",
     )
-    x_m: list[float] = Field(
+    x_m: list[Coordinate] = Field(
         min_length=1, max_length=MAX_PATH_KEYS, description="East at each key [m; local ENU]"
     )
-    y_m: list[float] = Field(
+    y_m: list[Coordinate] = Field(
         min_length=1, max_length=MAX_PATH_KEYS, description="North at each key [m; local ENU]"
     )
-    heading_rad: list[float] | None = Field(
+    heading_rad: list[Angle] | None = Field(
         default=None,
         max_length=MAX_PATH_KEYS,
         description="Heading at each key [rad; ENU]; None: the clip's heading mode",
@@ -121,11 +134,6 @@ class VesselPath(WowModel):
             or (self.heading_rad is not None and len(self.heading_rad) != n)
         ):
             raise ValueError("a path needs as many x_m, y_m (and heading_rad) values as key times")
-        values = [*self.t_s, *self.x_m, *self.y_m, *(self.heading_rad or [])]
-        if not all(math.isfinite(v) for v in values):
-            raise ValueError("a path's times and positions must be finite numbers")
-        if self.t_s[0] < 0:
-            raise ValueError("a path's first key must not come before its clip starts")
         for k in range(1, n):
             if self.t_s[k] <= self.t_s[k - 1]:
                 raise ValueError(
@@ -172,8 +180,8 @@ class FeatureSource(WowModel):
     kind: Literal["feature"] = "feature"
     feature: AudioFeature = "rms"
     band: BandName | None = None
-    lo_hz: float | None = Field(default=None, gt=0, description="Custom band lower edge [Hz]")
-    hi_hz: float | None = Field(default=None, gt=0, description="Custom band upper edge [Hz]")
+    lo_hz: float | None = Field(default=None, gt=0, le=MAX_BAND_HZ, description="Custom band lower edge [Hz]")
+    hi_hz: float | None = Field(default=None, gt=0, le=MAX_BAND_HZ, description="Custom band upper edge [Hz]")
 
 
 class TriggerSource(WowModel):
@@ -182,10 +190,12 @@ class TriggerSource(WowModel):
     kind: Literal["trigger"] = "trigger"
     trigger: TriggerKind = "beats"
     band: BandName | None = None
-    lo_hz: float | None = Field(default=None, gt=0, description="Custom band lower edge [Hz]")
-    hi_hz: float | None = Field(default=None, gt=0, description="Custom band upper edge [Hz]")
+    lo_hz: float | None = Field(default=None, gt=0, le=MAX_BAND_HZ, description="Custom band lower edge [Hz]")
+    hi_hz: float | None = Field(default=None, gt=0, le=MAX_BAND_HZ, description="Custom band upper edge [Hz]")
     height: float | None = Field(default=None, ge=0, le=1, description="Minimum peak height [1; 0–1]")
-    distance_s: float | None = Field(default=None, gt=0, description="Minimum time between peaks [s]")
+    distance_s: float | None = Field(
+        default=None, gt=0, le=MAX_TIME_CONSTANT_S, description="Minimum time between peaks [s]"
+    )
     prominence: float | None = Field(default=None, ge=0, le=1, description="Minimum peak prominence [1; 0–1]")
 
 
@@ -198,8 +208,14 @@ class MotionModulator(WowModel):
 
     target: MotionTarget
     source: AudioSource
-    depth: float = Field(description="Feature 1.0 adds this much, or each trigger steps by it [param unit]")
-    smoothing_s: float = Field(default=0.2, ge=0, description="Smoothing time constant [s]")
+    depth: float = Field(
+        ge=-MAX_PARAM_VALUE,
+        le=MAX_PARAM_VALUE,
+        description="Feature 1.0 adds this much, or each trigger steps by it [param unit]",
+    )
+    smoothing_s: float = Field(
+        default=0.2, ge=0, le=MAX_TIME_CONSTANT_S, description="Smoothing time constant [s]"
+    )
 
 
 class MotionParams(WowModel):
@@ -219,7 +235,9 @@ class MotionParams(WowModel):
     rotation_rad: float = Field(
         default=0.0, ge=-MAX_ANGLE_RAD, le=MAX_ANGLE_RAD, description="Rotation θ, counter-clockwise [rad]"
     )
-    scale_m: float = Field(default=10.0, gt=0, description="Bounding-box width (major extent) [m]")
+    scale_m: float = Field(
+        default=10.0, gt=0, le=LOCAL_EXTENT_M, description="Bounding-box width (major extent) [m]"
+    )
     aspect: float = Field(default=1.0, gt=0, le=10, description="Height over width of the bounding box [1]")
     phase: float = Field(
         default=0.0, ge=-1e6, le=1e6, description="Shift along the path, as a fraction of its length [1]"
@@ -241,15 +259,17 @@ class MotionParams(WowModel):
 class Pin(WowModel):
     """Force the vessel at start slot `from_slot` to go to end slot `to_slot`."""
 
-    from_slot: int = Field(ge=0, description="Slot index in the start formation [1]")
-    to_slot: int = Field(ge=0, description="Slot index in the end formation [1]")
+    from_slot: int = Field(ge=0, lt=MAX_FLEET, description="Slot index in the start formation [1]")
+    to_slot: int = Field(ge=0, lt=MAX_FLEET, description="Slot index in the end formation [1]")
 
 
 class TransitionParams(WowModel):
     mode: Literal["lsap", "manual", "scp"] = "lsap"
     profile: Literal["linear", "smoothstep", "min-jerk", "trapezoid"] = "min-jerk"
     smoothness: float = Field(default=0.5, ge=0, le=1, description="0 = abrupt, 1 = gentlest [1]")
-    stagger_s: float = Field(default=0.0, ge=0, description="Delay between successive vessels' starts [s]")
+    stagger_s: float = Field(
+        default=0.0, ge=0, le=MAX_SHOW_S, description="Delay between successive vessels' starts [s]"
+    )
     pins: list[Pin] = Field(default_factory=list, max_length=5000)
 
 
@@ -273,9 +293,9 @@ class GradientEffect(WowModel):
 
 class RainbowEffect(WowModel):
     kind: Literal["rainbow"] = "rainbow"
-    speed_hz: float = Field(default=0.25, description="Hue cycles per second [Hz]")
+    speed_hz: float = Field(default=0.25, ge=-25, le=25, description="Hue cycles per second [Hz]")
     direction: Literal["forward", "reverse"] = "forward"
-    spread: float = Field(default=1.0, ge=0, description="Hue cycles across the fleet [1]")
+    spread: float = Field(default=1.0, ge=0, le=1000, description="Hue cycles across the fleet [1]")
 
 
 class StrobeEffect(WowModel):
@@ -297,7 +317,9 @@ class SparkleEffect(WowModel):
     color: Color = "#ffffff"
     density: float = Field(default=0.2, gt=0, le=1, description="Fraction of vessels lit at once [1]")
     rate_hz: float = Field(default=6.0, gt=0, le=25, description="Re-draw rate [Hz]")
-    seed: int = Field(default=0, ge=0, description="Random seed, so the sparkle is reproducible [1]")
+    seed: int = Field(
+        default=0, ge=0, le=MAX_SEED, description="Random seed, so the sparkle is reproducible [1]"
+    )
 
 
 LightEffect = Annotated[
@@ -327,14 +349,16 @@ class JetParams(WowModel):
 # ---- Intensity ------------------------------------------------------------------------------------------
 class GainStage(WowModel):
     kind: Literal["gain"] = "gain"
-    gain: float = Field(default=1.0, description="Multiplier [1]")
-    offset: float = Field(default=0.0, description="Added after the gain [1]")
+    gain: float = Field(default=1.0, ge=-MAX_PARAM_VALUE, le=MAX_PARAM_VALUE, description="Multiplier [1]")
+    offset: float = Field(
+        default=0.0, ge=-MAX_PARAM_VALUE, le=MAX_PARAM_VALUE, description="Added after the gain [1]"
+    )
 
 
 class ClampStage(WowModel):
     kind: Literal["clamp"] = "clamp"
-    min: float = Field(default=0.0, description="Lower bound [1]")
-    max: float = Field(default=1.0, description="Upper bound [1]")
+    min: float = Field(default=0.0, ge=-MAX_PARAM_VALUE, le=MAX_PARAM_VALUE, description="Lower bound [1]")
+    max: float = Field(default=1.0, ge=-MAX_PARAM_VALUE, le=MAX_PARAM_VALUE, description="Upper bound [1]")
 
 
 class GammaStage(WowModel):
@@ -344,15 +368,15 @@ class GammaStage(WowModel):
 
 class CurveStage(WowModel):
     kind: Literal["curve"] = "curve"
-    points: list[tuple[float, float]] = Field(
+    points: list[tuple[Param, Param]] = Field(
         min_length=2, max_length=64, description="Transfer curve (input, output) pairs [1]"
     )
 
 
 class SmoothStage(WowModel):
     kind: Literal["smooth"] = "smooth"
-    attack_s: float = Field(default=0.01, ge=0, description="Rise time constant [s]")
-    release_s: float = Field(default=0.3, ge=0, description="Fall time constant [s]")
+    attack_s: float = Field(default=0.01, ge=0, le=MAX_TIME_CONSTANT_S, description="Rise time constant [s]")
+    release_s: float = Field(default=0.3, ge=0, le=MAX_TIME_CONSTANT_S, description="Fall time constant [s]")
 
 
 class GateStage(WowModel):
@@ -374,9 +398,11 @@ ModStage = Annotated[
 class JumpingPattern(WowModel):
     kind: Literal["jumping"] = "jumping"
     order: Literal["sequential", "random"] = "sequential"
-    group_size: int = Field(default=1, ge=1, description="Vessels activated per trigger [1]")
-    decay_s: float = Field(default=0.4, gt=0, description="Exponential decay time constant [s]")
-    seed: int = Field(default=0, ge=0, description="Random seed for random order [1]")
+    group_size: int = Field(default=1, ge=1, le=MAX_FLEET, description="Vessels activated per trigger [1]")
+    decay_s: float = Field(
+        default=0.4, gt=0, le=MAX_TIME_CONSTANT_S, description="Exponential decay time constant [s]"
+    )
+    seed: int = Field(default=0, ge=0, le=MAX_SEED, description="Random seed for random order [1]")
 
 
 class FlashPattern(WowModel):
@@ -384,7 +410,12 @@ class FlashPattern(WowModel):
     dim_depth: float = Field(
         default=0.7, ge=0, le=1, description="How far intensity drops before a trigger [1]"
     )
-    lead_s: float = Field(default=0.25, gt=0, description="Dimming starts this long before a trigger [s]")
+    lead_s: float = Field(
+        default=0.25,
+        gt=0,
+        le=MAX_TIME_CONSTANT_S,
+        description="Dimming starts this long before a trigger [s]",
+    )
 
 
 class EnvelopePattern(WowModel):

@@ -8,13 +8,23 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from wow_proto.base import WowModel
+from wow_proto.timebase import MAX_SHOW_S
+
+MAX_PARAM_VALUE = 1.0e6
+"""The largest magnitude a keyframe, a modulator's depth or an intensity stage may give a parameter [its
+unit]: far past any parameter's own range (the compiler clamps there), and small enough that the arithmetic
+on it stays finite."""
 
 Easing = Literal["step", "linear", "smoothstep", "ease-in", "ease-out"]
 
 
 class Keyframe(WowModel):
-    t_s: float = Field(ge=0, description="Time from the clip start [s]")
-    value: float = Field(description="Parameter value, in the animated parameter's unit [–]")
+    t_s: float = Field(ge=0, le=MAX_SHOW_S, description="Time from the clip start [s]")
+    value: float = Field(
+        ge=-MAX_PARAM_VALUE,
+        le=MAX_PARAM_VALUE,
+        description="Parameter value, in the animated parameter's unit [–]",
+    )
     easing: Easing = Field(default="linear", description="Easing from this keyframe to the next")
 
 

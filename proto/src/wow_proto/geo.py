@@ -12,7 +12,7 @@ class GeoPoint(WowModel):
 
     lat_deg: float = Field(ge=-90.0, le=90.0, description="Latitude [deg; WGS-84]")
     lon_deg: float = Field(ge=-180.0, le=180.0, description="Longitude [deg; WGS-84]")
-    alt_m: float = Field(default=0.0, description="Height above the ellipsoid [m]")
+    alt_m: float = Field(default=0.0, ge=-1.0e4, le=1.0e4, description="Height above the ellipsoid [m]")
 
 
 LOCAL_EXTENT_M = 1.0e5

@@ -16,7 +16,7 @@ markers do. Beats before the first segment (a pickup) are extrapolated back at t
 from __future__ import annotations
 
 import itertools
-from typing import Literal
+from typing import Literal, cast
 
 import numpy as np
 import numpy.typing as npt
@@ -41,6 +41,11 @@ class GridError(ValueError):
     """A grid that cannot be built: overlapping segments, anchors out of order, too many beats."""
 
 
+BeatUnit = Literal[1, 2, 4, 8, 16, 32, 64]
+"""A time signature's denominator: the notated value of its beat (or of a third of it, when compound)."""
+Subdivision = Literal[2, 3]
+
+
 class GridSegment(WowModel):
     start_s: float = Field(
         ge=-MAX_TRACK_TIME_S,
@@ -49,8 +54,10 @@ class GridSegment(WowModel):
     )
     tempo_bpm: float = Field(gt=MIN_TEMPO_BPM, le=MAX_TEMPO_BPM, description="Beat tempo [1/min]")
     beats_per_bar: int = Field(ge=1, le=MAX_BEATS_PER_BAR, description="Beats in each bar [1]")
-    beat_unit: int = Field(default=4, description="Notated beat value: 4 = quarter, 8 = dotted quarter [1]")
-    subdivision: Literal[2, 3] = Field(default=2, description="Tatums per beat: 3 for compound meters [1]")
+    beat_unit: BeatUnit = Field(
+        default=4, description="Notated beat value: 4 = quarter, 8 = dotted quarter [1]"
+    )
+    subdivision: Subdivision = Field(default=2, description="Tatums per beat: 3 for compound meters [1]")
 
     @property
     def beat_s(self) -> float:
@@ -162,12 +169,19 @@ def grid_beats(grid: GridMap, duration_s: float) -> GridBeats:
 
 
 def grid_from_beats(
-    beats_s: F64, positions: I64, beats_per_bar: I64, source: GridSource = "analysis"
+    beats_s: F64,
+    positions: I64,
+    beats_per_bar: I64,
+    source: GridSource = "analysis",
+    notation: tuple[I64, I64] | None = None,
 ) -> GridMap:
     """A grid that reproduces tracked beats: one segment per run of bars at one meter, every beat anchored.
 
     This is what the artist starts editing from when they first correct an analysed grid. Each segment's
     tempo is the one that fits its tracked beat count between its first downbeat and the next segment's.
+    ``notation`` gives each beat's notated value and tatums (``beat_unit``, ``subdivision``) where the
+    source knows them, as a MIDI time signature does: 6/8 is two beats of 8 in threes, 2/4 two of 4 in
+    twos. Without it every beat is a quarter in twos; an audio analysis hears beats, not their notation.
     """
     beats_s = np.asarray(beats_s, dtype=np.float64)
     positions = np.asarray(positions, dtype=np.int64)
@@ -177,14 +191,27 @@ def grid_from_beats(
     if len(downs) == 0:
         downs = np.array([0])
     d0 = int(downs[0])
-    starts = [d for i, d in enumerate(downs) if i == 0 or beats_per_bar[d] != beats_per_bar[downs[i - 1]]]
+    units, subs = notation if notation is not None else (np.full(len(beats_s), 4), np.full(len(beats_s), 2))
+
+    def meter(k: int | np.integer) -> tuple[int, int, int]:
+        return int(beats_per_bar[k]) if len(beats_per_bar) else 4, int(units[k]), int(subs[k])
+
+    starts = [d for i, d in enumerate(downs) if i == 0 or meter(d) != meter(downs[i - 1])]
     segments: list[GridSegment] = []
     for i, d in enumerate(starts):
         stop = starts[i + 1] if i + 1 < len(starts) else len(beats_s) - 1
         span = beats_s[stop] - beats_s[d] if stop > d else 0.5
         bpm = 60.0 * max(int(stop) - int(d), 1) / float(span)
-        m = int(beats_per_bar[d]) if len(beats_per_bar) else 4
+        m, unit, sub = meter(d)
         tempo = float(np.clip(bpm, MIN_TEMPO_BPM + 0.5, MAX_TEMPO_BPM))
-        segments.append(GridSegment(start_s=float(beats_s[d]), tempo_bpm=tempo, beats_per_bar=m))
+        segments.append(
+            GridSegment(
+                start_s=float(beats_s[d]),
+                tempo_bpm=tempo,
+                beats_per_bar=m,
+                beat_unit=cast(BeatUnit, unit),
+                subdivision=cast(Subdivision, sub),
+            )
+        )
     anchors = [GridAnchor(beat=k - d0, t_s=float(t)) for k, t in enumerate(beats_s)]
     return GridMap(source=source, segments=segments, anchors=anchors)

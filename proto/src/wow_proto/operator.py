@@ -12,9 +12,8 @@ from wow_proto.commands import Ack, AckResult, Command, CommandArgs
 from wow_proto.ids import Nonce, Sha256Hex, VesselId
 from wow_proto.store import SimValidation
 from wow_proto.timebase import GpsTime
+from wow_proto.vessel import MAX_FLEET
 
-MAX_FLEET = 2000
-"""The most vessels a project may have (Project's vessel_count): every fleet-sized list is capped here [1]."""
 MAX_COORD_M = 1.0e6
 """Farthest a local ENU coordinate may be from the origin [m]: a show area is kilometres, not continents."""
 

@@ -14,6 +14,8 @@ from wow_proto.ids import ObjectId, Sha256Hex, VesselId
 from wow_proto.project import FleetConfig, Project
 from wow_proto.rest import ValidationReport
 from wow_proto.show import PackedArray
+from wow_proto.timebase import MAX_SHOW_S
+from wow_proto.vessel import MAX_FLEET
 
 Floats = Annotated[list[float], Field(max_length=200_000)]
 PreviewId = Annotated[
@@ -78,12 +80,14 @@ class PreviewRequest(WowModel):
 
     project: Project
     analysis: AudioAnalysis | None = None
-    t0_s: float = Field(default=0.0, ge=0, description="Window start [s; show time]")
+    t0_s: float = Field(default=0.0, ge=0, le=1e6, description="Window start [s; show time]")
     t1_s: float | None = Field(
         default=None, ge=0, le=1e6, description="Window end; None = the show's end [s; show time]"
     )
     rate_hz: float = Field(default=10.0, gt=0, le=25, description="Output sample rate [Hz]")
-    vessels: list[int] | None = Field(default=None, max_length=5000, description="Vessel indices; None = all")
+    vessels: list[Annotated[int, Field(ge=0, lt=MAX_FLEET)]] | None = Field(
+        default=None, max_length=5000, description="Vessel indices; None = all"
+    )
     base_preview_id: PreviewId | None = Field(
         default=None,
         description="The packed preview the client holds. When the planner still has it and the window is "
@@ -177,8 +181,8 @@ MAX_PREVIEW_SAMPLES = 1_000_000
 
 class FormationPreviewRequest(WowModel):
     params: MotionParams
-    vessel_count: int = Field(ge=1, le=2000, description="Number of vessels [1]")
-    t_s: list[float] = Field(
+    vessel_count: int = Field(ge=1, le=MAX_FLEET, description="Number of vessels [1]")
+    t_s: list[Annotated[float, Field(ge=-MAX_SHOW_S, le=MAX_SHOW_S)]] = Field(
         default_factory=lambda: [0.0], min_length=1, max_length=10_000, description="Clip-relative times [s]"
     )
 

@@ -6,12 +6,14 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
+from wow_proto.audio import MAX_SAMPLE_RATE_HZ
 from wow_proto.base import WowModel
 from wow_proto.clips import IntensityParams, JetParams, LightParams, MotionParams, TransitionParams
 from wow_proto.geo import GeoPoint, Polygon
-from wow_proto.grid import GridMap
+from wow_proto.grid import MAX_TRACK_TIME_S, GridMap
 from wow_proto.ids import ObjectId, Sha256Hex
-from wow_proto.vessel import REFERENCE_VESSEL, VesselConstants
+from wow_proto.timebase import MAX_SHOW_S
+from wow_proto.vessel import MAX_FLEET, REFERENCE_VESSEL, VesselConstants
 
 PROJECT_SCHEMA_VERSION = 1
 TRACK_NAMES = ("motion", "transition", "light", "jet", "intensity")
@@ -31,14 +33,20 @@ class FleetLimits(WowModel):
     )
 
 
+MAX_JET_HEIGHT_M = 20.0
+"""The highest calibrated column [m]: a nozzle's table may reach past the 6 m a clip asks for."""
+MAX_JET_RISE_S = 10.0
+"""The slowest calibrated rise [s]."""
+
+
 class JetCalibration(WowModel):
     """How long one nozzle's column takes to stand at a height after the command: the pump's latency plus
     the water's flight to the top (about √(2h/g) for a free jet), measured at the dock."""
 
-    heights_m: list[float] = Field(
+    heights_m: list[Annotated[float, Field(ge=0, le=MAX_JET_HEIGHT_M)]] = Field(
         default_factory=lambda: [0.0, 1.0, 2.0, 4.0, 6.0], min_length=2, max_length=32, description="[m]"
     )
-    rise_s: list[float] = Field(
+    rise_s: list[Annotated[float, Field(ge=0, le=MAX_JET_RISE_S)]] = Field(
         default_factory=lambda: [0.15, 0.6, 0.79, 1.05, 1.26],
         min_length=2,
         max_length=32,
@@ -74,7 +82,7 @@ class EffectTiming(WowModel):
 
 
 class FleetConfig(WowModel):
-    vessel_count: int = Field(ge=1, le=2000, description="Number of vessels [1]")
+    vessel_count: int = Field(ge=1, le=MAX_FLEET, description="Number of vessels [1]")
     hull_diameter_m: float = Field(default=0.5, gt=0, le=5, description="Hull diameter [m]")
     area: Polygon = Field(default_factory=lambda: Polygon.rectangle(60.0, 40.0))
     origin: GeoPoint = Field(default_factory=lambda: GeoPoint(lat_deg=47.3667, lon_deg=8.5500))
@@ -91,8 +99,10 @@ class FleetConfig(WowModel):
 class AudioRef(WowModel):
     audio_id: Sha256Hex
     filename: str = Field(default="", max_length=255)
-    duration_s: float | None = Field(default=None, gt=0, description="Track length [s]")
-    sample_rate_hz: int | None = Field(default=None, gt=0, description="Native sample rate [Hz]")
+    duration_s: float | None = Field(default=None, gt=0, le=MAX_TRACK_TIME_S, description="Track length [s]")
+    sample_rate_hz: int | None = Field(
+        default=None, gt=0, le=MAX_SAMPLE_RATE_HZ, description="Native sample rate [Hz]"
+    )
     offset_s: float = Field(
         default=0.0, ge=-86_400, le=86_400, description="Show time at which the track starts [s; show time]"
     )
@@ -104,8 +114,8 @@ class AudioRef(WowModel):
 
 class ClipBase(WowModel):
     id: ObjectId
-    start_s: float = Field(ge=0, description="Clip start [s; show time]")
-    duration_s: float = Field(gt=0, le=7200, description="Clip length [s]")
+    start_s: float = Field(ge=0, le=MAX_SHOW_S, description="Clip start [s; show time]")
+    duration_s: float = Field(gt=0, le=MAX_SHOW_S, description="Clip length [s]")
     label: str = Field(default="", max_length=120)
     muted: bool = False
     layer: int = Field(default=0, ge=0, le=15, description="Stacking order inside the track; higher wins [1]")
@@ -157,7 +167,7 @@ class Tracks(WowModel):
 
 
 class Marker(WowModel):
-    t_s: float = Field(ge=0, description="Marker time [s; show time]")
+    t_s: float = Field(ge=0, le=MAX_SHOW_S, description="Marker time [s; show time]")
     label: str = Field(default="", max_length=120)
 
 
@@ -165,7 +175,7 @@ class Project(WowModel):
     schema_version: Literal[1] = Field(default=1, description="Project document schema version [1]")
     id: ObjectId
     name: str = Field(min_length=1, max_length=200)
-    duration_s: float = Field(gt=0, le=7200, description="Show length [s; show time]")
+    duration_s: float = Field(gt=0, le=MAX_SHOW_S, description="Show length [s; show time]")
     fleet: FleetConfig
     audio: AudioRef | None = None
     tracks: Tracks = Field(default_factory=Tracks)

@@ -8,13 +8,14 @@ feedforward at ``motion_rate_hz`` (≥ 10 Hz); lights and jet are sampled at the
 from __future__ import annotations
 
 import math
-from typing import Literal
+from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
 from wow_proto.base import WowModel
 from wow_proto.geo import GeoPoint, Polygon
 from wow_proto.ids import ObjectId, Sha256Hex, VesselId
+from wow_proto.timebase import MAX_SHOW_S
 from wow_proto.vessel import VesselConstants
 
 SHOW_FORMAT = "wow-show"
@@ -25,6 +26,8 @@ LIGHT_CHANNELS = ("r", "g", "b", "intensity")
 """Channel order inside ``lights_rgbi``; intensity is scaled 0–255 ↔ 0–1."""
 
 DType = Literal["<f4", "<u1"]
+MAX_DIMENSION = 2**31 - 1
+"""The longest axis of a packed array [1]."""
 _ITEMSIZE: dict[str, int] = {"<f4": 4, "<u1": 1}
 
 
@@ -32,7 +35,9 @@ class PackedArray(WowModel):
     """A dense little-endian array, row-major."""
 
     dtype: DType
-    shape: list[int] = Field(min_length=1, max_length=3, description="Array shape [1]")
+    shape: list[Annotated[int, Field(ge=0, le=MAX_DIMENSION)]] = Field(
+        min_length=1, max_length=3, description="Array shape [1]"
+    )
     data: bytes = Field(description="Raw little-endian bytes [bytes; base64]")
 
     @model_validator(mode="after")
@@ -64,7 +69,7 @@ class ShowHeader(WowModel):
     vessel_ids: list[VesselId] = Field(min_length=1, max_length=5000)
     origin: GeoPoint
     area: Polygon
-    duration_s: float = Field(gt=0, le=7200, description="Show length [s; show time]")
+    duration_s: float = Field(gt=0, le=MAX_SHOW_S, description="Show length [s; show time]")
     motion_rate_hz: float = Field(ge=10, le=100, description="Motion sample rate [Hz]")
     light_rate_hz: float = Field(ge=1, le=100, description="Light sample rate [Hz]")
     jet_rate_hz: float = Field(ge=1, le=100, description="Jet sample rate [Hz]")

@@ -18,6 +18,8 @@ GPS_UTC_LEAP_S = 18.0
 GpsSeconds = NewType("GpsSeconds", float)
 ShowSeconds = NewType("ShowSeconds", float)
 
+MAX_SHOW_S = 7200.0
+"""The longest show, clip or imported path [s; show time]: two hours."""
 GPS_TIME_DESC = "[s; GPS time since 1980-01-06, no leap seconds]"
 GpsTime = Annotated[float, Field(ge=0.0, description=GPS_TIME_DESC)]
 ShowTime = Annotated[float, Field(description="[s; show clock = GPS time − show start GPS time]")]

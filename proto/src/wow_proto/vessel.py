@@ -14,31 +14,58 @@ from pydantic import Field
 
 from wow_proto.base import WowModel
 
+MAX_FLEET = 2000
+"""The most vessels a project may have (Project's vessel_count): every fleet-sized list is capped here [1]."""
+MAX_MASS_KG = 1.0e4
+"""Upper bound on a hull's masses [kg] and inertias [kg·m²]: ten tonnes is no show boat."""
+MAX_FORCE_N = 1.0e5
+"""Upper bound on a thruster's force [N] and on the damping coefficients [N per unit of speed]."""
+
 
 class VesselConstants(WowModel):
-    hull_diameter_m: float = Field(default=0.5, gt=0, description="Hull diameter [m]")
-    mass_kg: float = Field(default=20.0, gt=0, description="Rigid-body mass [kg]")
-    added_mass_surge_kg: float = Field(default=5.0, ge=0, description="Added mass in surge [kg]")
-    added_mass_sway_kg: float = Field(default=5.0, ge=0, description="Added mass in sway [kg]")
-    yaw_inertia_kgm2: float = Field(default=1.2, gt=0, description="Yaw moment of inertia [kg·m²]")
-    added_inertia_yaw_kgm2: float = Field(default=0.0, ge=0, description="Added yaw inertia [kg·m²]")
+    hull_diameter_m: float = Field(default=0.5, gt=0, le=5, description="Hull diameter [m]")
+    mass_kg: float = Field(default=20.0, gt=0, le=MAX_MASS_KG, description="Rigid-body mass [kg]")
+    added_mass_surge_kg: float = Field(
+        default=5.0, ge=0, le=MAX_MASS_KG, description="Added mass in surge [kg]"
+    )
+    added_mass_sway_kg: float = Field(
+        default=5.0, ge=0, le=MAX_MASS_KG, description="Added mass in sway [kg]"
+    )
+    yaw_inertia_kgm2: float = Field(
+        default=1.2, gt=0, le=MAX_MASS_KG, description="Yaw moment of inertia [kg·m²]"
+    )
+    added_inertia_yaw_kgm2: float = Field(
+        default=0.0, ge=0, le=MAX_MASS_KG, description="Added yaw inertia [kg·m²]"
+    )
     thruster_angle_rad: float = Field(
-        default=math.pi / 4, description="Thruster mounting angle from the surge axis [rad]"
+        default=math.pi / 4,
+        gt=0,
+        lt=math.pi / 2,
+        description="Thruster mounting angle from the surge axis [rad]; at 0 or 90° the X-drive cannot push "
+        "sideways or ahead",
     )
     thruster_lever_m: float = Field(
-        default=0.30, gt=0, description="Thruster lever arm about the yaw axis [m]"
+        default=0.30, gt=0, le=5, description="Thruster lever arm about the yaw axis [m]"
     )
-    thruster_max_n: float = Field(default=20.0, gt=0, description="Maximum thrust per thruster [N]")
-    thruster_lag_s: float = Field(default=0.1, gt=0, description="First-order thruster time constant [s]")
-    linear_damping_nspm: float = Field(default=10.0, ge=0, description="Linear damping surge/sway [N·s/m]")
+    thruster_max_n: float = Field(
+        default=20.0, gt=0, le=MAX_FORCE_N, description="Maximum thrust per thruster [N]"
+    )
+    thruster_lag_s: float = Field(
+        default=0.1, gt=0, le=10, description="First-order thruster time constant [s]"
+    )
+    linear_damping_nspm: float = Field(
+        default=10.0, ge=0, le=MAX_FORCE_N, description="Linear damping surge/sway [N·s/m]"
+    )
     quadratic_damping_ns2pm2: float = Field(
-        default=60.0, ge=0, description="Quadratic damping surge/sway [N·s²/m²]"
+        default=60.0, ge=0, le=MAX_FORCE_N, description="Quadratic damping surge/sway [N·s²/m²]"
     )
-    yaw_damping_nms: float = Field(default=2.0, ge=0, description="Linear yaw damping [N·m·s]")
-    max_speed_mps: float = Field(default=0.8, gt=0, description="Maximum operational speed [m/s]")
-    displaced_volume_m3: float = Field(default=0.02, gt=0, description="Displaced volume ∇ [m³]")
-    wind_area_m2: float = Field(default=0.15, gt=0, description="Frontal wind area [m²]")
-    wind_drag_coeff: float = Field(default=1.0, gt=0, description="Wind drag coefficient C_d [1]")
+    yaw_damping_nms: float = Field(
+        default=2.0, ge=0, le=MAX_FORCE_N, description="Linear yaw damping [N·m·s]"
+    )
+    max_speed_mps: float = Field(default=0.8, gt=0, le=20, description="Maximum operational speed [m/s]")
+    displaced_volume_m3: float = Field(default=0.02, gt=0, le=100, description="Displaced volume ∇ [m³]")
+    wind_area_m2: float = Field(default=0.15, gt=0, le=100, description="Frontal wind area [m²]")
+    wind_drag_coeff: float = Field(default=1.0, gt=0, le=10, description="Wind drag coefficient C_d [1]")
 
     def max_planar_force_n(self) -> float:
         """Largest force the X-drive can push in its weakest direction [N].

@@ -85,7 +85,17 @@ export function nullable(s: JSONSchema): { inner: JSONSchema; nullable: boolean 
   return { inner: s, nullable: false };
 }
 
-/** A valid value for the schema: its default, else the smallest thing that satisfies it. */
+function holdsZero(s: JSONSchema): boolean {
+  return (
+    (s.minimum === undefined || s.minimum <= 0) &&
+    (s.exclusiveMinimum === undefined || s.exclusiveMinimum < 0) &&
+    (s.maximum === undefined || s.maximum >= 0) &&
+    (s.exclusiveMaximum === undefined || s.exclusiveMaximum > 0)
+  );
+}
+
+/** A valid value for the schema: its default, else the smallest thing that satisfies it (zero for a number
+ *  whose range holds it). */
 export function defaultFor(schema: JSONSchema): Json {
   const s = resolve(schema);
   if (s.default !== undefined) return structuredClone(s.default);
@@ -97,6 +107,8 @@ export function defaultFor(schema: JSONSchema): Json {
   switch (s.type) {
     case "number":
     case "integer":
+      // Zero where the range holds it (a transfer curve's point, an offset), else the range's low end.
+      if (holdsZero(s)) return 0;
       return s.minimum ?? (s.exclusiveMinimum !== undefined ? s.exclusiveMinimum + (s.type === "integer" ? 1 : 0.1) : 0);
     case "string":
       return s.pattern?.includes("[0-9a-fA-F]{6}") ? "#ffffff" : "";

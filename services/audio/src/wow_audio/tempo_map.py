@@ -114,12 +114,15 @@ def _seconds(ticks: F64, tpq: int, tempos: list[tuple[int, int]]) -> F64:
     return np.asarray(start_s[idx] + (ticks - at[idx]) * us[idx] / tpq / 1e6, dtype=np.float64)
 
 
-def _beat_ticks(tpq: int, meters: list[_Meter], end_tick: int) -> tuple[F64, I64, I64]:
-    """Every beat's tick, its place in the bar (1 = downbeat) and its bar's length, meter by meter; the
-    last meter runs to the file's last event."""
+def _beat_ticks(tpq: int, meters: list[_Meter], end_tick: int) -> tuple[F64, I64, I64, tuple[I64, I64]]:
+    """Every beat's tick, its place in the bar (1 = downbeat), its bar's length and its notation (the
+    meter's denominator, and 3 tatums a beat when compound), meter by meter; the last meter runs to the
+    file's last event."""
     ticks: list[F64] = []
     pos: list[I64] = []
     bpb: list[I64] = []
+    units: list[I64] = []
+    subs: list[I64] = []
     total = 0
     for i, m in enumerate(meters):
         last = i + 1 == len(meters)
@@ -135,7 +138,10 @@ def _beat_ticks(tpq: int, meters: list[_Meter], end_tick: int) -> tuple[F64, I64
         ticks.append(np.asarray(m.tick + k * beat, dtype=np.float64))
         pos.append(k % per_bar + 1)
         bpb.append(np.full(count, per_bar, dtype=np.int64))
-    return np.concatenate(ticks), np.concatenate(pos), np.concatenate(bpb)
+        units.append(np.full(count, m.denominator, dtype=np.int64))
+        subs.append(np.full(count, 3 if compound else 2, dtype=np.int64))
+    notation = (np.concatenate(units), np.concatenate(subs))
+    return np.concatenate(ticks), np.concatenate(pos), np.concatenate(bpb), notation
 
 
 def _check_beat_tempi(times_s: F64) -> None:
@@ -170,12 +176,12 @@ def grid_from_midi(data: bytes, audio_duration_s: float, offset_s: float = 0.0) 
     """The MIDI file's tempo map as a grid on the audio's time (its time 0 at offset_s [s; track time])."""
     tpq, tempos, meters, end_tick, length_s = _events(data)
     check_length(length_s + offset_s, audio_duration_s, "tempo map")
-    ticks, pos, bpb = _beat_ticks(tpq, meters, end_tick)
+    ticks, pos, bpb, (units, subs) = _beat_ticks(tpq, meters, end_tick)
     times = _seconds(ticks, tpq, tempos) + offset_s
     keep = (times >= 0) & (times <= audio_duration_s + 1e-6)
     _check_beat_tempi(times[keep])
     try:
-        return grid_from_beats(times[keep], pos[keep], bpb[keep], source="midi")
+        return grid_from_beats(times[keep], pos[keep], bpb[keep], "midi", (units[keep], subs[keep]))
     except GridError as exc:
         raise TempoMapError(f"the tempo map gives no usable grid: {exc}", "no-grid") from exc
 
