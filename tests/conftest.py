@@ -17,6 +17,8 @@ REALTIME_GROUP = "realtime"
 BESIDE_REALTIME_NICE = 10
 """Under pytest-xdist, every other test runs this much nicer than the `realtime` ones [nice steps]: the
 suite's CPU work fills the time a realtime test spends waiting, and takes little of what it needs."""
+HEAVY_POLICY_ENV = "WOW_HEAVY_SCHED"
+"""wow_kit.heavy.POLICY_ENV, which the services read at start (named here: the suite imports no service)."""
 REDIS_URL = os.environ.get("WOW_TEST_REDIS_URL", "redis://127.0.0.1:6379/0")
 MQTT_URL = os.environ.get("WOW_TEST_MQTT_URL", "mqtt://127.0.0.1:1883")
 REPO = Path(__file__).resolve().parents[1]
@@ -42,7 +44,14 @@ def pytest_runtest_setup(item: pytest.Item) -> None:
     without it a worker stays nice, and the two run on equal terms."""
     if "PYTEST_XDIST_WORKER" not in os.environ:
         return
-    nice = 0 if item.get_closest_marker("realtime") else BESIDE_REALTIME_NICE
+    realtime = item.get_closest_marker("realtime") is not None
+    # A realtime test's stack does its heavy work (SITL validation, assignment) below normal priority; at
+    # SCHED_IDLE it would wait on the nice tests beside it, which is the inversion the nicing exists to avoid.
+    if realtime:
+        os.environ[HEAVY_POLICY_ENV] = "nice"
+    else:
+        os.environ.pop(HEAVY_POLICY_ENV, None)
+    nice = 0 if realtime else BESIDE_REALTIME_NICE
     with contextlib.suppress(OSError):
         os.setpriority(os.PRIO_PROCESS, 0, nice)
 

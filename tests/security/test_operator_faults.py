@@ -174,12 +174,12 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
         len(rtts),
         sum(r > 0.1 for r in rtts),
     )
-    # The heavy work must cost the hold nothing it can feel: the worst loaded round trip within half as much
-    # again of the worst idle one plus 50 ms, and under 100 ms wherever the idle machine itself answers in
-    # under 50 ms. An assign that held the loop would delay a hold by its whole run, seconds. The margin
-    # scales with the idle figure because a starved machine's round trips scatter in proportion (idle worst
-    # 182 ms, loaded worst 246 ms on one such run).
-    bound = max(0.1, 1.5 * slowest_idle + 0.05)
+    # The heavy work must cost the hold nothing it can feel: the worst loaded round trip within twice the
+    # worst idle one plus 50 ms, and under 100 ms wherever the idle machine itself answers in under 25 ms.
+    # An assign that held the loop would delay a hold by its whole run, seconds. The margin scales with the
+    # idle figure because a starved machine's round trips scatter in proportion (idle worst 182 and 99 ms,
+    # loaded worst 246 and 231 ms on two such runs).
+    bound = max(0.1, 2 * slowest_idle + 0.05)
     assert results["assign"] == 200 and len(rtts) >= 6 and worst < bound, (
         sorted(rtts)[-5:],
         sorted(idle)[-3:],

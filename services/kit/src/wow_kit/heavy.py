@@ -33,15 +33,21 @@ P = ParamSpec("P")
 T = TypeVar("T")
 NICE = 10
 """How much the heavy threads lower their priority [nice steps]."""
+POLICY_ENV = "WOW_HEAVY_SCHED"
+"""`idle` (the default) or `nice`. On a machine that also runs niced batch work (a CI runner, whose other
+tests run at nice 10 beside a live stack's), SCHED_IDLE work gets almost no CPU and the stack's SITL
+validation or assignment waits on the batch; `nice` puts the heavy work on equal terms with it."""
 
 
 def _lower_priority() -> None:
     """SCHED_IDLE where Linux has it: the thread runs only on a core nothing else wants, so a busy small
-    machine (a SITL fleet, the broker) never waits on it; otherwise nice. Either needs no privilege."""
+    machine (a SITL fleet, the broker) never waits on it; otherwise, or with WOW_HEAVY_SCHED=nice, nice.
+    Either needs no privilege."""
     tid = threading.get_native_id()
     with contextlib.suppress(OSError, AttributeError):
-        os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
-        return
+        if os.environ.get(POLICY_ENV, "idle") != "nice":
+            os.sched_setscheduler(tid, os.SCHED_IDLE, os.sched_param(0))
+            return
     with contextlib.suppress(OSError, AttributeError):  # not Linux, or not allowed: run at normal priority
         os.setpriority(os.PRIO_PROCESS, tid, NICE)
 
