@@ -286,7 +286,7 @@ def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page)
     page.get_by_test_id("grid-change").click()
     later = [b for b in beat_times(page) if b > bar1 + 6]
     assert np.allclose(np.diff(later[:6]), 0.6, atol=1e-3)
-    assert "3/bar" in (page.get_by_test_id("grid-info").text_content() or "")
+    assert "3/4" in (page.get_by_test_id("grid-info").text_content() or "")
     # Snapping reads the grid: its beats are snap targets.
     targets = js(page, "window.__wow.studio.rhythmTimes()")
     assert min(abs(t - later[2]) for t in targets) < 1e-6
@@ -317,9 +317,23 @@ def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page)
     page.get_by_test_id("grid-double").click()
     again = [b for b in beat_times(page) if b > bar1 + 6]
     assert np.allclose(np.diff(again[:6]), 0.6, atol=1e-3)
+    # A time signature that is none is refused, and the grid stays; 6/8 beats in dotted quarters.
+    before_meter = doc(page)["audio"]["grid"]
+    js(page, f"window.__wow.studio.seekTo({bar1 + 12.1})")
+    page.get_by_test_id("grid-meter").fill("4/3")
+    page.get_by_test_id("grid-change").click()
+    assert doc(page)["audio"]["grid"] == before_meter
+    page.get_by_test_id("grid-bpm").fill("60")
+    page.get_by_test_id("grid-meter").fill("6/8")
+    page.get_by_test_id("grid-change").click()
+    compound = [b for b in beat_times(page) if b > bar1 + 13]
+    assert np.allclose(np.diff(compound[:4]), 1.0, atol=1e-3)
+    assert "6/8" in (page.get_by_test_id("grid-info").text_content() or "")
     # The grid is saved with the project and survives a re-analysis; reset brings the analysis back.
     saved = saved_project(page)
-    assert saved["audio"]["grid"]["segments"][-1]["beats_per_bar"] == 3
+    *_, three, six_eight = saved["audio"]["grid"]["segments"]
+    assert three["beats_per_bar"] == 3
+    assert (six_eight["beats_per_bar"], six_eight["beat_unit"], six_eight["subdivision"]) == (2, 8, 3)
     page.get_by_test_id("grid-reset").click()
     assert doc(page)["audio"].get("grid") is None
     assert np.allclose(beat_times(page)[:10], analysed[:10])

@@ -1,5 +1,7 @@
 import { describe, expect, it } from "vitest";
-import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, scaleTempo, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
+import { barBeatAt, changeFromBar, dragBeat, effectiveReference, gridBeats, gridFromBeats, meterOf, nudge, parseMeter, scaleTempo, setFirstDownbeat, signatureOf, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
+import { rhythmTargets } from "../src/timeline/audio-ref";
+import { gridTargets } from "../src/timeline/musical";
 
 const close = (a: number[], b: number[], tol = 1e-6): void => {
   expect(a.length).toBe(b.length);
@@ -84,5 +86,36 @@ describe("the beat grid", () => {
     const made = gridBeats(steadyGrid(1, 120, 4), 10);
     expect(barBeatAt(made, 3.1)).toEqual({ bar: 2, beat: 1 });
     expect(barBeatAt(made, 0.2)).toEqual({ bar: 0, beat: 3 }); // the pickup before bar 1
+  });
+
+  it("reads a time signature as the MIDI import does: compound meters beat in dotted notes of three", () => {
+    expect(parseMeter("6/8")).toEqual({ beatsPerBar: 2, beatUnit: 8, subdivision: 3 });
+    expect(parseMeter("12/8")).toEqual({ beatsPerBar: 4, beatUnit: 8, subdivision: 3 });
+    expect(parseMeter(" 3 ")).toEqual({ beatsPerBar: 3, beatUnit: 4, subdivision: 2 });
+    expect(parseMeter("3/8")).toEqual({ beatsPerBar: 3, beatUnit: 8, subdivision: 2 });
+    expect(parseMeter("7/8")).toEqual({ beatsPerBar: 7, beatUnit: 8, subdivision: 2 });
+    expect(parseMeter("6/4")).toEqual({ beatsPerBar: 6, beatUnit: 4, subdivision: 2 });
+    for (const bad of ["", "0", "4/3", "4/0", "x/4", "33/4", "-3/4", "3.5/4", "4/4/4"]) expect(parseMeter(bad)).toBeNull();
+    expect(meterOf(96, 8)).toEqual({ beatsPerBar: 32, beatUnit: 8, subdivision: 3 });
+    expect(meterOf(99, 8)).toBeNull();
+    for (const sig of ["2/4", "3/4", "5/4", "6/8", "7/8", "9/8", "12/16"]) expect(signatureOf(parseMeter(sig)!)).toBe(sig);
+  });
+
+  it("a 6/8 from a bar on keeps its notation, and a ½-beat snap splits its beats in three", () => {
+    const g = changeFromBar(steadyGrid(1.0, 120, 4), 20, 5.2, 60, parseMeter("6/8")!);
+    expect(g.segments.at(-1)).toMatchObject({ start_s: 5, tempo_bpm: 60, beats_per_bar: 2, beat_unit: 8, subdivision: 3 });
+    const doc = { duration_s: 20, audio: { audio_id: "a", duration_s: 20, offset_s: 0, grid: g } } as never;
+    const analysis = { levels: [], beatsS: [], barsS: [], positions: [], beatsPerBar: [], bars: [], steady: true, tempoBpm: 120, onsetsS: [], sectionsS: [], bands: [], bandRateHz: 1 };
+    const ref = effectiveReference(doc, analysis)!;
+    const at = ref.beatsS.findIndex((t) => Math.abs(t - 6) < 1e-9);
+    expect(signatureOf(ref.meters![at]!)).toBe("6/8");
+    expect(ref.positions[at]).toBe(2);
+    const halves = gridTargets("1/2", rhythmTargets(ref)).map((t) => t.tS);
+    const has = (t: number): boolean => halves.some((x) => Math.abs(x - t) < 1e-9);
+    expect(has(6 + 1 / 3) && has(6 + 2 / 3)).toBe(true); // eighths of a dotted-quarter beat
+    expect(has(6.5)).toBe(false);
+    expect(has(3.25)).toBe(true); // the 4/4 bars before still split in two
+    const quarters = gridTargets("1/4", rhythmTargets(ref)).map((t) => t.tS);
+    expect(quarters.some((x) => Math.abs(x - (6 + 1 / 6)) < 1e-9)).toBe(true); // sixteenths
   });
 });

@@ -4,7 +4,22 @@
 import { api, ok } from "../api/client";
 import type { Project } from "../model/doc";
 import type { AudioReference } from "../timeline/audio-ref";
-import { barBeatAt, changeFromBar, dragBeat, gridBeats, gridFromBeats, nudge, scaleTempo, setFirstDownbeat, steadyGrid, tapTempo, type GridMap } from "../timeline/grid";
+import {
+  barBeatAt,
+  changeFromBar,
+  dragBeat,
+  gridFromBeats,
+  type GridMap,
+  type Meter,
+  nudge,
+  parseMeter,
+  scaleTempo,
+  setFirstDownbeat,
+  signatureOf,
+  SIMPLE_QUARTERS,
+  steadyGrid,
+  tapTempo,
+} from "../timeline/grid";
 import { toast } from "../ui/dialog";
 import { h } from "../ui/dom";
 
@@ -25,31 +40,6 @@ export function withGrid(doc: Project, grid: GridMap | null): Project {
   return { ...doc, audio: { ...doc.audio, grid } };
 }
 
-/** The reference the timeline draws and snaps to: the analysis, with the artist's grid in place of its beats. */
-export function effectiveReference(doc: Project, analysis: AudioReference | null): AudioReference | null {
-  const grid = doc.audio?.grid;
-  if (!analysis || !grid) return analysis;
-  const duration = doc.audio?.duration_s ?? doc.duration_s;
-  const made = gridBeats(grid, duration);
-  const bpb = made.positions.map((_, i) => {
-    let k = i;
-    while (k > 0 && made.positions[k] !== 1) k--;
-    let n = k;
-    while (n + 1 < made.positions.length && made.positions[n + 1] !== 1) n++;
-    return n - k + 1;
-  });
-  return {
-    ...analysis,
-    beatsS: made.beatsS,
-    barsS: made.beatsS.filter((_, i) => made.positions[i] === 1),
-    positions: made.positions,
-    beatsPerBar: bpb,
-    bars: made.bars,
-    steady: true,
-    tempoBpm: grid.segments[0]!.tempo_bpm,
-  };
-}
-
 export class GridBar {
   readonly el: HTMLElement;
   private taps: number[] = [];
@@ -65,8 +55,8 @@ export class GridBar {
     midi.onchange = () => void this.importFile(midi, "midi");
     const click = h("input", { type: "file", accept: "audio/*", hidden: true, "data-testid": "grid-click-file" }) as HTMLInputElement;
     click.onchange = () => void this.importFile(click, "click");
-    const bpm = h("input", { type: "number", min: "20", max: "400", step: "0.1", "data-testid": "grid-bpm", title: "Tempo [BPM]" }) as HTMLInputElement;
-    const meter = h("input", { type: "number", min: "1", max: "16", step: "1", "data-testid": "grid-meter", title: "Beats per bar" }) as HTMLInputElement;
+    const bpm = h("input", { type: "number", min: "20", max: "400", step: "0.1", "data-testid": "grid-bpm", title: "Tempo [beats a minute; a 6/8 beat is a dotted quarter]" }) as HTMLInputElement;
+    const meter = h("input", { type: "text", size: "4", "data-testid": "grid-meter", title: "Time signature: 3/4, 4/4, 5/4, 6/8, 7/8, 12/8 (a bare 3 is 3/4)" }) as HTMLInputElement;
     this.el = h(
       "div",
       { class: "grid-bar", "data-testid": "grid-bar", hidden: true },
@@ -78,8 +68,7 @@ export class GridBar {
       bpm,
       h("span", { text: "BPM" }),
       meter,
-      h("span", { text: "/bar" }),
-      btn("From this bar", "grid-change", () => this.changeHere(Number(bpm.value), Number(meter.value)), "New tempo and meter from the bar at the playhead"),
+      btn("From this bar", "grid-change", () => this.changeHere(Number(bpm.value), meter.value), "New tempo and meter from the bar at the playhead"),
       btn("½ tempo", "grid-half", () => this.scale(0.5), "Half time: every other beat, bars twice as long (the analysis took a subdivision for the beat)"),
       btn("2× tempo", "grid-double", () => this.scale(2), "Double time: a beat between every two (the analysis took every other beat)"),
       btn("Tap (T)", "grid-tap", () => this.tap(performance.now()), "Tap the beat: the tempo of the bar at the playhead follows"),
@@ -110,13 +99,19 @@ export class GridBar {
     const grid = this.host.doc().audio?.grid;
     const source = grid ? `your grid (${grid.source})` : ref?.steady === false ? "no steady pulse found: set a grid" : "analysis";
     const at = this.trackTime();
-    const here = ref ? barBeatAt({ beatsS: ref.beatsS, positions: ref.positions, bars: ref.bars, index: [] }, at) : null;
+    const here = ref ? barBeatAt(ref, at) : null;
     const k = ref ? ref.beatsS.findIndex((t) => t > at) - 1 : -1;
     const local = ref && k >= 0 && k + 1 < ref.beatsS.length ? 60 / (ref.beatsS[k + 1]! - ref.beatsS[k]!) : ref?.tempoBpm ?? 0;
-    const bpb = ref && k >= 0 ? ref.beatsPerBar[k] ?? 4 : 4;
-    info.textContent = `${source} · ${here ? `bar ${here.bar} beat ${here.beat}` : "before bar 1"} · ${local.toFixed(1)} BPM · ${bpb}/bar`;
+    const meter = this.meterAt(ref, k);
+    info.textContent = `${source} · ${here ? `bar ${here.bar} beat ${here.beat}` : "before bar 1"} · ${local.toFixed(1)} BPM · ${signatureOf(meter)}`;
     if (document.activeElement !== this.bpmInput) this.bpmInput.value = local ? local.toFixed(1) : "120";
-    if (document.activeElement !== this.meterInput) this.meterInput.value = String(bpb);
+    if (document.activeElement !== this.meterInput) this.meterInput.value = signatureOf(meter);
+  }
+
+  /** The meter of beat k as drawn: the grid's notation, or quarters in the analysis' bar length. */
+  private meterAt(ref: AudioReference | null, k: number): Meter {
+    if (!ref || k < 0) return SIMPLE_QUARTERS;
+    return ref.meters?.[k] ?? { ...SIMPLE_QUARTERS, beatsPerBar: ref.beatsPerBar[k] ?? 4 };
   }
 
   private trackTime(): number {
@@ -152,9 +147,11 @@ export class GridBar {
     this.apply(nudge(this.current(), dtS), "nudge grid", "grid-nudge");
   }
 
-  changeHere(bpm: number, beatsPerBar: number): void {
-    if (!(bpm >= 20 && bpm <= 400) || !(beatsPerBar >= 1 && beatsPerBar <= 16)) return toast("Tempo 20–400 BPM, 1–16 beats a bar");
-    this.apply(changeFromBar(this.current(), this.duration(), this.trackTime(), bpm, Math.round(beatsPerBar)), "tempo and meter from a bar");
+  changeHere(bpm: number, signature: string): void {
+    const meter = parseMeter(signature);
+    if (!(bpm >= 20 && bpm <= 400)) return toast("Tempo 20–400 BPM");
+    if (!meter) return toast(`"${signature}" is no time signature: write 3/4, 6/8 or 7/8 (up to 32 beats a bar)`);
+    this.apply(changeFromBar(this.current(), this.duration(), this.trackTime(), bpm, meter), "tempo and meter from a bar");
   }
 
   scale(factor: 2 | 0.5): void {
@@ -169,7 +166,7 @@ export class GridBar {
     const bpm = tapTempo(this.taps);
     if (bpm === null) return toast(`tap ${4 - this.taps.length} more`);
     this.bpmInput.value = bpm.toFixed(1);
-    this.changeHere(bpm, Number(this.meterInput.value) || 4);
+    this.changeHere(bpm, this.meterInput.value || "4/4");
   }
 
   /** A beat marker dragged in the audio lane [s; show time]. */

@@ -16,14 +16,15 @@ import { emptyFrame, type PreviewBuffer, type ValidationReport } from "../previe
 import { figuresLine } from "./figures";
 import type { AudioReference } from "../timeline/audio-ref";
 import { History } from "../timeline/history";
-import { formatBarsBeats, GRID_CHOICES, type GridChoice, musicalPosition } from "../timeline/musical";
+import { formatBarsBeats, GRID_CHOICES, GRID_WORDS, type GridChoice, musicalPosition } from "../timeline/musical";
 import { formatTime } from "../timeline/scale";
 import { Timeline } from "../timeline/timeline";
 import { confirmAction, toast } from "../ui/dialog";
 import { $, clear, h, setText } from "../ui/dom";
 import { Viewport } from "../view/viewport";
 import { loadAudioReference } from "./audio-loader";
-import { GridBar, effectiveReference } from "./grid-bar";
+import { GridBar } from "./grid-bar";
+import { effectiveReference } from "../timeline/grid";
 import { exportFor, exportVideo, type ExportFormat } from "./export-video";
 import { LivePanel } from "./live";
 import { ClipPanel } from "./panel";
@@ -615,7 +616,7 @@ export class Studio {
 
   private gridSelect(): HTMLSelectElement {
     const sel = h("select", { "data-testid": "snap-grid", title: "What clip edges snap to" });
-    for (const g of GRID_CHOICES) sel.append(h("option", { value: g, text: g === "off" ? "grid off" : g === "all" ? "beats + onsets" : g, selected: g === "all" }));
+    for (const g of GRID_CHOICES) sel.append(h("option", { value: g, text: GRID_WORDS[g] ?? g, selected: g === "all" }));
     sel.onchange = () => (this.timeline.grid = sel.value as GridChoice);
     return sel;
   }

@@ -1,6 +1,7 @@
 /** What the timeline draws under the tracks: the waveform pyramid, rhythm markers and band lanes, all on
  *  show time (track time + the audio's offset). */
 
+import type { Meter } from "./grid";
 import type { SnapTarget } from "./snap";
 
 export interface WaveLevel {
@@ -17,6 +18,9 @@ export interface AudioReference {
   /** Each beat's position in its bar (1 = downbeat) and its bar's length, as analysed (or as gridded). */
   positions: number[];
   beatsPerBar: number[];
+  /** Each beat's notation where the artist's grid gives it; absent, every beat is a quarter in twos (an
+   *  analysis hears beats, not how they are written). */
+  meters?: Meter[];
   /** Bar number of each beat (1 = first full bar); empty when the analysis' bars are not counted. */
   bars: number[];
   /** False when the analysis found no steady pulse (no beats: the artist sets a grid by hand). */
@@ -41,7 +45,7 @@ export function pickLevel(levels: readonly WaveLevel[], pxPerS: number): WaveLev
 
 export function rhythmTargets(ref: AudioReference): SnapTarget[] {
   return [
-    ...ref.beatsS.map((tS) => ({ tS, kind: "beat" as const })),
+    ...ref.beatsS.map((tS, i) => ({ tS, kind: "beat" as const, tatums: ref.meters?.[i]?.subdivision ?? 2 })),
     ...ref.barsS.map((tS) => ({ tS, kind: "bar" as const })),
     ...ref.onsetsS.map((tS) => ({ tS, kind: "onset" as const })),
     ...ref.sectionsS.map((tS) => ({ tS, kind: "section" as const })),

@@ -5,6 +5,8 @@
  *  first segment's tempo). Times are track time [s]. */
 
 import type { Schemas } from "../api/client";
+import type { Project } from "../model/doc";
+import type { AudioReference } from "./audio-ref";
 
 export type GridMap = Schemas<"showstore">["GridMap"];
 export type GridSegment = Schemas<"showstore">["GridSegment"];
@@ -16,6 +18,51 @@ export interface GridBeats {
   bars: number[];
   /** Each beat's index from the first downbeat (what an anchor's `beat` counts). */
   index: number[];
+  /** Each beat's meter: its segment's notation (a 6/8 beat is a dotted quarter of three tatums). */
+  meters: Meter[];
+}
+
+/** A bar's notation: its beats, the notated value of a beat (8 in 6/8: three eighths) and its tatums. */
+export interface Meter {
+  beatsPerBar: number;
+  beatUnit: NonNullable<GridSegment["beat_unit"]>;
+  subdivision: NonNullable<GridSegment["subdivision"]>;
+}
+
+export const SIMPLE_QUARTERS: Meter = { beatsPerBar: 4, beatUnit: 4, subdivision: 2 };
+const BEAT_UNITS: readonly Meter["beatUnit"][] = [1, 2, 4, 8, 16, 32, 64];
+export const GRID_MAX_BEATS_PER_BAR = 32;
+
+/** A time signature as a grid counts it (the rule of wow_audio.tempo_map's MIDI import): a numerator that is
+ *  a multiple of 3 above 3 over 8 or finer is compound, its beat a dotted note of three tatums (6/8 is two
+ *  beats, 12/8 four); anything else has one beat per count, in twos. Null for what no grid holds. */
+export function meterOf(numerator: number, denominator: number): Meter | null {
+  const unit = BEAT_UNITS.find((u) => u === denominator);
+  if (unit === undefined || !Number.isInteger(numerator) || numerator < 1) return null;
+  const compound = numerator % 3 === 0 && numerator > 3 && unit >= 8;
+  const beatsPerBar = compound ? numerator / 3 : numerator;
+  if (beatsPerBar > GRID_MAX_BEATS_PER_BAR) return null;
+  return { beatsPerBar, beatUnit: unit, subdivision: compound ? 3 : 2 };
+}
+
+/** What an artist types for a meter: "3" (three quarters), "3/4", "6/8", "12/8". Null when it is no meter. */
+export function parseMeter(text: string): Meter | null {
+  const m = /^\s*(\d{1,3})\s*(?:\/\s*(\d{1,2}))?\s*$/.exec(text);
+  return m ? meterOf(Number(m[1]), m[2] === undefined ? 4 : Number(m[2])) : null;
+}
+
+/** A segment's time signature as written: "3/4", "6/8". */
+export function signatureOf(m: Meter): string {
+  const compound = m.subdivision === 3 && m.beatUnit >= 8;
+  return `${compound ? m.beatsPerBar * 3 : m.beatsPerBar}/${m.beatUnit}`;
+}
+
+export function meterOfSegment(s: GridSegment): Meter {
+  return { beatsPerBar: s.beats_per_bar, beatUnit: s.beat_unit ?? 4, subdivision: s.subdivision ?? 2 };
+}
+
+function segment(startS: number, tempoBpm: number, m: Meter): GridSegment {
+  return { start_s: startS, tempo_bpm: tempoBpm, beats_per_bar: m.beatsPerBar, beat_unit: m.beatUnit, subdivision: m.subdivision };
 }
 
 const beatS = (s: GridSegment): number => 60 / s.tempo_bpm;
@@ -25,16 +72,18 @@ function nominal(grid: GridMap, durationS: number): GridBeats {
   const anchors = grid.anchors ?? [];
   const lowest = Math.min(0, ...anchors.map((a) => a.beat));
   const pickup = Math.max(Math.ceil(first.start_s / beatS(first)) + 1, -lowest);
-  const out: GridBeats = { beatsS: [], positions: [], bars: [], index: [] };
+  const out: GridBeats = { beatsS: [], positions: [], bars: [], index: [], meters: [] };
   for (let k = pickup; k >= 1; k--) {
     out.beatsS.push(first.start_s - k * beatS(first));
     out.positions.push((((-k % first.beats_per_bar) + first.beats_per_bar) % first.beats_per_bar) + 1);
     out.bars.push(0);
     out.index.push(-k);
+    out.meters.push(meterOfSegment(first));
   }
   let bar = 1;
   grid.segments.forEach((seg, i) => {
     const next = grid.segments[i + 1];
+    const meter = meterOfSegment(seg);
     let count: number;
     if (next) count = Math.max(1, Math.ceil((next.start_s - seg.start_s) / beatS(seg) - 1e-6));
     else {
@@ -46,6 +95,7 @@ function nominal(grid: GridMap, durationS: number): GridBeats {
       out.positions.push((j % seg.beats_per_bar) + 1);
       out.bars.push(bar + Math.floor(j / seg.beats_per_bar));
       out.index.push(out.index.length - pickup);
+      out.meters.push(meter);
     }
     bar += Math.ceil(count / seg.beats_per_bar);
   });
@@ -72,13 +122,14 @@ export function gridBeats(grid: GridMap, durationS: number): GridBeats {
     const aShift = anchors.map((a) => a.t_s - nom.beatsS[a.beat + firstDown]!);
     times = nom.beatsS.map((t, i) => t + interp(i - firstDown, aBeat, aShift));
   }
-  const out: GridBeats = { beatsS: [], positions: [], bars: [], index: [] };
+  const out: GridBeats = { beatsS: [], positions: [], bars: [], index: [], meters: [] };
   times.forEach((t, i) => {
     if (t < -1e-9 || t > durationS + 1e-9) return;
     out.beatsS.push(t);
     out.positions.push(nom.positions[i]!);
     out.bars.push(nom.bars[i]!);
     out.index.push(nom.index[i]!);
+    out.meters.push(nom.meters[i]!);
   });
   return out;
 }
@@ -93,14 +144,15 @@ export function gridFromBeats(beatsS: number[], positions: number[], beatsPerBar
     const stop = starts[i + 1] ?? beatsS.length - 1;
     const span = stop > d ? beatsS[stop]! - beatsS[d]! : 0.5;
     const bpm = Math.min(400, Math.max(10.5, (60 * Math.max(stop - d, 1)) / span));
-    return { start_s: beatsS[d]!, tempo_bpm: bpm, beats_per_bar: beatsPerBar[d] ?? 4, beat_unit: 4, subdivision: 2 };
+    return segment(beatsS[d]!, bpm, { ...SIMPLE_QUARTERS, beatsPerBar: beatsPerBar[d] ?? 4 });
   });
   return { source, segments, anchors: beatsS.map((t, k) => ({ beat: k - d0, t_s: t })) };
 }
 
-/** A plain grid at one tempo and meter, bar 1 at firstDownbeatS. */
-export function steadyGrid(firstDownbeatS: number, tempoBpm: number, beatsPerBar: number): GridMap {
-  return { source: "manual", segments: [{ start_s: firstDownbeatS, tempo_bpm: tempoBpm, beats_per_bar: beatsPerBar, beat_unit: 4, subdivision: 2 }], anchors: [] };
+/** A plain grid at one tempo and meter, bar 1 at firstDownbeatS; a bare beat count is that many quarters. */
+export function steadyGrid(firstDownbeatS: number, tempoBpm: number, meter: Meter | number): GridMap {
+  const m = typeof meter === "number" ? { ...SIMPLE_QUARTERS, beatsPerBar: meter } : meter;
+  return { source: "manual", segments: [segment(firstDownbeatS, tempoBpm, m)], anchors: [] };
 }
 
 /** The whole grid moved by dtS (segments and anchors alike). */
@@ -137,15 +189,17 @@ export function setFirstDownbeat(grid: GridMap, durationS: number, tS: number): 
   return nudge(grid, tS - (made.beatsS[i] ?? grid.segments[0]!.start_s));
 }
 
-/** From the bar containing tS on, a new tempo and meter (later segments and anchors after it are dropped). */
-export function changeFromBar(grid: GridMap, durationS: number, tS: number, tempoBpm: number, beatsPerBar: number): GridMap {
+/** From the bar containing tS on, a new tempo [beats a minute] and meter (later segments and anchors after it
+ *  are dropped); a bare beat count is that many quarters. */
+export function changeFromBar(grid: GridMap, durationS: number, tS: number, tempoBpm: number, meter: Meter | number): GridMap {
+  const m = typeof meter === "number" ? { ...SIMPLE_QUARTERS, beatsPerBar: meter } : meter;
   const made = gridBeats(grid, durationS);
   let start = made.beatsS[0] ?? 0;
   made.beatsS.forEach((t, i) => {
     if (made.positions[i] === 1 && t <= tS + 1e-9) start = t;
   });
   const kept = grid.segments.filter((s) => s.start_s < start - 1e-6);
-  const seg: GridSegment = { start_s: start, tempo_bpm: tempoBpm, beats_per_bar: beatsPerBar, beat_unit: 4, subdivision: 2 };
+  const seg = segment(start, tempoBpm, m);
   // Anchors up to the new bar stay (they pin what the artist already fixed); after it the new tempo rules.
   const at = made.beatsS.findIndex((t) => Math.abs(t - start) < 1e-6);
   const startBeat = made.index[at] ?? 0;
@@ -187,8 +241,34 @@ export function tapTempo(tapsMs: number[]): number | null {
 }
 
 /** The bar and beat at tS ("17.3"), for the transport's bars|beats display. */
-export function barBeatAt(made: GridBeats, tS: number): { bar: number; beat: number } | null {
+export function barBeatAt(made: Pick<GridBeats, "beatsS" | "positions" | "bars">, tS: number): { bar: number; beat: number } | null {
   let k = -1;
   for (let i = 0; i < made.beatsS.length && made.beatsS[i]! <= tS + 1e-9; i++) k = i;
   return k < 0 ? null : { bar: made.bars[k]!, beat: made.positions[k]! };
+}
+
+/** The reference the timeline draws and snaps to: the analysis, with the artist's grid in place of its beats. */
+export function effectiveReference(doc: Project, analysis: AudioReference | null): AudioReference | null {
+  const grid = doc.audio?.grid;
+  if (!analysis || !grid) return analysis;
+  const duration = doc.audio?.duration_s ?? doc.duration_s;
+  const made = gridBeats(grid, duration);
+  const bpb = made.positions.map((_, i) => {
+    let k = i;
+    while (k > 0 && made.positions[k] !== 1) k--;
+    let n = k;
+    while (n + 1 < made.positions.length && made.positions[n + 1] !== 1) n++;
+    return n - k + 1;
+  });
+  return {
+    ...analysis,
+    beatsS: made.beatsS,
+    barsS: made.beatsS.filter((_, i) => made.positions[i] === 1),
+    positions: made.positions,
+    beatsPerBar: bpb,
+    meters: made.meters,
+    bars: made.bars,
+    steady: true,
+    tempoBpm: grid.segments[0]!.tempo_bpm,
+  };
 }

@@ -6,6 +6,13 @@ import type { SnapTarget } from "./snap";
 /** "all": every rhythm time (bars, beats, onsets, sections), the default; "onset": bars and onsets only. */
 export type GridChoice = "all" | "bar" | "beat" | "1/2" | "1/4" | "onset" | "off";
 export const GRID_CHOICES: readonly GridChoice[] = ["all", "bar", "beat", "1/2", "1/4", "onset", "off"];
+/** The snap menu's words: a compound beat splits in three, so "½ beat" is a third of a 6/8 beat. */
+export const GRID_WORDS: Partial<Record<GridChoice, string>> = {
+  all: "beats + onsets",
+  off: "grid off",
+  "1/2": "½ beat (⅓ in 6/8)",
+  "1/4": "¼ beat (⅙ in 6/8)",
+};
 
 function lastAtOrBefore(sorted: readonly number[], t: number): number {
   let lo = 0;
@@ -54,20 +61,23 @@ export function formatBarsBeats(p: MusicalPosition | null): string {
   return p ? `${p.bar}.${p.beat}.${p.tick}` : "—";
 }
 
-/** n − 1 evenly spaced times between each pair of beats (n = 2: eighths of a quarter-note beat). */
-export function subdivisions(beatsS: readonly number[], n: number): number[] {
+/** n − 1 evenly spaced times between each pair of beats (n = 2: eighths of a quarter-note beat); n may be
+ *  given per beat, for the beat that starts each gap. */
+export function subdivisions(beatsS: readonly number[], n: number | readonly number[]): number[] {
   const out: number[] = [];
   for (let i = 0; i + 1 < beatsS.length; i++) {
     const a = beatsS[i] as number;
-    const step = ((beatsS[i + 1] as number) - a) / n;
-    for (let k = 1; k < n; k++) out.push(a + k * step);
+    const parts = typeof n === "number" ? n : (n[i] ?? 2);
+    const step = ((beatsS[i + 1] as number) - a) / parts;
+    for (let k = 1; k < parts; k++) out.push(a + k * step);
   }
   return out;
 }
 
 /** The rhythm targets a grid choice snaps to (markers, clip edges and the playhead are always targets). */
 export function gridTargets(choice: GridChoice, rhythm: readonly SnapTarget[]): SnapTarget[] {
-  const beats = rhythm.filter((r) => r.kind === "beat").map((r) => r.tS);
+  const beatTargets = rhythm.filter((r) => r.kind === "beat");
+  const beats = beatTargets.map((r) => r.tS);
   const bars = rhythm.filter((r) => r.kind === "bar" || r.kind === "section");
   switch (choice) {
     case "all":
@@ -80,7 +90,9 @@ export function gridTargets(choice: GridChoice, rhythm: readonly SnapTarget[]): 
       return rhythm.filter((r) => r.kind !== "onset");
     case "1/2":
     case "1/4": {
-      const extra = subdivisions(beats, choice === "1/2" ? 2 : 4).map((tS) => ({ tS, kind: "beat" as const }));
+      // A beat splits into its tatums (eighths of a quarter, or the three eighths of a 6/8 beat), or in two again.
+      const parts = beatTargets.map((r) => (r.tatums ?? 2) * (choice === "1/2" ? 1 : 2));
+      const extra = subdivisions(beats, parts).map((tS) => ({ tS, kind: "beat" as const }));
       return [...rhythm.filter((r) => r.kind !== "onset"), ...extra];
     }
     case "onset":

@@ -8,6 +8,9 @@ export type SnapKind = "beat" | "bar" | "onset" | "section" | "marker" | "edge" 
 export interface SnapTarget {
   readonly tS: number;
   readonly kind: SnapKind;
+  /** On a beat: the tatums from it to the next beat (3 in a compound meter), which ½- and ¼-beat snapping
+   *  divide it into. */
+  readonly tatums?: number;
 }
 
 export interface SnapResult {
