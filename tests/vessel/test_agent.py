@@ -238,18 +238,38 @@ def test_go_to_start_drives_to_the_first_pose_on_time_and_a_slot_picks_the_track
     assert late.result is AckResult.REJECTED
 
 
-def test_a_non_finite_estimate_stops_the_thrusters_mid_show(monkeypatch: pytest.MonkeyPatch) -> None:
-    """A diverged filter: every command computed from it would be NaN, and a NaN thrust is no command.
-    The vessel stops, says why in its status, and stays stopped when the estimate looks sane again."""
-    solo = Solo(line_show(duration_s=20.0))
+def test_a_non_finite_estimate_stops_the_thrusters_and_the_operator_can_still_bring_the_boat_home() -> None:
+    """A diverged filter: every command computed from it would be NaN, and a NaN thrust is no command. The
+    vessel stops, says why, restarts its navigator and does not rejoin the show on its own; the operator's
+    return to shore then finds the heading again and drives home, with no restart of the agent."""
+    solo = Solo(line_show(duration_s=40.0), home=(-3.0, -6.0))
     _armed(solo)
     solo.run(5.0)
     assert _mode(solo) is VesselMode.RUNNING
-    good = solo.agent.nav.pose
-    monkeypatch.setattr(solo.agent.nav, "pose", lambda: np.full(6, np.nan))
+    ekf = solo.agent.nav.ekf
+    assert ekf is not None
+    ekf.x[:] = np.nan
     solo.run(0.2)
     assert _mode(solo) is VesselMode.FAULT and VesselFault.ESTIMATE_INVALID in solo.agent.faults
-    assert not np.any(solo.agent.actuation(float(solo.now)).thrust_n)
-    monkeypatch.setattr(solo.agent.nav, "pose", good)
-    solo.run(1.0)
-    assert _mode(solo) is VesselMode.FAULT and not np.any(solo.agent.actuation(float(solo.now)).thrust_n)
+    assert solo.agent.estimate_restarts == 1 and solo.agent.nav.ekf is not ekf
+    for _ in range(20):
+        solo.run(0.5)
+        assert _mode(solo) is VesselMode.FAULT and not np.any(solo.agent.actuation(float(solo.now)).thrust_n)
+    assert solo.send(ReturnToShoreArgs(speed_mps=0.5)).result is AckResult.COMPLETED
+    solo.run(15.0)
+    assert solo.agent.nav.ready and VesselFault.ESTIMATE_INVALID not in solo.agent.faults
+    solo.run(25.0)
+    assert _mode(solo) is VesselMode.RETURNING
+    assert np.hypot(*(solo.truth_xy() - [-3.0, -6.0])) < 0.15
+    assert solo.agent.estimate_restarts == 1
+
+
+def test_a_return_ordered_before_the_heading_is_found_drives_home_once_it_is() -> None:
+    solo = Solo(line_show(duration_s=30.0), home=(-3.0, -6.0))
+    assert solo.load().result is AckResult.ACCEPTED
+    solo.run(0.2)
+    assert not solo.agent.nav.ready
+    assert solo.send(ReturnToShoreArgs(speed_mps=0.5)).result is AckResult.COMPLETED
+    solo.run(40.0)
+    assert _mode(solo) is VesselMode.RETURNING and solo.agent.nav.ready
+    assert np.hypot(*(solo.truth_xy() - [-3.0, -6.0])) < 0.15

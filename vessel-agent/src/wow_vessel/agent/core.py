@@ -153,13 +153,16 @@ class VesselAgent:
         self.gate = CommandGate(cfg.vessel_id, key, replay)
         self.nav = Navigator(heading_rad=cfg.heading_rad)
         self.mpc = Mpc(vessel, cfg.mpc)
-        self.wave = WaveCompensator(self.mpc.model, self.mpc.b_alloc, vessel.thruster_lag_s, cfg.wave)
+        self.wave = self._fresh_wave()
         self.mode = VesselMode.IDLE
         self.player: ShowPlayer | None = None
         self.start_gps_s: GpsSeconds | None = None
         self.darkened = False
         self.faults: set[VesselFault] = set()
         self.fallbacks = 0
+        self.estimate_restarts = 0
+        """Times the navigator was restarted after a non-finite estimate."""
+        self._return_speed_mps = 0.4
         self._plan = _Plan(None, "idle")
         self._held_from: VesselMode | None = None
         self._tau_plan = np.zeros(3)
@@ -170,6 +173,9 @@ class VesselAgent:
         self._ticks = 0
         self._payload_now: tuple[npt.NDArray[np.uint8], bool, float] = (DARK, False, 0.0)
         """Lights and jet, refreshed every control tick (the show samples them at ≤ 10 Hz anyway)."""
+
+    def _fresh_wave(self) -> WaveCompensator:
+        return WaveCompensator(self.mpc.model, self.mpc.b_alloc, self.vessel.thruster_lag_s, self.cfg.wave)
 
     # ---- sensors (100 Hz / 10 Hz) ------------------------------------------------------------------
     def imu(self, s: ImuSample) -> None:
@@ -186,7 +192,7 @@ class VesselAgent:
 
     def actuation(self, t_s: float) -> Actuation:
         """What to drive until the next IMU sample: the plan's wrench plus the wave correction."""
-        if self.mode is VesselMode.FAULT or VesselFault.ESTIMATE_INVALID in self.faults:
+        if self.mode is VesselMode.FAULT:
             self._thrust = np.zeros(4)
         elif self._plan.pose is None or not self.nav.ready:
             self._thrust = self._probe(t_s) if self._wants_control() else np.zeros(4)
@@ -281,11 +287,22 @@ class VesselAgent:
             self._enter_return(0.4)
 
     def _check_estimate(self) -> None:
-        """A non-finite estimate stops the thrusters: every command computed from it would be NaN."""
+        """A non-finite estimate stops the thrusters (every command computed from it would be NaN) and
+        restarts the navigator, so the boat can be brought home without restarting the agent. The fault
+        stands until the new filter has found the heading; the mode stays ``fault`` until the operator
+        returns or aborts the boat, because a boat that lost itself mid-show must not rejoin on its own."""
+        if not self.nav.ready:
+            return
         finite = bool(np.all(np.isfinite(self.nav.pose()))) and math.isfinite(self.nav.position_std_m)
-        if finite or VesselFault.ESTIMATE_INVALID in self.faults:
+        if finite:
+            self.faults.discard(VesselFault.ESTIMATE_INVALID)
             return
         self.faults.add(VesselFault.ESTIMATE_INVALID)
+        self.estimate_restarts += 1
+        self.nav.restart()
+        # The wave band was estimated through the diverged filter's velocities and heading.
+        self.wave = self._fresh_wave()
+        self._tau_plan = np.zeros(3)
         if self.mode is not VesselMode.IDLE:
             self.mode = VesselMode.FAULT
             self._plan = _Plan(None, "fault")
@@ -348,6 +365,8 @@ class VesselAgent:
             return _Plan(None, "idle")
         if mode in (VesselMode.ARMED, VesselMode.RUNNING) and self.player is not None:
             return _Plan(self._show_pose(), "show")
+        if mode is VesselMode.RETURNING:  # also when the heading is found only after the order to return
+            return self._home_plan(here)
         if mode is VesselMode.FINISHED and self.player is not None:
             x, y, psi = self.player.pose(np.array([float(self.player.duration_s)]))
             return _Plan(_station(float(x[0]), float(y[0]), float(psi[0])), "end pose")
@@ -371,13 +390,12 @@ class VesselAgent:
 
     def _enter_return(self, speed_mps: float) -> None:
         self.mode = VesselMode.RETURNING
-        if self.nav.ready:
-            home = (self.cfg.home_x_m, self.cfg.home_y_m)
-            self._plan = _Plan(
-                _straight_line(self.nav.pose()[:3], home, speed_mps, float(self._last_gps)), "home"
-            )
-        else:
-            self._plan = _Plan(None, "home")
+        self._return_speed_mps = speed_mps
+        self._replan()
+
+    def _home_plan(self, here: F64) -> _Plan:
+        home = (self.cfg.home_x_m, self.cfg.home_y_m)
+        return _Plan(_straight_line(here[:3], home, self._return_speed_mps, float(self._last_gps)), "home")
 
     # ---- payload -----------------------------------------------------------------------------------
     def _payload(self) -> tuple[npt.NDArray[np.uint8], bool, float]:

@@ -24,6 +24,13 @@ class Navigator:
     def ready(self) -> bool:
         return self.ekf is not None
 
+    def restart(self) -> None:
+        """Forget the estimate and search for the heading again from the next fix. After a divergence the
+        old heading is no hint: a filter that went non-finite had stopped meaning anything before it did."""
+        self._known_heading = None
+        self.ekf = None
+        self.bank = None
+
     def imu(self, s: ImuSample) -> None:
         if self.ekf is not None:
             self.ekf.imu(s.t_s, s.gyro_z_radps, s.accel_mps2)
