@@ -8,7 +8,7 @@ import numpy as np
 from hypothesis import given
 from hypothesis import strategies as st
 from wow_operator.assign import assign
-from wow_proto.operator import AssignRequest, Position
+from wow_proto.operator import FRAME_DIAGONAL_M, AssignRequest, Position
 
 
 def _row(n: int, y: float = 0.0, dx: float = 0.0) -> list[Position]:
@@ -36,7 +36,7 @@ def test_lsap_minimises_the_total_where_greedy_takes_the_closest_first() -> None
 def test_lsap_is_optimal_and_pairs_are_one_to_one(points: list[tuple[float, float]]) -> None:
     slots = [Position(id=f"s{k}", x_m=x, y_m=y) for k, (x, y) in enumerate(points)]
     vessels = [Position(id=f"v{k}", x_m=y, y_m=-x) for k, (x, y) in enumerate(points)]
-    got = assign(AssignRequest(vessels=vessels, slots=slots, tolerance_m=1e6, method="lsap"))
+    got = assign(AssignRequest(vessels=vessels, slots=slots, tolerance_m=FRAME_DIAGONAL_M, method="lsap"))
     assert len({p.vessel_id for p in got.pairs}) == len({p.slot_id for p in got.pairs}) == len(points)
     v = np.array([(p.x_m, p.y_m) for p in vessels])
     s = np.array([(p.x_m, p.y_m) for p in slots])
@@ -55,7 +55,7 @@ def test_capt_minimises_squared_distance_and_its_synchronised_paths_never_close_
     least as far apart as the nearer of their start and goal distances."""
     slots = [Position(id=f"s{k}", x_m=x, y_m=y) for k, (x, y) in enumerate(points)]
     vessels = [Position(id=f"v{k}", x_m=-y + 3.0, y_m=x * 0.5) for k, (x, y) in enumerate(points)]
-    got = assign(AssignRequest(vessels=vessels, slots=slots, tolerance_m=1e6, method="capt"))
+    got = assign(AssignRequest(vessels=vessels, slots=slots, tolerance_m=FRAME_DIAGONAL_M, method="capt"))
     assert len(got.pairs) == len(points)
     start = {p.id: np.array([p.x_m, p.y_m]) for p in vessels}
     goal = {p.id: np.array([p.x_m, p.y_m]) for p in slots}

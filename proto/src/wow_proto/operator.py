@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from datetime import datetime
 from typing import Literal
 
@@ -9,13 +10,14 @@ from pydantic import Field
 
 from wow_proto.base import WowModel
 from wow_proto.commands import Ack, AckResult, Command, CommandArgs
+from wow_proto.geo import LOCAL_EXTENT_M
 from wow_proto.ids import Nonce, Sha256Hex, VesselId
 from wow_proto.store import SimValidation
 from wow_proto.timebase import GpsTime
 from wow_proto.vessel import MAX_FLEET
 
-MAX_COORD_M = 1.0e6
-"""Farthest a local ENU coordinate may be from the origin [m]: a show area is kilometres, not continents."""
+FRAME_DIAGONAL_M = 2 * math.sqrt(2) * LOCAL_EXTENT_M
+"""No two points of the local frame are further apart [m]: a tolerance of this accepts every pairing."""
 
 
 class CommandRequest(WowModel):
@@ -115,8 +117,8 @@ class Position(WowModel):
     id: str = Field(
         min_length=1, max_length=64, description="A vessel id, or a show slot (its show vessel id)"
     )
-    x_m: float = Field(ge=-MAX_COORD_M, le=MAX_COORD_M, description="East [m; local ENU]")
-    y_m: float = Field(ge=-MAX_COORD_M, le=MAX_COORD_M, description="North [m; local ENU]")
+    x_m: float = Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="East [m; local ENU]")
+    y_m: float = Field(ge=-LOCAL_EXTENT_M, le=LOCAL_EXTENT_M, description="North [m; local ENU]")
 
 
 class AssignRequest(WowModel):
@@ -131,7 +133,7 @@ class AssignRequest(WowModel):
         "whose straight synchronised paths keep hulls apart (go_to_start)",
     )
     tolerance_m: float = Field(
-        default=5.0, gt=0, le=2 * MAX_COORD_M, description="Farthest a vessel may be from its slot [m]"
+        default=5.0, gt=0, le=FRAME_DIAGONAL_M, description="Farthest a vessel may be from its slot [m]"
     )
 
 

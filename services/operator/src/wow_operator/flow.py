@@ -31,6 +31,7 @@ from wow_proto.commands import (
 )
 from wow_proto.fleet import ActiveShow
 from wow_proto.operator import (
+    FRAME_DIAGONAL_M,
     AssignRequest,
     CommandRecord,
     CommandRequest,
@@ -133,7 +134,7 @@ class ShowFlow:
         if len(here) < len(slots):
             raise ProblemError(409, "Too few vessels", f"{len(here)} vessels online for {len(slots)} slots")
         wanted = [Position(id=s, x_m=x, y_m=y) for s, (x, y) in slots.items()]
-        request = AssignRequest(vessels=here, slots=wanted, method="capt", tolerance_m=1e6)
+        request = AssignRequest(vessels=here, slots=wanted, method="capt", tolerance_m=FRAME_DIAGONAL_M)
         result = await run_apart(assign, request)  # off the loop and its GIL, behind everything else
         return [(p.vessel_id, p.slot_id) for p in result.pairs]
 
