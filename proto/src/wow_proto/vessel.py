@@ -7,6 +7,7 @@ boat; a fleet may override them in its project.
 from __future__ import annotations
 
 import math
+from typing import Annotated
 
 import numpy as np
 import numpy.typing as npt
@@ -21,22 +22,21 @@ MAX_MASS_KG = 1.0e4
 MAX_FORCE_N = 1.0e5
 """Upper bound on a thruster's force [N] and on the damping coefficients [N per unit of speed]."""
 
+Mass = Annotated[float, Field(gt=0, le=MAX_MASS_KG)]
+"""A rigid-body mass [kg] or inertia [kg·m²]: never zero."""
+AddedMass = Annotated[float, Field(ge=0, le=MAX_MASS_KG)]
+"""Water moved with the hull [kg] or [kg·m²]: may be neglected."""
+Damping = Annotated[float, Field(ge=0, le=MAX_FORCE_N)]
+"""A damping coefficient [N per unit of speed]: may be neglected."""
+
 
 class VesselConstants(WowModel):
     hull_diameter_m: float = Field(default=0.5, gt=0, le=5, description="Hull diameter [m]")
-    mass_kg: float = Field(default=20.0, gt=0, le=MAX_MASS_KG, description="Rigid-body mass [kg]")
-    added_mass_surge_kg: float = Field(
-        default=5.0, ge=0, le=MAX_MASS_KG, description="Added mass in surge [kg]"
-    )
-    added_mass_sway_kg: float = Field(
-        default=5.0, ge=0, le=MAX_MASS_KG, description="Added mass in sway [kg]"
-    )
-    yaw_inertia_kgm2: float = Field(
-        default=1.2, gt=0, le=MAX_MASS_KG, description="Yaw moment of inertia [kg·m²]"
-    )
-    added_inertia_yaw_kgm2: float = Field(
-        default=0.0, ge=0, le=MAX_MASS_KG, description="Added yaw inertia [kg·m²]"
-    )
+    mass_kg: Mass = Field(default=20.0, description="Rigid-body mass [kg]")
+    added_mass_surge_kg: AddedMass = Field(default=5.0, description="Added mass in surge [kg]")
+    added_mass_sway_kg: AddedMass = Field(default=5.0, description="Added mass in sway [kg]")
+    yaw_inertia_kgm2: Mass = Field(default=1.2, description="Yaw moment of inertia [kg·m²]")
+    added_inertia_yaw_kgm2: AddedMass = Field(default=0.0, description="Added yaw inertia [kg·m²]")
     thruster_angle_rad: float = Field(
         default=math.pi / 4,
         gt=0,
@@ -53,15 +53,11 @@ class VesselConstants(WowModel):
     thruster_lag_s: float = Field(
         default=0.1, gt=0, le=10, description="First-order thruster time constant [s]"
     )
-    linear_damping_nspm: float = Field(
-        default=10.0, ge=0, le=MAX_FORCE_N, description="Linear damping surge/sway [N·s/m]"
+    linear_damping_nspm: Damping = Field(default=10.0, description="Linear damping surge/sway [N·s/m]")
+    quadratic_damping_ns2pm2: Damping = Field(
+        default=60.0, description="Quadratic damping surge/sway [N·s²/m²]"
     )
-    quadratic_damping_ns2pm2: float = Field(
-        default=60.0, ge=0, le=MAX_FORCE_N, description="Quadratic damping surge/sway [N·s²/m²]"
-    )
-    yaw_damping_nms: float = Field(
-        default=2.0, ge=0, le=MAX_FORCE_N, description="Linear yaw damping [N·m·s]"
-    )
+    yaw_damping_nms: Damping = Field(default=2.0, description="Linear yaw damping [N·m·s]")
     max_speed_mps: float = Field(default=0.8, gt=0, le=20, description="Maximum operational speed [m/s]")
     displaced_volume_m3: float = Field(default=0.02, gt=0, le=100, description="Displaced volume ∇ [m³]")
     wind_area_m2: float = Field(default=0.15, gt=0, le=100, description="Frontal wind area [m²]")
