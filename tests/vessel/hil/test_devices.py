@@ -8,12 +8,14 @@ fault, never an exception.
 from __future__ import annotations
 
 import math
+import threading
 from collections.abc import Callable
 
 import numpy as np
 import pytest
 from wow_proto.telemetry import ClockStatus, VesselFault
 from wow_vessel.backend import DARK, Actuation
+from wow_vessel.clocks import Clocks
 from wow_vessel.pi.boat import PiBoat
 from wow_vessel.pi.devices import DeviceMap, DeviceMissingError, open_devices
 
@@ -119,3 +121,14 @@ def test_a_device_that_is_not_there_is_named(
     bench = bench_factory()
     with pytest.raises(DeviceMissingError, match=r"spidev3\.0"):
         open_devices(bench.root, DeviceMap(imu_spi_bus=3), ORIGIN, 20.0)
+
+
+def test_a_paced_run_that_starts_late_still_stops_at_its_duration(bench_factory: MakeBench) -> None:
+    """After a lag the emulator catches up in one go, but never past the simulated time it was asked for."""
+    b = bench_factory()
+    start_s = b.hil.t_s
+    ahead_s = b.clock.now_s + 30.0  # the boat's clock is half a minute past the emulator's
+    b.hil.clocks = Clocks(monotonic=lambda: ahead_s, realtime=b.clock.realtime, sleep=lambda _s: None)
+    b.clock.boat = None
+    b.hil.run(threading.Event(), duration_s=start_s + 0.5)
+    assert start_s + 0.5 <= b.hil.t_s < start_s + 0.5 + 0.011

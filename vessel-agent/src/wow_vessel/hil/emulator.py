@@ -347,10 +347,11 @@ class HilBoat:
             self.pack.amps = amps + PUMP_A_AT_MAX * pump
 
     # ---- real time ---------------------------------------------------------------------------------
-    def catch_up(self, now_s: float) -> int:
-        """Step every tick that has begun by now_s [s; this boat's monotonic clock]; returns how many."""
+    def catch_up(self, now_s: float, until_t_s: float = math.inf) -> int:
+        """Step every tick that has begun by now_s [s; this boat's monotonic clock], and none from
+        until_t_s [s; simulation time] on; returns how many."""
         steps = 0
-        while self._mono_zero + self.t_s <= now_s + 1e-9:
+        while self._mono_zero + self.t_s <= now_s + 1e-9 and self.t_s < until_t_s - 1e-9:
             self.step()
             steps += 1
         return steps
@@ -360,13 +361,14 @@ class HilBoat:
         passed)."""
         mono, sleep = self.clocks.monotonic, self.clocks.sleep
         late = 0
-        while not stop.is_set() and (duration_s is None or self.t_s < duration_s):
+        until_t_s = math.inf if duration_s is None else duration_s
+        while not stop.is_set() and self.t_s < until_t_s - 1e-9:
             behind = mono() - (self._mono_zero + self.t_s)
             if behind > 0.05:
                 late += 1
                 if late % 100 == 1:
                     log.warning("the emulator is %.0f ms behind real time", behind * 1000)
-            self.catch_up(mono())
+            self.catch_up(mono(), until_t_s)
             sleep(max(0.0, self._mono_zero + self.t_s - mono()))
 
     def close(self) -> None:
