@@ -135,3 +135,10 @@ def _alive(pid: int) -> bool:
     except OSError:
         return False
     return state != "Z"  # a zombie has left; reaping it is its new parent's business
+
+
+def test_the_suite_names_the_heavy_policy_variable_the_services_read() -> None:
+    """tests/conftest.py spells it out (it imports no service); this keeps the two spellings one."""
+    from tests.conftest import HEAVY_POLICY_ENV
+
+    assert HEAVY_POLICY_ENV == heavy.POLICY_ENV
