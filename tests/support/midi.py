@@ -23,9 +23,17 @@ class Piece:
 
 
 def band(
-    path: Path, *, bpm: float, beats_per_bar: int, bars: int, first_s: float = 0.4, seed: int = 0
+    path: Path,
+    *,
+    bpm: float,
+    beats_per_bar: int,
+    bars: int,
+    first_s: float = 0.4,
+    seed: int = 0,
+    tatums: int = 2,
 ) -> Piece:
-    """Bass on each bar, chords on the other beats, a melody in eighths, kick/snare/hat: a dance band."""
+    """Bass on each bar, chords on the other beats, a melody in eighths, kick/snare/hat: a dance band.
+    With tatums=3 the melody plays three notes a beat, as a jig's does (6/8 at two beats a bar)."""
     rng = np.random.default_rng(seed)
     beat = 60.0 / bpm
     pm = pretty_midi.PrettyMIDI(initial_tempo=bpm)
@@ -48,9 +56,10 @@ def band(
                     keys.notes.append(pretty_midi.Note(60, p, t, t + beat * 0.5))
             drum = 36 if k == 0 else (38 if k % 2 else 42)
             kit.notes.append(pretty_midi.Note(110 if k == 0 else 75, drum, t, t + 0.1))
-            for half in (0.0, 0.5):
+            for j in range(tatums):
                 p = int(72 + rng.choice([0, 2, 4, 7, 9]) + roots[b % len(roots)] % 12)
-                lead.notes.append(pretty_midi.Note(70, p, t + half * beat, t + (half + 0.45) * beat))
+                on, off = t + j / tatums * beat, t + (j + 0.9) / tatums * beat
+                lead.notes.append(pretty_midi.Note(70, p, on, off))
     pm.instruments.extend([bass, keys, lead, kit])
     pm.write(str(path))
     return Piece(path, np.array(beats), np.array(downs), beats_per_bar)

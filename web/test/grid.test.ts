@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { barBeatAt, changeFromBar, dragBeat, effectiveReference, gridBeats, gridFromBeats, meterOf, nudge, parseMeter, scaleTempo, setFirstDownbeat, signatureOf, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
+import { barBeatAt, changeFromBar, dragBeat, effectiveReference, gridBeats, gridFromBeats, meterOf, metersFromSections, nudge, parseMeter, scaleTempo, setFirstDownbeat, signatureOf, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
 import { rhythmTargets } from "../src/timeline/audio-ref";
 import { gridTargets } from "../src/timeline/musical";
 
@@ -117,5 +117,26 @@ describe("the beat grid", () => {
     expect(has(3.25)).toBe(true); // the 4/4 bars before still split in two
     const quarters = gridTargets("1/4", rhythmTargets(ref)).map((t) => t.tS);
     expect(quarters.some((x) => Math.abs(x - (6 + 1 / 6)) < 1e-9)).toBe(true); // sixteenths
+  });
+
+  it("an analysis whose beats divide in three reads as 6/8, and the grid made from it keeps that", () => {
+    const beats = Array.from({ length: 24 }, (_, k) => 0.5 + 0.6 * k);
+    const pos = beats.map((_, k) => (k % 2) + 1);
+    const bpb = beats.map(() => 2);
+    const meters = metersFromSections(beats, bpb, [
+      { start_s: 0, end_s: 8.9, subdivision: 3 },
+      { start_s: 8.9, end_s: 20, subdivision: 2 },
+    ]);
+    expect(signatureOf(meters[0]!)).toBe("6/8");
+    expect(signatureOf(meters.at(-1)!)).toBe("2/4");
+    expect(metersFromSections(beats, bpb, []).every((m) => m.subdivision === 2)).toBe(true); // an older analysis
+    const g = gridFromBeats(beats, pos, bpb, "analysis", meters);
+    expect(g.segments.map((s) => [s.beats_per_bar, s.beat_unit, s.subdivision])).toEqual([
+      [2, 8, 3],
+      [2, 4, 2],
+    ]);
+    expect(g.segments[1]!.start_s).toBeCloseTo(beats[14]!); // the first downbeat of the second section
+    const made = gridBeats(g, 15);
+    close(made.beatsS.filter((t) => t >= 0.5 - 1e-9 && t <= beats.at(-1)! + 1e-9), beats, 1e-6);
   });
 });

@@ -8,7 +8,7 @@ from typing import Annotated, Literal
 from pydantic import Field
 
 from wow_proto.base import WowModel
-from wow_proto.grid import MAX_BEATS_PER_BAR, MAX_TRACK_TIME_S
+from wow_proto.grid import MAX_BEATS_PER_BAR, MAX_TRACK_TIME_S, Subdivision
 from wow_proto.ids import Sha256Hex
 from wow_proto.show import PackedArray
 
@@ -84,6 +84,11 @@ class RhythmSection(WowModel):
     )
     beats_per_bar: int = Field(ge=0, le=32, description="Bar length; 0 = no pulse [beats]")
     confidence: float = Field(ge=0, le=1, description="How clearly beats and bars were heard [1; 0–1]")
+    subdivision: Subdivision = Field(
+        default=2,
+        description="Tatums in each beat: 3 where the beats divide in three (6/8, 9/8, 12/8 or a shuffle), "
+        "else 2; 2 also where the tracker does not tell [1]",
+    )
 
 
 class BeatGrid(WowModel):

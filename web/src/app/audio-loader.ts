@@ -4,6 +4,7 @@
 import { api, ok } from "../api/client";
 import { decodeBase64 } from "../preview/buffer";
 import type { AudioReference, WaveLevel } from "../timeline/audio-ref";
+import { metersFromSections } from "../timeline/grid";
 
 const LANES = ["band_bass", "band_midrange", "band_presence"];
 
@@ -27,12 +28,14 @@ export async function loadAudioReference(audioId: string): Promise<AudioReferenc
     ),
   );
   const levels: WaveLevel[] = [first, ...rest].map((l) => ({ bucketS: l.bucket_s, min: Float32Array.from(l.min), max: Float32Array.from(l.max) }));
+  const bpb = beats.beats_per_bar?.length === beats.beats_s.length ? beats.beats_per_bar : beats.beats_s.map(() => 4);
   const ref: AudioReference = {
     levels,
     beatsS: beats.beats_s,
     barsS: beats.downbeats_s,
     positions: beats.beat_positions,
-    beatsPerBar: beats.beats_per_bar?.length === beats.beats_s.length ? beats.beats_per_bar : beats.beats_s.map(() => 4),
+    beatsPerBar: bpb,
+    meters: metersFromSections(beats.beats_s, bpb, beats.sections ?? []),
     bars: barNumbers(beats.beat_positions),
     steady: beats.steady ?? true,
     tempoBpm: beats.tempo_bpm,

@@ -128,7 +128,7 @@ export class GridBar {
     const doc = this.host.doc();
     if (doc.audio?.grid) return doc.audio.grid;
     const a = this.host.analysis();
-    if (a && a.steady && a.beatsS.length >= 2) return gridFromBeats(a.beatsS, a.positions, a.beatsPerBar);
+    if (a && a.steady && a.beatsS.length >= 2) return gridFromBeats(a.beatsS, a.positions, a.beatsPerBar, "analysis", a.meters);
     return steadyGrid(Math.max(0, this.trackTime()), 120, 4);
   }
 

@@ -134,19 +134,39 @@ export function gridBeats(grid: GridMap, durationS: number): GridBeats {
   return out;
 }
 
-/** A grid that reproduces tracked beats exactly (every beat anchored): where an artist's correction starts. */
-export function gridFromBeats(beatsS: number[], positions: number[], beatsPerBar: number[], source: GridMap["source"] = "analysis"): GridMap {
+/** A grid that reproduces tracked beats exactly (every beat anchored): where an artist's correction starts.
+ *  `meters` gives each beat's notation where the analysis told it (its beats divide in three); a segment
+ *  starts wherever the bar length or the notation changes. */
+export function gridFromBeats(beatsS: number[], positions: number[], beatsPerBar: number[], source: GridMap["source"] = "analysis", meters?: readonly Meter[]): GridMap {
   const downs = positions.flatMap((p, i) => (p === 1 ? [i] : []));
   if (!downs.length) downs.push(0);
   const d0 = downs[0]!;
-  const starts = downs.filter((d, i) => i === 0 || beatsPerBar[d] !== beatsPerBar[downs[i - 1]!]);
+  const meterAt = (d: number): Meter => ({ ...(meters?.[d] ?? SIMPLE_QUARTERS), beatsPerBar: beatsPerBar[d] ?? 4 });
+  const same = (a: Meter, b: Meter): boolean => a.beatsPerBar === b.beatsPerBar && a.beatUnit === b.beatUnit && a.subdivision === b.subdivision;
+  const starts = downs.filter((d, i) => i === 0 || !same(meterAt(d), meterAt(downs[i - 1]!)));
   const segments: GridSegment[] = starts.map((d, i) => {
     const stop = starts[i + 1] ?? beatsS.length - 1;
     const span = stop > d ? beatsS[stop]! - beatsS[d]! : 0.5;
     const bpm = Math.min(400, Math.max(10.5, (60 * Math.max(stop - d, 1)) / span));
-    return segment(beatsS[d]!, bpm, { ...SIMPLE_QUARTERS, beatsPerBar: beatsPerBar[d] ?? 4 });
+    return segment(beatsS[d]!, bpm, meterAt(d));
   });
   return { source, segments, anchors: beatsS.map((t, k) => ({ beat: k - d0, t_s: t })) };
+}
+
+export interface TatumSection {
+  start_s: number;
+  end_s: number;
+  subdivision?: number;
+}
+
+/** Each analysed beat's meter: its bar length, and where its section's beats divide in three, a compound
+ *  notation (a beat of three eighths, as 6/8 counts it). */
+export function metersFromSections(beatsS: readonly number[], beatsPerBar: readonly number[], sections: readonly TatumSection[]): Meter[] {
+  return beatsS.map((t, i) => {
+    const sec = sections.find((s) => t >= s.start_s - 1e-9 && t < s.end_s) ?? sections.at(-1);
+    const compound = sec?.subdivision === 3;
+    return { beatsPerBar: beatsPerBar[i] ?? 4, beatUnit: compound ? 8 : 4, subdivision: compound ? 3 : 2 };
+  });
 }
 
 /** A plain grid at one tempo and meter, bar 1 at firstDownbeatS; a bare beat count is that many quarters. */

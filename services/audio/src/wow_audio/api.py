@@ -29,6 +29,7 @@ from wow_audio import documents, results, tempo_map
 from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError
 from wow_audio.intake import Checked, kept_file
+from wow_audio.rhythm import section_notation
 from wow_audio.service import AudioService
 from wow_audio.upload import Received, UploadError, declared_too_large, receive_upload
 
@@ -132,7 +133,8 @@ async def analysed_grid(audio_id: AudioId, request: Request) -> GridMap:
             422, "No beat grid", "the track has no steady pulse; set the grid by hand", slug="no-pulse"
         )
     bpb = f.beats_per_bar if len(f.beats_per_bar) == len(f.beats_s) else np.full(len(f.beats_s), 4)
-    return grid_from_beats(f.beats_s, f.beat_positions, bpb, source="analysis")
+    notation = section_notation(f.beats_s, f.rhythm_sections)
+    return grid_from_beats(f.beats_s, f.beat_positions, bpb, "analysis", notation)
 
 
 async def _body(request: Request, limit: int) -> bytes:

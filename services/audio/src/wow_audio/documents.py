@@ -30,6 +30,7 @@ def rhythm_sections(f: Features) -> list[RhythmSection]:
             tempo_bpm=max(s.tempo_bpm, 0.0),
             beats_per_bar=s.beats_per_bar,
             confidence=round(s.confidence, 4),
+            subdivision=3 if s.subdivision == 3 else 2,
         )
         for s in f.rhythm_sections
     ]

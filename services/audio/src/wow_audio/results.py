@@ -31,6 +31,8 @@ RHYTHM = (
     "sections_s",
     "energy_peaks_s",
 )
+SECTION_COLUMNS = 6
+"""A stored rhythm section: start, end, tempo, bar length, confidence and the beats' division."""
 SERIES = (
     "frame_times_s",
     "rms",
@@ -85,9 +87,12 @@ def save(paths: Paths, audio_id: str, feats: Features, wave: list[tuple[F32, F32
     arrays["rhythm_steady"] = np.array(feats.rhythm_steady)
     arrays["rhythm_backend"] = np.array(feats.rhythm_backend)
     arrays["rhythm_sections"] = np.array(
-        [[s.start_s, s.end_s, s.tempo_bpm, s.beats_per_bar, s.confidence] for s in feats.rhythm_sections],
+        [
+            [s.start_s, s.end_s, s.tempo_bpm, s.beats_per_bar, s.confidence, s.subdivision]
+            for s in feats.rhythm_sections
+        ],
         dtype=np.float64,
-    ).reshape(-1, 5)
+    ).reshape(-1, SECTION_COLUMNS)
     _atomic_npz(target, arrays)
     waves = {f"min_{i}": lo for i, (lo, _) in enumerate(wave)} | {
         f"max_{i}": hi for i, (_, hi) in enumerate(wave)
@@ -123,11 +128,15 @@ def load(paths: Paths, audio_id: str) -> Features:
         if "rhythm_steady" in z.files:
             feats.rhythm_steady = bool(z["rhythm_steady"])
             feats.rhythm_backend = str(z["rhythm_backend"])
-            feats.rhythm_sections = [
-                Section(float(a), float(b), float(c), int(d), float(e))
-                for a, b, c, d, e in z["rhythm_sections"]
-            ]
+            feats.rhythm_sections = [_section(row) for row in z["rhythm_sections"]]
     return feats
+
+
+def _section(row: npt.NDArray[np.float64]) -> Section:
+    """A stored section; one stored before the beats' division was told has 5 columns, and divides in two."""
+    a, b, c, d, e = row[:5]
+    sub = int(row[5]) if len(row) >= SECTION_COLUMNS else 2
+    return Section(float(a), float(b), float(c), int(d), float(e), sub)
 
 
 def load_waveform(paths: Paths, audio_id: str) -> list[tuple[F32, F32]]:

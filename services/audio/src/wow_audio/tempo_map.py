@@ -188,9 +188,10 @@ def grid_from_midi(data: bytes, audio_duration_s: float, offset_s: float = 0.0) 
 
 def grid_from_click(mono: F32, sr: int) -> GridMap:
     """A click track's beats as a grid (the tracker's bars; a click rarely says where bar 1 is better)."""
-    from wow_audio.rhythm import analyse_rhythm
+    from wow_audio.rhythm import analyse_rhythm, section_notation
 
     r = analyse_rhythm(mono, sr)
     if not r.steady or len(r.beats_s) < 2:
         raise TempoMapError("no steady click was found in the file", "no-pulse")
-    return grid_from_beats(r.beats_s, r.beat_positions, r.beats_per_bar, source="click")
+    notation = section_notation(r.beats_s, r.sections)
+    return grid_from_beats(r.beats_s, r.beat_positions, r.beats_per_bar, "click", notation)

@@ -109,7 +109,7 @@ def analyze(
         for sec in summary.rhythm_sections:
             typer.echo(
                 f"    {sec.start_s:7.1f}–{sec.end_s:7.1f} s  {sec.tempo_bpm:6.1f} BPM  "
-                f"{sec.beats_per_bar}/bar  confidence {sec.confidence:.2f}"
+                f"{sec.beats_per_bar}/bar, beats in {sec.subdivision}  confidence {sec.confidence:.2f}"
             )
     typer.echo(
         f"  {len(summary.onsets_s)} onsets, {len(summary.sections_s)} sections at "

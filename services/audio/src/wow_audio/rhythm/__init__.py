@@ -16,6 +16,7 @@ from wow_audio.rhythm import model
 from wow_audio.rhythm.beats import MAX_BPM, NETWORK_PRIOR_OCTAVES, track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
+from wow_audio.rhythm.tatum import beat_notation, subdivisions
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -39,6 +40,9 @@ class Section:
     tempo_bpm: float
     beats_per_bar: int
     confidence: float
+    subdivision: int = 2
+    """Tatums in each beat: 3 where the beats divide in three (a compound meter), else 2 (also where a
+    backend does not say) [1]."""
 
 
 @dataclass(frozen=True)
@@ -71,6 +75,12 @@ class RhythmResult:
         return cls(0.0, empty, none, none, empty, False, [Section(0.0, duration_s, 0.0, 0, 0.0)])
 
 
+def section_notation(beats_s: F64, sections: list[Section]) -> tuple[I64, I64]:
+    """Each beat's notated value and tatums from the sections' division (see tatum.beat_notation)."""
+    starts = np.array([s.start_s for s in sections], dtype=np.float64)
+    return beat_notation(beats_s, starts, np.array([s.subdivision for s in sections], dtype=np.int64))
+
+
 def beat_salience(activation: F64, beats_s: F64) -> F64:
     """Per beat, (on − off) / (on + off): the activation's peak on the beat against half-way to the next."""
     frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(activation) - 1)
@@ -81,10 +91,12 @@ def beat_salience(activation: F64, beats_s: F64) -> F64:
     return np.asarray((on - off) / (on + off + 1e-9), dtype=np.float64)
 
 
-def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float) -> list[Section]:
+def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64) -> list[Section]:
     out: list[Section] = []
     step = SECTION_BARS * max(int(np.median(bpb)) if len(bpb) else 4, 1)
-    for lo in range(0, len(beats_s), step):
+    starts = range(0, len(beats_s), step)
+    tatums = subdivisions(onsets, beats_s, np.asarray(starts, dtype=np.int64))
+    for lo, tatum in zip(starts, tatums, strict=True):
         hi = min(lo + step, len(beats_s))
         seg = beats_s[lo:hi]
         ibi = np.diff(beats_s[lo : min(hi + 1, len(beats_s))])
@@ -96,6 +108,7 @@ def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float) -> list[Sect
                 tempo_bpm=60.0 / float(np.median(ibi)) if len(ibi) else 0.0,
                 beats_per_bar=int(values[np.argmax(counts)]),
                 confidence=float(np.clip(np.mean(conf[lo:hi]), 0.0, 1.0)),
+                subdivision=int(tatum),
             )
         )
     return out
@@ -134,7 +147,7 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         beats_per_bar=meter.beats_per_bar,
         confidence=conf,
         steady=True,
-        sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s),
+        sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s, onsets),
     )
 
 
