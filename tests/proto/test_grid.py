@@ -7,7 +7,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from pydantic import ValidationError
-from wow_proto.grid import GridAnchor, GridError, GridMap, GridSegment, grid_beats, grid_from_beats
+from wow_proto.grid import (
+    GridAnchor,
+    GridError,
+    GridMap,
+    GridSegment,
+    grid_beats,
+    grid_from_beats,
+    tatum_times,
+)
 
 
 def test_segments_change_tempo_and_meter_from_a_bar_on() -> None:
@@ -90,3 +98,35 @@ def test_a_tracked_grid_round_trips_through_the_grid_model(
     assert np.allclose(got[inside], beats, atol=1e-5)
     assert np.array(made.beat_positions)[inside].tolist() == pos.tolist()
     assert np.all(np.diff(got) > 0) and got[0] >= 0
+
+
+@settings(max_examples=80, deadline=None)
+@given(
+    gaps=st.lists(st.floats(0.05, 2.0), min_size=1, max_size=40),
+    threes=st.lists(st.booleans(), max_size=45),
+)
+def test_tatums_keep_every_beat_and_divide_each_gap_evenly(gaps: list[float], threes: list[bool]) -> None:
+    beats = np.concatenate([[1.0], 1.0 + np.cumsum(gaps)])
+    told = [3 if t else 2 for t in threes]  # may be shorter or longer than the beats: the rest in two
+    parts = [(told[i] if i < len(told) else 2) for i in range(len(gaps))]
+    out = tatum_times(beats, told)
+    assert len(out) == sum(parts) + 1 and np.all(np.diff(out) > 0)
+    starts = np.concatenate([[0], np.cumsum(parts)])
+    assert np.allclose(out[starts], beats)  # every beat is a tatum
+    for i, n in enumerate(parts):
+        assert np.allclose(np.diff(out[starts[i] : starts[i + 1] + 1]), gaps[i] / n)
+
+
+def test_a_six_eight_segment_divides_its_beats_in_three_and_a_four_four_one_in_two() -> None:
+    g = GridMap(
+        segments=[
+            GridSegment(start_s=1.0, tempo_bpm=120, beats_per_bar=4),
+            GridSegment(start_s=5.0, tempo_bpm=60, beats_per_bar=2, beat_unit=8, subdivision=3),
+        ]
+    )
+    b = grid_beats(g, 9.0)
+    by_time = dict(zip(b.beats_s, b.tatums, strict=True))
+    assert by_time[0.5] == 2 and by_time[4.5] == 2 and by_time[5.0] == 3 and by_time[8.0] == 3
+    t = tatum_times(np.array(b.beats_s), b.tatums)
+    assert np.allclose(t[(t >= 5.0) & (t < 6.01)], [5.0, 5 + 1 / 3, 5 + 2 / 3, 6.0])
+    assert np.allclose(t[(t >= 4.0) & (t < 5.01)], [4.0, 4.25, 4.5, 4.75, 5.0])

@@ -171,7 +171,8 @@ Shape = Annotated[
 
 HeadingMode = Literal["fixed", "tangent", "outward", "inward"]
 AudioFeature = Literal["rms", "onset_strength", "spectral_centroid", "band"]
-TriggerKind = Literal["beats", "downbeats", "onsets", "band_peaks"]
+TriggerKind = Literal["beats", "downbeats", "tatums", "onsets", "band_peaks"]
+"""tatums: every beat and the points that divide it (a quarter's eighths, the three eighths of a 6/8 beat)."""
 
 
 class FeatureSource(WowModel):

@@ -16,6 +16,7 @@ markers do. Beats before the first segment (a pickup) are extrapolated back at t
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from typing import Literal, cast
 
 import numpy as np
@@ -102,11 +103,14 @@ class GridBeats(WowModel):
     beat_positions: list[int] = Field(description="Position in bar, 1 = downbeat [1]")
     bar_numbers: list[int] = Field(description="Bar of each beat, 1 = first full bar [1]")
     tempo_bpm: list[float] = Field(description="Local tempo at each beat [1/min]")
+    tatums: list[Subdivision] = Field(
+        default_factory=list, description="Tatums in each beat: its segment's subdivision [1]"
+    )
 
 
 # ---- the pure grid ------------------------------------------------------------------------------------
-def _nominal(grid: GridMap, duration_s: float) -> tuple[F64, I64, I64]:
-    """Beat times before warping, their position in the bar and bar number (0 = the pickup).
+def _nominal(grid: GridMap, duration_s: float) -> tuple[F64, I64, I64, I64]:
+    """Beat times before warping, their position in the bar, bar number (0 = the pickup) and tatums.
 
     The first segment is extended back as far as the track's start or the earliest anchor needs, the last one
     on as far as the track's end or the latest anchor needs; what falls outside the track is cropped later.
@@ -119,6 +123,7 @@ def _nominal(grid: GridMap, duration_s: float) -> tuple[F64, I64, I64]:
     times = [first.start_s - k * first.beat_s for k in range(pickup, 0, -1)]
     pos = [(-k) % first.beats_per_bar + 1 for k in range(pickup, 0, -1)]
     bars = [0] * pickup
+    tatums = [first.subdivision] * pickup
     bar = 1
     for i, seg in enumerate(grid.segments):
         if i + 1 < len(grid.segments):
@@ -132,8 +137,10 @@ def _nominal(grid: GridMap, duration_s: float) -> tuple[F64, I64, I64]:
         times.extend((seg.start_s + j * seg.beat_s).tolist())
         pos.extend((j % seg.beats_per_bar + 1).tolist())
         bars.extend((bar + j // seg.beats_per_bar).tolist())
+        tatums.extend([seg.subdivision] * count)
         bar += int(np.ceil(count / seg.beats_per_bar))
-    return np.asarray(times), np.asarray(pos, dtype=np.int64), np.asarray(bars, dtype=np.int64)
+    as_int = [np.asarray(x, dtype=np.int64) for x in (pos, bars, tatums)]
+    return np.asarray(times), as_int[0], as_int[1], as_int[2]
 
 
 def _warp(times: F64, first_downbeat: int, anchors: list[GridAnchor]) -> F64:
@@ -153,11 +160,11 @@ def _warp(times: F64, first_downbeat: int, anchors: list[GridAnchor]) -> F64:
 
 def grid_beats(grid: GridMap, duration_s: float) -> GridBeats:
     """Every beat of the grid inside [0, duration_s] [s; track time]."""
-    times, pos, bars = _nominal(grid, duration_s)
+    times, pos, bars, tatums = _nominal(grid, duration_s)
     first_downbeat = int(np.argmax(bars >= 1))
     warped = _warp(times, first_downbeat, grid.anchors)
     keep = (warped >= -1e-9) & (warped <= duration_s + 1e-9)
-    warped, pos, bars = warped[keep], pos[keep], bars[keep]
+    warped, pos, bars, tatums = warped[keep], pos[keep], bars[keep], tatums[keep]
     ibi = np.diff(warped)
     local = 60.0 / np.concatenate([ibi, ibi[-1:]]) if len(ibi) else np.full(len(warped), 0.0)
     return GridBeats(
@@ -165,7 +172,23 @@ def grid_beats(grid: GridMap, duration_s: float) -> GridBeats:
         beat_positions=pos.tolist(),
         bar_numbers=bars.tolist(),
         tempo_bpm=[round(float(b), 4) for b in local],
+        tatums=[cast(Subdivision, int(n)) for n in tatums],
     )
+
+
+def tatum_times(beats_s: F64, tatums: I64 | Sequence[int]) -> F64:
+    """Every beat and the points that divide it into its tatums, up to the next beat [s]: the eighths of a
+    quarter-note beat, the three eighths of a 6/8 beat. The last beat is not divided (nothing follows it)."""
+    beats_s = np.asarray(beats_s, dtype=np.float64)
+    if len(beats_s) < 2:
+        return beats_s
+    given = np.asarray(tatums, dtype=np.int64)[: len(beats_s) - 1]
+    parts = np.full(len(beats_s) - 1, 2, dtype=np.int64)  # a beat whose division is not told: in two
+    parts[: len(given)] = np.where(given == 3, 3, 2)
+    start = np.repeat(beats_s[:-1], parts)
+    step = np.repeat(np.diff(beats_s) / parts, parts)
+    k = np.arange(len(start)) - np.repeat(np.cumsum(parts) - parts, parts)
+    return np.concatenate([start + k * step, beats_s[-1:]])
 
 
 def grid_from_beats(

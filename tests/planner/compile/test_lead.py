@@ -8,7 +8,8 @@ import pytest
 from wow_planner.compile.audio import AudioContext
 from wow_planner.compile.compiler import JET_HZ, LIGHT_HZ, Compiler
 from wow_planner.compile.lead import SPEED_OF_SOUND_MPS, advance_jet, jet_lead_s
-from wow_proto.audio import AudioAnalysis
+from wow_proto.audio import AudioAnalysis, RhythmSection
+from wow_proto.clips import TriggerSource
 from wow_proto.examples import audio_analysis
 from wow_proto.grid import GridMap, GridSegment
 from wow_proto.project import EffectTiming, Project
@@ -88,3 +89,26 @@ def test_the_preview_shows_the_column_at_height_on_the_beat() -> None:
     k = round(BEAT_S * JET_HZ)
     assert heights[k, 0] == pytest.approx(4.0, abs=0.05) and valve[k, 0]
     assert heights[k - 12, 0] < 0.5  # not up long before the beat either
+
+
+def test_tatum_triggers_divide_each_beat_as_its_grid_or_its_analysis_says() -> None:
+    analysis: AudioAnalysis = audio_analysis()  # beats at 0.5, 1.0 and 1.5 s
+    plain = AudioContext.from_analysis(analysis, offset_s=2.0)
+    assert plain.triggers(TriggerSource(trigger="tatums")).tolist() == pytest.approx(
+        [2.5, 2.75, 3.0, 3.25, 3.5]
+    )
+    told = analysis.beats.model_copy(
+        update={"sections": [RhythmSection(start_s=0, end_s=2, tempo_bpm=120, beats_per_bar=3, confidence=1,
+                                           subdivision=3)]}
+    )  # fmt: skip
+    jig = AudioContext.from_analysis(analysis.model_copy(update={"beats": told}), offset_s=2.0)
+    assert jig.triggers(TriggerSource(trigger="tatums")).tolist() == pytest.approx(
+        [2.5, 2.5 + 1 / 6, 2.5 + 2 / 6, 3.0, 3.0 + 1 / 6, 3.0 + 2 / 6, 3.5]
+    )
+    grid = GridMap(
+        segments=[GridSegment(start_s=0.0, tempo_bpm=60, beats_per_bar=2, beat_unit=8, subdivision=3)]
+    )
+    gridded = AudioContext.from_analysis(analysis, grid=grid)
+    assert gridded.triggers(TriggerSource(trigger="tatums")).tolist() == pytest.approx(
+        [0.0, 1 / 3, 2 / 3, 1.0, 4 / 3, 5 / 3, 2.0]
+    )

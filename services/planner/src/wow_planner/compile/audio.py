@@ -15,10 +15,11 @@ import numpy.typing as npt
 from scipy.signal import find_peaks
 from wow_proto.audio import AudioAnalysis
 from wow_proto.clips import BANDS_HZ, FeatureSource, TriggerSource
-from wow_proto.grid import GridMap, grid_beats
+from wow_proto.grid import GridMap, grid_beats, tatum_times
 from wow_proto.show_codec import unpack
 
 F64 = npt.NDArray[np.float64]
+I64 = npt.NDArray[np.int64]
 CENTROID_FULL_HZ = 8000.0
 
 
@@ -35,6 +36,8 @@ class AudioContext:
     beats_s: F64 = field(default_factory=lambda: np.zeros(0))
     """[s; show time]"""
     downbeats_s: F64 = field(default_factory=lambda: np.zeros(0))
+    tatums_s: F64 = field(default_factory=lambda: np.zeros(0))
+    """Every beat and the points dividing it into its tatums [s; show time]."""
     onsets_s: F64 = field(default_factory=lambda: np.zeros(0))
     sections_s: F64 = field(default_factory=lambda: np.zeros(0))
     fingerprint: str = "silence"
@@ -67,12 +70,13 @@ class AudioContext:
         bands = {k.removeprefix("band_"): v for k, v in arrays.items()}
         env |= {k: np.clip(v, 0.0, 1.0) for k, v in bands.items() if k in BANDS_HZ}
         shift = float(offset_s)
-        beats, downbeats = _beats(a, grid)
+        beats, downbeats, tatums = _beats(a, grid)
         return cls(
             frame_t_s=times + shift,
             envelopes=env,
             beats_s=beats + shift,
             downbeats_s=downbeats + shift,
+            tatums_s=tatum_times(beats, tatums) + shift,
             onsets_s=np.asarray(a.onsets.onsets_s) + shift,
             sections_s=np.asarray(a.sections.sections_s) + shift,
             fingerprint=f"{a.audio_id}@{shift:.6f}" + (f"#{_grid_digest(grid)}" if grid else ""),
@@ -115,6 +119,8 @@ class AudioContext:
                 return self.beats_s
             case "downbeats":
                 return self.downbeats_s
+            case "tatums":
+                return self.tatums_s
             case "onsets":
                 return self.onsets_s
             case "band_peaks":
@@ -129,15 +135,21 @@ class AudioContext:
         return np.asarray(self.frame_t_s[idx], dtype=np.float64)
 
 
-def _beats(a: AudioAnalysis, grid: GridMap | None) -> tuple[F64, F64]:
-    """Beat and downbeat times [s; track time]: the artist's grid when there is one, else the analysis'."""
+def _beats(a: AudioAnalysis, grid: GridMap | None) -> tuple[F64, F64, I64]:
+    """Beat and downbeat times [s; track time] and each beat's tatums: the artist's grid when there is one,
+    else the analysis' (its sections say how their beats divide)."""
     if grid is None:
-        return np.asarray(a.beats.beats_s, dtype=np.float64), np.asarray(
-            a.beats.downbeats_s, dtype=np.float64
-        )
+        beats = np.asarray(a.beats.beats_s, dtype=np.float64)
+        sections = a.beats.sections
+        starts = np.array([s.start_s for s in sections], dtype=np.float64)
+        told = np.array([s.subdivision for s in sections], dtype=np.int64)
+        k = np.clip(np.searchsorted(starts, beats + 1e-9, side="right") - 1, 0, max(len(starts) - 1, 0))
+        tatums = told[k] if len(told) else np.full(len(beats), 2, dtype=np.int64)
+        return beats, np.asarray(a.beats.downbeats_s, dtype=np.float64), tatums
     made = grid_beats(grid, a.duration_s)
     beats = np.asarray(made.beats_s, dtype=np.float64)
-    return beats, beats[np.asarray(made.beat_positions) == 1]
+    downs = beats[np.asarray(made.beat_positions) == 1]
+    return beats, downs, np.asarray(made.tatums, dtype=np.int64)
 
 
 def _grid_digest(grid: GridMap) -> str:
