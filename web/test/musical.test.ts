@@ -30,6 +30,14 @@ describe("musical time", () => {
     expect(gridTargets("onset", rhythm).some((t) => t.kind === "onset")).toBe(true);
   });
 
+  it("counts a beat of three eighths in six sixteenths", () => {
+    const t = beats.map(() => 3);
+    expect(formatBarsBeats(musicalPosition(2.5 + 0.5 + 0.26, beats, bars, t))).toBe("2.2.4");
+    expect(formatBarsBeats(musicalPosition(2.5 + 0.5 + 0.49, beats, bars, t))).toBe("2.2.6");
+    expect(snapLabel({ tS: 3 + 1 / 3, kind: "beat" }, beats, bars, t)).toBe("beat 2.2.5");
+    expect(snapLabel({ tS: 3 + 1 / 3, kind: "beat" }, beats, bars)).toBe("beat 2.2.3"); // in two: sixteenths of four
+  });
+
   it("labels what the snap line snapped to", () => {
     expect(snapLabel({ tS: 3, kind: "beat" }, beats, bars)).toBe("beat 2.2");
     expect(snapLabel({ tS: 4, kind: "bar" }, beats, bars)).toBe("bar 3");

@@ -568,10 +568,13 @@ export class Studio {
   private showMusicalTime(tS: number): void {
     const r = this.audioRef;
     const off = this.doc.audio?.offset_s ?? 0;
-    const pos = r ? musicalPosition(tS - off, r.beatsS, r.barsS) : null;
+    const tatums = r?.meters?.map((m) => m.subdivision);
+    const pos = r ? musicalPosition(tS - off, r.beatsS, r.barsS, tatums) : null;
     setText($("[data-testid=bars-beats]", this.root), formatBarsBeats(pos));
-    // Beats a bar, not a time signature: the analysis knows the pulse, not how the score notates it.
-    setText($("[data-testid=tempo]", this.root), pos ? `${pos.bpm.toFixed(1)} BPM · ${pos.beatsPerBar} beats/bar` : "");
+    // Beats a bar and how they divide (6/8 is two beats in three), as the grid or the analysis says.
+    const k = r ? r.beatsS.findIndex((t) => t > tS - off) - 1 : -1;
+    const inThree = k >= 0 && tatums?.[k] === 3 ? " in 3" : "";
+    setText($("[data-testid=tempo]", this.root), pos ? `${pos.bpm.toFixed(1)} BPM · ${pos.beatsPerBar} beats/bar${inThree}` : "");
   }
 
   private async exportVideo(): Promise<void> {

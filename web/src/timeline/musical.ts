@@ -26,7 +26,8 @@ function lastAtOrBefore(sorted: readonly number[], t: number): number {
 }
 
 export interface MusicalPosition {
-  /** 1-based bar, beat in the bar, and the sixteenth within the beat (1–4); null before the first beat. */
+  /** 1-based bar, beat in the bar, and the sixteenth within the beat (1–4, or 1–6 in a beat of three eighths);
+   *  null before the first beat. */
   bar: number;
   beat: number;
   tick: number;
@@ -35,8 +36,9 @@ export interface MusicalPosition {
   beatsPerBar: number;
 }
 
-/** Where tS falls in the grid [s; track time]: bar.beat.sixteenth, the local tempo and the bar's meter. */
-export function musicalPosition(tS: number, beatsS: readonly number[], barsS: readonly number[]): MusicalPosition | null {
+/** Where tS falls in the grid [s; track time]: bar.beat.sixteenth, the local tempo and the bar's meter.
+ *  `tatums` gives each beat's division (3: a 6/8 beat, six sixteenths); absent, every beat is in two. */
+export function musicalPosition(tS: number, beatsS: readonly number[], barsS: readonly number[], tatums?: readonly number[]): MusicalPosition | null {
   const k = lastAtOrBefore(beatsS, tS);
   if (k < 0 || beatsS.length < 2) return null;
   const beatT = beatsS[k] as number;
@@ -48,10 +50,11 @@ export function musicalPosition(tS: number, beatsS: readonly number[], barsS: re
   const barEnd = b + 1 < barsS.length ? (barsS[b + 1] as number) : Infinity;
   const first = lastAtOrBefore(beatsS, barT);
   const inBar = beatsS.filter((t) => t >= barT - 1e-9 && t < barEnd - 1e-9).length;
+  const sixteenths = 2 * (tatums?.[k] === 3 ? 3 : 2);
   return {
     bar: Math.max(b, 0) + 1,
     beat: k - Math.max(first, 0) + 1,
-    tick: Math.min(4, Math.floor(((tS - beatT) / ibi) * 4) + 1),
+    tick: Math.min(sixteenths, Math.floor(((tS - beatT) / ibi) * sixteenths) + 1),
     bpm: 60 / ibi,
     beatsPerBar: Number.isFinite(barEnd) ? inBar : Math.max(inBar, 1),
   };
@@ -101,8 +104,8 @@ export function gridTargets(choice: GridChoice, rhythm: readonly SnapTarget[]): 
 }
 
 /** What the snap line says it snapped to: "beat 3.2", "bar 17", "onset", "marker", "clip edge". */
-export function snapLabel(target: SnapTarget, beatsS: readonly number[], barsS: readonly number[]): string {
-  const p = musicalPosition(target.tS + 1e-6, beatsS, barsS);
+export function snapLabel(target: SnapTarget, beatsS: readonly number[], barsS: readonly number[], tatums?: readonly number[]): string {
+  const p = musicalPosition(target.tS + 1e-6, beatsS, barsS, tatums);
   switch (target.kind) {
     case "bar":
       return p ? `bar ${p.bar}` : "bar";

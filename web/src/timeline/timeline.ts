@@ -649,7 +649,7 @@ export class Timeline {
       const offset = this.host.doc().audio?.offset_s ?? 0;
       const beats = (this.audio?.beatsS ?? []).map((b) => b + offset);
       const bars = (this.audio?.barsS ?? []).map((b) => b + offset);
-      const label = snapLabel(this.snapHint, beats, bars);
+      const label = snapLabel(this.snapHint, beats, bars, this.audio?.meters?.map((m) => m.subdivision));
       this.lastSnapLabel = label;
       c.font = "11px system-ui, sans-serif";
       const w = c.measureText(label).width + 8;
