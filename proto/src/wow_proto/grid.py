@@ -176,6 +176,17 @@ def grid_beats(grid: GridMap, duration_s: float) -> GridBeats:
     )
 
 
+def section_tatums(beats_s: F64, starts_s: F64, subdivisions: I64 | Sequence[int]) -> I64:
+    """Each beat's tatums from the sections that start at starts_s [s] with those subdivisions: the last
+    section that has begun by the beat (the first one before it); 2 where no section is told [1]."""
+    beats_s = np.asarray(beats_s, dtype=np.float64)
+    told = np.asarray(subdivisions, dtype=np.int64)
+    if len(told) == 0:
+        return np.full(len(beats_s), 2, dtype=np.int64)
+    k = np.clip(np.searchsorted(np.asarray(starts_s), beats_s + 1e-9, side="right") - 1, 0, len(told) - 1)
+    return np.asarray(np.where(told[k] == 3, 3, 2), dtype=np.int64)
+
+
 def tatum_times(beats_s: F64, tatums: I64 | Sequence[int]) -> F64:
     """Every beat and the points that divide it into its tatums, up to the next beat [s]: the eighths of a
     quarter-note beat, the three eighths of a 6/8 beat. The last beat is not divided (nothing follows it)."""

@@ -15,6 +15,7 @@ import itertools
 import numpy as np
 import numpy.typing as npt
 import scipy.ndimage
+from wow_proto.grid import section_tatums
 
 from wow_audio.rhythm.features import FPS
 
@@ -89,8 +90,5 @@ def beat_notation(beats_s: F64, starts_s: F64, subdivision: I64) -> tuple[I64, I
     """Each beat's notated value and tatums (as ``wow_proto.grid.grid_from_beats`` takes them) from the
     sections that start at starts_s [s; track time] with those divisions: a beat in three is written as a
     dotted quarter of three eighths (beat unit 8, as 6/8 counts it), a beat in two as a quarter."""
-    if len(starts_s) == 0:
-        return np.full(len(beats_s), 4, dtype=np.int64), np.full(len(beats_s), 2, dtype=np.int64)
-    k = np.clip(np.searchsorted(starts_s, beats_s + 1e-9, side="right") - 1, 0, len(starts_s) - 1)
-    subs = np.where(np.asarray(subdivision)[k] == 3, 3, 2).astype(np.int64)
+    subs = section_tatums(beats_s, starts_s, subdivision)
     return np.where(subs == 3, 8, 4).astype(np.int64), subs

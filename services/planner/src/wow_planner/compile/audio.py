@@ -15,7 +15,7 @@ import numpy.typing as npt
 from scipy.signal import find_peaks
 from wow_proto.audio import AudioAnalysis
 from wow_proto.clips import BANDS_HZ, FeatureSource, TriggerSource
-from wow_proto.grid import GridMap, grid_beats, tatum_times
+from wow_proto.grid import GridMap, grid_beats, section_tatums, tatum_times
 from wow_proto.show_codec import unpack
 
 F64 = npt.NDArray[np.float64]
@@ -140,11 +140,8 @@ def _beats(a: AudioAnalysis, grid: GridMap | None) -> tuple[F64, F64, I64]:
     else the analysis' (its sections say how their beats divide)."""
     if grid is None:
         beats = np.asarray(a.beats.beats_s, dtype=np.float64)
-        sections = a.beats.sections
-        starts = np.array([s.start_s for s in sections], dtype=np.float64)
-        told = np.array([s.subdivision for s in sections], dtype=np.int64)
-        k = np.clip(np.searchsorted(starts, beats + 1e-9, side="right") - 1, 0, max(len(starts) - 1, 0))
-        tatums = told[k] if len(told) else np.full(len(beats), 2, dtype=np.int64)
+        starts = np.array([s.start_s for s in a.beats.sections], dtype=np.float64)
+        tatums = section_tatums(beats, starts, [s.subdivision for s in a.beats.sections])
         return beats, np.asarray(a.beats.downbeats_s, dtype=np.float64), tatums
     made = grid_beats(grid, a.duration_s)
     beats = np.asarray(made.beats_s, dtype=np.float64)
