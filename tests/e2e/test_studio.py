@@ -259,6 +259,14 @@ def beat_times(page: Page) -> list[float]:
     return [float(t) for t in js(page, "window.__wow.studio.beatTimes()")]
 
 
+def change_from(page: Page, at_s: float, bpm: str, meter: str) -> None:
+    """The grid bar's tempo and time signature from the bar at at_s [s; show time] on."""
+    js(page, f"window.__wow.studio.seekTo({at_s})")
+    page.get_by_test_id("grid-bpm").fill(bpm)
+    page.get_by_test_id("grid-meter").fill(meter)
+    page.get_by_test_id("grid-change").click()
+
+
 def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page) -> None:
     page.get_by_test_id("timeline").focus()
     page.keyboard.press("Escape")  # no clip selected: the floating clip panel is closed
@@ -280,10 +288,7 @@ def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page)
     nudged = beat_times(page)
     assert min(abs(b - (bar1 + 0.01)) for b in nudged) < 1e-3
     # From the bar at the playhead on: 100 BPM in 3.
-    js(page, f"window.__wow.studio.seekTo({bar1 + 4.2})")
-    page.get_by_test_id("grid-bpm").fill("100")
-    page.get_by_test_id("grid-meter").fill("3")
-    page.get_by_test_id("grid-change").click()
+    change_from(page, bar1 + 4.2, "100", "3")
     later = [b for b in beat_times(page) if b > bar1 + 6]
     assert np.allclose(np.diff(later[:6]), 0.6, atol=1e-3)
     assert "3/4" in (page.get_by_test_id("grid-info").text_content() or "")
@@ -319,13 +324,9 @@ def test_4b_the_artist_corrects_the_beat_grid_and_it_drives_snapping(page: Page)
     assert np.allclose(np.diff(again[:6]), 0.6, atol=1e-3)
     # A time signature that is none is refused, and the grid stays; 6/8 beats in dotted quarters.
     before_meter = doc(page)["audio"]["grid"]
-    js(page, f"window.__wow.studio.seekTo({bar1 + 12.1})")
-    page.get_by_test_id("grid-meter").fill("4/3")
-    page.get_by_test_id("grid-change").click()
+    change_from(page, bar1 + 12.1, "60", "4/3")
     assert doc(page)["audio"]["grid"] == before_meter
-    page.get_by_test_id("grid-bpm").fill("60")
-    page.get_by_test_id("grid-meter").fill("6/8")
-    page.get_by_test_id("grid-change").click()
+    change_from(page, bar1 + 12.1, "60", "6/8")
     compound = [b for b in beat_times(page) if b > bar1 + 13]
     assert np.allclose(np.diff(compound[:4]), 1.0, atol=1e-3)
     assert "6/8" in (page.get_by_test_id("grid-info").text_content() or "")
