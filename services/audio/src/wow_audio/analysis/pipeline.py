@@ -9,6 +9,7 @@ spectrogram in RAM.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
@@ -208,6 +209,18 @@ def analyze(
         return _analyze(mono, sr, progress=progress, spec_sink=spec_sink, backend=backend)
 
 
+BESIDE_FROM_CORES = 2
+"""The rhythm backend runs beside the spectral pass only with more usable cores than this [1]."""
+
+
+def _cores() -> int:
+    """The cores this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not Linux
+        return os.cpu_count() or 1
+
+
 def _analyze(
     mono: F32,
     sr: int,
@@ -222,15 +235,17 @@ def _analyze(
     report = progress or (lambda _stage, _f: None)
     acc = _Accumulator()
     chosen = get_backend(backend)
-    # The rhythm backend needs only the signal: it runs beside the spectral pass (both spend their time in
-    # numpy, scipy and numba, which release the GIL), so a 2-core machine does both at once.
+    # The rhythm backend needs only the signal, so on a machine with cores to spare it runs beside the
+    # spectral pass (both spend their time in numpy, scipy and numba, which release the GIL). On two cores
+    # it does not: each pass's FFTs and matrix products already use both, and overlapping them made the
+    # analysis slower (1.06–1.09 s against 0.93 s for 8 tracks, bench.rhythm's timing set).
     with ThreadPoolExecutor(max_workers=1, thread_name_prefix="rhythm") as pool:
-        pending = pool.submit(chosen.run, mono, sr)
+        pending = pool.submit(chosen.run, mono, sr) if _cores() > BESIDE_FROM_CORES else None
         report("spectrum", 0.05)
         _spectral_pass(mono, sr, acc, spec_sink)
         report("frames", 0.45)
         _time_pass(mono, acc)
-        rhythm_result = pending.result()
+        rhythm_result = pending.result() if pending is not None else chosen.run(mono, sr)
     mel_db = librosa.power_to_db(np.concatenate(acc.mel, axis=1))
     onset_env = librosa.onset.onset_strength(S=mel_db, sr=sr, hop_length=HOP)
     n = onset_env.shape[0]
