@@ -18,8 +18,8 @@ export interface AudioReference {
   /** Each beat's position in its bar (1 = downbeat) and its bar's length, as analysed (or as gridded). */
   positions: number[];
   beatsPerBar: number[];
-  /** Each beat's notation where the artist's grid gives it; absent, every beat is a quarter in twos (an
-   *  analysis hears beats, not how they are written). */
+  /** Each beat's notation: the artist's grid's, or the analysis' (a beat it hears divided in three is written
+   *  as three eighths); absent, every beat is a quarter in twos. */
   meters?: Meter[];
   /** Bar number of each beat (1 = first full bar); empty when the analysis' bars are not counted. */
   bars: number[];

@@ -160,19 +160,23 @@ export interface TatumSection {
 }
 
 /** Each analysed beat's meter: its bar length, and where its section's beats divide in three, a compound
- *  notation (a beat of three eighths, as 6/8 counts it). */
+ *  notation (a beat of three eighths, as 6/8 counts it). A beat's section is the last one begun by it (the
+ *  first, before any), the rule of wow_proto.grid.section_tatums. */
 export function metersFromSections(beatsS: readonly number[], beatsPerBar: readonly number[], sections: readonly TatumSection[]): Meter[] {
   return beatsS.map((t, i) => {
-    const sec = sections.find((s) => t >= s.start_s - 1e-9 && t < s.end_s) ?? sections.at(-1);
+    let sec = sections[0];
+    for (const s of sections) if (s.start_s <= t + 1e-9) sec = s; // sections come in time order
     const compound = sec?.subdivision === 3;
     return { beatsPerBar: beatsPerBar[i] ?? 4, beatUnit: compound ? 8 : 4, subdivision: compound ? 3 : 2 };
   });
 }
 
-/** A plain grid at one tempo and meter, bar 1 at firstDownbeatS; a bare beat count is that many quarters. */
+/** A meter, or a bare beat count as that many quarters. */
+const asMeter = (meter: Meter | number): Meter => (typeof meter === "number" ? { ...SIMPLE_QUARTERS, beatsPerBar: meter } : meter);
+
+/** A plain grid at one tempo and meter, bar 1 at firstDownbeatS. */
 export function steadyGrid(firstDownbeatS: number, tempoBpm: number, meter: Meter | number): GridMap {
-  const m = typeof meter === "number" ? { ...SIMPLE_QUARTERS, beatsPerBar: meter } : meter;
-  return { source: "manual", segments: [segment(firstDownbeatS, tempoBpm, m)], anchors: [] };
+  return { source: "manual", segments: [segment(firstDownbeatS, tempoBpm, asMeter(meter))], anchors: [] };
 }
 
 /** The whole grid moved by dtS (segments and anchors alike). */
@@ -210,16 +214,15 @@ export function setFirstDownbeat(grid: GridMap, durationS: number, tS: number): 
 }
 
 /** From the bar containing tS on, a new tempo [beats a minute] and meter (later segments and anchors after it
- *  are dropped); a bare beat count is that many quarters. */
+ *  are dropped). */
 export function changeFromBar(grid: GridMap, durationS: number, tS: number, tempoBpm: number, meter: Meter | number): GridMap {
-  const m = typeof meter === "number" ? { ...SIMPLE_QUARTERS, beatsPerBar: meter } : meter;
   const made = gridBeats(grid, durationS);
   let start = made.beatsS[0] ?? 0;
   made.beatsS.forEach((t, i) => {
     if (made.positions[i] === 1 && t <= tS + 1e-9) start = t;
   });
   const kept = grid.segments.filter((s) => s.start_s < start - 1e-6);
-  const seg = segment(start, tempoBpm, m);
+  const seg = segment(start, tempoBpm, asMeter(meter));
   // Anchors up to the new bar stay (they pin what the artist already fixed); after it the new tempo rules.
   const at = made.beatsS.findIndex((t) => Math.abs(t - start) < 1e-6);
   const startBeat = made.index[at] ?? 0;
