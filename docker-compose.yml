@@ -46,7 +46,7 @@ services:
     command:
       - >-
         umask 077 && printf 'requirepass %s\n' "$$WOW_REDIS_PASSWORD" > /tmp/redis.conf &&
-        exec redis-server /tmp/redis.conf --appendonly yes --appendfsync everysec --dir /data
+        exec redis-server /tmp/redis.conf --appendonly yes --appendfsync always --dir /data
     environment:
       WOW_REDIS_PASSWORD: ${WOW_REDIS_PASSWORD:-}
     volumes:

@@ -57,7 +57,7 @@ def test_redis_keeps_an_aof_on_a_volume(compose: dict[str, Any]) -> None:
     redis = compose["services"]["redis"]
     cmd = " ".join(redis["command"])
     assert "--appendonly yes" in cmd
-    assert "--appendfsync everysec" in cmd
+    assert "--appendfsync always" in cmd  # an acknowledged write survives a kill -9 of Redis
     assert any(
         str(v).split(":")[1:2] == ["/data"] or (isinstance(v, dict) and v.get("target") == "/data")
         for v in redis["volumes"]
