@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from wow_audio.analysis.pipeline import mono_from_file
-from wow_audio.rhythm import analyse_rhythm
+from wow_audio.rhythm import Section, analyse_rhythm, section_notation
 from wow_audio.rhythm.features import FPS
-from wow_audio.rhythm.tatum import MIN_BEATS, beat_notation, beat_profiles, subdivisions, thirds_ratio
+from wow_audio.rhythm.tatum import MIN_BEATS, beat_profiles, subdivisions, thirds_ratio
 from wow_audio.tempo_map import grid_from_click
 
 from tests.support.midi import band, render
@@ -90,9 +90,10 @@ def test_a_rendered_band_in_six_eight_divides_its_beats_in_three(
 
 def test_a_beat_in_three_is_written_as_three_eighths_and_a_beat_in_two_as_a_quarter() -> None:
     beats = _grid(10, 0.5)
-    units, subs = beat_notation(beats, np.array([0.0, 2.5]), np.array([2, 3]))
+    sections = [Section(0.0, 2.5, 120.0, 2, 1.0, 2), Section(2.5, 5.0, 120.0, 2, 1.0, 3)]
+    units, subs = section_notation(beats, sections)
     assert units.tolist() == [4] * 4 + [8] * 6 and subs.tolist() == [2] * 4 + [3] * 6
-    units, subs = beat_notation(beats, np.zeros(0), np.zeros(0, dtype=np.int64))  # no sections told
+    units, subs = section_notation(beats, [])  # no sections told
     assert set(units.tolist()) == {4} and set(subs.tolist()) == {2}
 
 

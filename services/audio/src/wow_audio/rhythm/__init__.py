@@ -11,12 +11,13 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from wow_proto.grid import section_tatums
 
 from wow_audio.rhythm import model
 from wow_audio.rhythm.beats import MAX_BPM, NETWORK_PRIOR_OCTAVES, track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
-from wow_audio.rhythm.tatum import beat_notation, subdivisions
+from wow_audio.rhythm.tatum import subdivisions
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
@@ -76,9 +77,12 @@ class RhythmResult:
 
 
 def section_notation(beats_s: F64, sections: list[Section]) -> tuple[I64, I64]:
-    """Each beat's notated value and tatums from the sections' division (see tatum.beat_notation)."""
+    """Each beat's notated value and tatums (as ``wow_proto.grid.grid_from_beats`` takes them) from its
+    section's division: a beat in three is written as a dotted quarter of three eighths (beat unit 8, as
+    6/8 counts it), a beat in two as a quarter."""
     starts = np.array([s.start_s for s in sections], dtype=np.float64)
-    return beat_notation(beats_s, starts, np.array([s.subdivision for s in sections], dtype=np.int64))
+    subs = section_tatums(beats_s, starts, [s.subdivision for s in sections])
+    return np.where(subs == 3, 8, 4).astype(np.int64), subs
 
 
 def beat_salience(activation: F64, beats_s: F64) -> F64:

@@ -15,7 +15,6 @@ import itertools
 import numpy as np
 import numpy.typing as npt
 import scipy.ndimage
-from wow_proto.grid import section_tatums
 
 from wow_audio.rhythm.features import FPS
 
@@ -84,11 +83,3 @@ def subdivisions(onsets: F64, beats_s: F64, section_starts: I64) -> I64:
             three = r > TRIPLE_MARGIN / DECISIVE if whole else r > TRIPLE_MARGIN * DECISIVE
         out.append(3 if three else 2)
     return np.asarray(out, dtype=np.int64)
-
-
-def beat_notation(beats_s: F64, starts_s: F64, subdivision: I64) -> tuple[I64, I64]:
-    """Each beat's notated value and tatums (as ``wow_proto.grid.grid_from_beats`` takes them) from the
-    sections that start at starts_s [s; track time] with those divisions: a beat in three is written as a
-    dotted quarter of three eighths (beat unit 8, as 6/8 counts it), a beat in two as a quarter."""
-    subs = section_tatums(beats_s, starts_s, subdivision)
-    return np.where(subs == 3, 8, 4).astype(np.int64), subs
