@@ -89,7 +89,9 @@ class Track:
     tempo_kind: str
     tempo_source: str = "drawn"
     """'marked': played at about the score's own metronome mark or tempo word; 'drawn': at a tempo drawn
-    across the range its beat is played at."""
+    across the range its beat is played at; 'midi': the MIDI file's own tempo map (bench/rhythm_game.py)."""
+    meter_stated: bool = True
+    """False where the bars are the MIDI standard's default 4/4, the file stating no time signature."""
 
     @property
     def main_beats_per_bar(self) -> int:
