@@ -13,7 +13,7 @@ import numpy as np
 import numpy.typing as npt
 from wow_proto.grid import section_tatums
 
-from wow_audio.rhythm import level, model
+from wow_audio.rhythm import model
 from wow_audio.rhythm.beats import MAX_BPM, NETWORK_PRIOR_OCTAVES, track_beats
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
@@ -118,58 +118,28 @@ def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64)
     return out
 
 
-@dataclass(frozen=True)
-class TrackedGrid:
-    """The tracker's beats before the metrical level is settled, and what settling reads."""
-
-    times_s: F64
-    """[s; track time]"""
-    onsets: F64
-    """The spectral-flux onset activation (the features' own) [1]."""
-    down_act: F32 | None
-    """The network's downbeat activation, None without the network [1]."""
-
-
-def tracked_grid(feats: RhythmFeatures) -> tuple[RhythmFeatures, TrackedGrid] | None:
-    """The features with the network's beat activation in place of the onsets (when its weights are
-    installed), and the beats tracked on them; None where there is no pulse to track."""
+def analyse_features(feats: RhythmFeatures) -> RhythmResult:
+    """The default backend on precomputed features: the network's activations when its weights are
+    installed, else the spectral-flux activation and hand-made downbeat evidence."""
     net = model.available() and feats.log_bands is not None
     onsets = feats.activation
-    down_act = None
     if net:
         beat_act, down_act = model.activations(feats.log_bands)  # type: ignore[arg-type]
         feats = dataclasses.replace(feats, activation=beat_act.astype(np.float64))
     beats = track_beats(feats, 0.0, NETWORK_PRIOR_OCTAVES) if net else track_beats(feats)
     if len(beats.beats_s) < 4:
-        return None
+        return RhythmResult.no_pulse(feats.duration_s)
     times = within_sound(beats.beats_s, onsets)
     if len(times) < 4:
-        return None
-    if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
-        return None
-    return feats, TrackedGrid(times, onsets, down_act)
-
-
-def analyse_features(feats: RhythmFeatures) -> RhythmResult:
-    """The default backend on precomputed features: the network's activations when its weights are
-    installed, else the spectral-flux activation and hand-made downbeat evidence."""
-    tracked = tracked_grid(feats)
-    if tracked is None:
         return RhythmResult.no_pulse(feats.duration_s)
-    feats, grid = tracked
-    net, onsets, down_act = grid.down_act is not None, grid.onsets, grid.down_act
-    times, salience = undouble(feats.activation, grid.times_s)
-    if down_act is not None:
-        settled = level.settle(
-            times, feats.activation, down_act.astype(np.float64), onsets, feats.bass, FPS, level.installed_model()
-        )
-        if settled is not times:
-            times, salience = settled, beat_salience(feats.activation, settled)
+    if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
+        return RhythmResult.no_pulse(feats.duration_s)
+    times, salience = undouble(feats.activation, times)
     if float(np.median(salience)) < MIN_SALIENCE and not net:
         return RhythmResult.no_pulse(feats.duration_s)
     tempo = 60.0 / float(np.median(np.diff(times)))
     evidence = downbeat_evidence(feats, times)
-    if down_act is not None:
+    if net:
         evidence = NET_WEIGHT * _network_evidence(down_act, times) + (1 - NET_WEIGHT) * evidence
     meter = decode_meter(evidence, beat_periods_s(times))
     # A beat is as sure as the pulse under it and the bar structure around it.
