@@ -1,10 +1,11 @@
 """Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
 
 `uv run python -m bench rhythm` (or `python -m bench.rhythm [--split NAME|all] [--only NAME]`, the splits
-in SPLITS, or one of the game music's GAME_SPLITS, bench/rhythm_game.py, which "all" leaves out) renders the evaluation set (bench/rhythm_set.py) on first use and prints one row per
-backend: beat F-measure (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes
-the tempo a metrical level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched
-beats, and the analysis time. Scores follow mir_eval's conventions (the first 5 s
+in SPLITS, or one of the game music's GAME_SPLITS, bench/rhythm_game.py, which "all" leaves out) renders
+the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure
+(70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes the tempo a metrical
+level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched beats, and the analysis
+time. Scores follow mir_eval's conventions (the first 5 s
 are trimmed from beats and downbeats); tempo within 4 % compares the median local tempo over time (see
 `_tempo_ok`), meter the bar length that holds the most beats (`Track.main_beats_per_bar`).
 """

@@ -23,6 +23,7 @@ phases hold is kept once, in the first.
 from __future__ import annotations
 
 import hashlib
+import itertools
 import json
 import struct
 import subprocess
@@ -146,7 +147,7 @@ def bar_lengths(beats_s: np.ndarray, downbeats_s: np.ndarray, last_bar_beats: in
     """Per downbeat, the beats from it to the next one; the last bar counts as its time signature says."""
     counts = [
         int(np.count_nonzero((beats_s >= a - 1e-6) & (beats_s < b - 1e-6)))
-        for a, b in zip(downbeats_s[:-1], downbeats_s[1:], strict=True)
+        for a, b in itertools.pairwise(downbeats_s)
     ]
     return [*counts, last_bar_beats] if len(downbeats_s) else []
 
@@ -223,4 +224,5 @@ def build(split: str | None = None) -> list[Track]:
 
 if __name__ == "__main__":
     for t in build():
-        print(t.split, t.meter, t.meter_stated, t.main_beats_per_bar, f"{t.tempo_bpm:6.1f}", t.tempo_kind, t.name)
+        stated = "stated" if t.meter_stated else "unstated"
+        print(t.split, t.meter, stated, t.main_beats_per_bar, f"{t.tempo_bpm:6.1f}", t.tempo_kind, t.name)

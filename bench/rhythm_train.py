@@ -306,6 +306,76 @@ def build_songs(count: int, workers: int = 2) -> list[str]:
     return [p for p in paths if p]
 
 
+GAME_TEMPO_SCALE = (0.85, 1.15)
+
+
+def build_game_example(split: str, name: str, midi_bytes: bytes, index: int) -> str | None:
+    """One excerpt of a game-music track (bench/rhythm_game.py) as sequenced, from a downbeat in its
+    first 70 %, its tempo map scaled by a factor drawn from GAME_TEMPO_SCALE; the targets are the file's
+    own grid."""
+    import io
+
+    import mido
+    import pretty_midi
+    import soundfile as sf
+    from wow_audio.rhythm.features import FPS, log_bands, resample
+
+    from bench.rhythm_game import normalise
+
+    key = hashlib.sha256(f"game1:{split}:{name}:{index}".encode()).hexdigest()[:12]
+    out = TRAIN_CACHE / f"{key}.npz"
+    if out.exists():
+        return str(out)
+    rng = random.Random(key)
+    song = mido.MidiFile(file=io.BytesIO(normalise(midi_bytes)))
+    scale = rng.uniform(*GAME_TEMPO_SCALE)
+    for msg in song.tracks[0]:
+        if msg.type == "set_tempo":
+            msg.tempo = max(1, round(msg.tempo / scale))
+    TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
+    midi, wav = TRAIN_CACHE / f"{key}.mid", TRAIN_CACHE / f"{key}.wav"
+    song.save(str(midi))
+    pm = pretty_midi.PrettyMIDI(str(midi))
+    downs = np.asarray(pm.get_downbeats())
+    starts = downs[downs < 0.7 * pm.get_end_time()]
+    start_s = float(rng.choice(list(starts))) if len(starts) else 0.0
+    render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
+    y, sr = sf.read(str(wav), dtype="float32", always_2d=True)
+    wav.unlink()
+    midi.unlink()
+    y = y[int(start_s * sr) : int((start_s + MAX_SECONDS) * sr)]
+    if len(y) < 10 * sr:
+        return None
+    spec = log_bands(resample(y.mean(axis=1), int(sr)))
+    n = spec.shape[1]
+    target = np.zeros((2, n), np.float32)
+    for row, times in ((0, np.asarray(pm.get_beats())), (1, downs)):
+        f = np.round((times - start_s) * FPS).astype(int)
+        f = f[(f >= 0) & (f < n)]
+        target[row, f] = 1.0
+    np.savez_compressed(out, spec=spec.astype(np.float16), target=target)
+    return str(out)
+
+
+def build_game(count: int, workers: int = 2) -> list[str]:
+    """Excerpts of the `game` split's tracks, round-robin (never of `game2`, the split that judges them)."""
+    from bench.rhythm_game import game_midis
+
+    tracks = [(sp, name, body) for sp, name, body in game_midis() if sp == "game"]
+    jobs = [tracks[i % len(tracks)] for i in range(count)] if tracks else []
+    with ProcessPoolExecutor(workers) as ex:
+        paths = (
+            list(
+                ex.map(
+                    build_game_example, *zip(*jobs, strict=True), range(300_000, 300_000 + count), chunksize=4
+                )
+            )
+            if jobs
+            else []
+        )
+    return [p for p in paths if p]
+
+
 def build_set(count: int, workers: int = 2) -> list[str]:
     pool = _pool()
     rng = random.Random(7)
@@ -429,13 +499,14 @@ def main() -> None:
     # 4 % on test 0.906 -> 0.844). A second seed alone gave 0.833 / 0.889, and the average of the two
     # networks' activations 0.832 / 0.909 with dev's meter 0.875 -> 0.812: seed-to-seed spread is as large as
     # these changes, and neither is shipped.
+    ap.add_argument("--game", type=int, default=0, help="excerpts of the game split's tracks to add")
     ap.add_argument("--crop-s", type=float, default=15.0, help="training window [s]")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     if a.train_only:
         paths = sorted(str(p) for p in a.cache.glob("*.npz"))
     else:
-        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs)
+        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs) + build_game(a.game)
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
     if a.build_only:
         return
