@@ -1,6 +1,6 @@
 """The rhythm bench's per-track lines (rounded to two places) summed by split and by kind of piece (band
 tune or score with its own parts): `python -m bench.rhythm_kinds LOG` on the output of
-`python -m bench.rhythm -v`.
+`python -m bench.rhythm -v` (the game splits' tracks by whether their files state a meter).
 
 The tables in bench/RESULTS.md that split the figures by kind are printed by this, from the run's raw log.
 """
@@ -17,11 +17,18 @@ LINE = re.compile(r"^\s+(?P<backend>\S+)\s+(?P<split>\S+)\s+\S+\s+\S+ (?P<scores
 METRICS = ("beat_f", "down_f", "tempo_ok", "meter_ok")
 
 
-def kinds() -> dict[str, str]:
-    """Per track name, "score" (its own parts) or "band" (a tune with the band arrangement)."""
+def kinds(with_game: bool = False) -> dict[str, str]:
+    """Per track name, "score" (its own parts) or "band" (a tune with the band arrangement); with_game,
+    also the game music's, "game" where the file states its meter and "game4" where its bars are the MIDI
+    standard's default 4/4 (bench/rhythm_game.py)."""
     from bench.rhythm_set import every_piece
 
-    return {p.name: "score" if p.arrange == "score" else "band" for p in every_piece()}
+    out = {p.name: "score" if p.arrange == "score" else "band" for p in every_piece()}
+    if with_game:
+        from bench.rhythm_game import build
+
+        out |= {t.name: "game" if t.meter_stated else "game4" for t in build()}
+    return out
 
 
 def parse(text: str) -> list[tuple[str, str, str, dict[str, float]]]:
@@ -52,4 +59,5 @@ if __name__ == "__main__":
     p = argparse.ArgumentParser()
     p.add_argument("log", type=Path)
     args = p.parse_args()
-    summarise(parse(args.log.read_text()), kinds())
+    rows = parse(args.log.read_text())
+    summarise(rows, kinds(with_game=any(name.startswith("freedoom-") for _b, _s, name, _ in rows)))
