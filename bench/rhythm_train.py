@@ -7,7 +7,9 @@ patterns per meter, or none), at random tempi and tempo curves, with two General
 a small temporal convolutional network on the tracker's own log-semitone spectrogram to predict beats and
 downbeats; `--train-only --epochs 40`, run where torch is (docs/rhythm.md), trains on what was built. The
 weights are saved as plain numpy arrays; the service runs them with numpy (no torch). The shipped
-model.npz: 1,100 excerpts, 40 epochs. Reproducible: every random choice is seeded.
+ensemble: model.npz, 1,100 excerpts, 40 epochs; model_game.npz, those 1,100 (set version 10's walker)
+and `--game 300` (296 excerpts of the game split's tracks, bench/rhythm_game.py), 40 epochs, seed 0.
+Reproducible: every random choice is seeded.
 """
 
 from __future__ import annotations
@@ -516,7 +518,10 @@ def main() -> None:
         "epochs": a.epochs,
         "crop_s": a.crop_s,
         "seed": a.seed,
-        "source": "music21 corpus: ryansMammoth, bach chorales, classical scores outside the evaluation set",
+        "source": f"the excerpts built in {a.cache}"
+        if a.train_only
+        else "music21 corpus: ryansMammoth, bach chorales, classical scores outside the evaluation set"
+        + (f"; {a.game} excerpts of Freedoom's soundtrack, the game split" if a.game else ""),
     }
     np.savez(a.out, meta=np.array(json.dumps(meta)), **weights)
     print(f"saved {a.out} ({a.out.stat().st_size} bytes)")

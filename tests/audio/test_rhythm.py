@@ -83,6 +83,21 @@ def test_without_the_network_the_flux_chain_still_tracks(
     assert beat_f >= 0.9 and down_f >= 0.8 and r.main_beats_per_bar == 4
 
 
+def test_the_default_network_is_the_mean_of_the_ensembles_two(monkeypatch: pytest.MonkeyPatch) -> None:
+    from wow_audio.rhythm import model
+
+    bands = np.random.default_rng(3).random((102, 600)).astype(np.float32)
+    nets = [model.load_weights(p) for p in model.MODEL_PATHS]
+    assert len(nets) == 2 and not np.array_equal(nets[0]["out.weight"], nets[1]["out.weight"])
+    each = [model.activations(bands, w) for w in nets]
+    beat, down = model.activations(bands)
+    np.testing.assert_allclose(beat, (each[0][0] + each[1][0]) / 2, rtol=1e-5)
+    np.testing.assert_allclose(down, (each[0][1] + each[1][1]) / 2, rtol=1e-5)
+    assert model.available()
+    monkeypatch.setattr(model, "MODEL_PATHS", (model.MODEL_PATH, model.MODEL_PATH.with_name("absent.npz")))
+    assert not model.available()
+
+
 def test_a_silent_stretch_keeps_the_grid_either_side_and_is_less_sure(tmp_path: Path) -> None:
     piece = band(tmp_path / "song.mid", bpm=120.0, beats_per_bar=4, bars=16)
     mono, sr = mono_from_file(render(piece.midi, tmp_path / "song.wav"))
@@ -174,3 +189,18 @@ def test_within_sound_keeps_a_break_inside_the_music() -> None:
     assert kept[0] == 2.0
     assert kept[-1] <= 25.5 + 0.5
     assert np.any((kept > 11.0) & (kept < 19.0))
+
+
+def test_the_beat_after_the_last_note_runs_on_at_the_grids_tempo() -> None:
+    """Past the last note there is no onset to place a beat on: a ripple of the activation in the ring-out
+    (the tracker put one 37 ms early on a click track) must not move it off the grid."""
+    from wow_audio.rhythm import within_sound
+    from wow_audio.rhythm.features import FPS
+
+    onsets = np.zeros(int(30 * FPS))
+    onsets[int(2 * FPS) : int(23.5 * FPS) + 1 : 50] = 1.0  # clicks every 0.5 s, the last at 23.5 s
+    beats = np.concatenate([np.arange(2.0, 23.6, 0.5), [23.963]])
+    kept = within_sound(beats, onsets)
+    assert kept[-2] == pytest.approx(23.5)
+    assert kept[-1] == pytest.approx(24.0)
+    np.testing.assert_allclose(np.diff(kept), 0.5)

@@ -171,7 +171,14 @@ def within_sound(beats_s: F64, onsets: F64) -> F64:
     period_s = float(np.median(np.diff(beats_s)))
     first_s, last_s = sounding[0] / FPS, sounding[-1] / FPS
     keep = (beats_s >= first_s - LEAD_IN_S) & (beats_s <= last_s + period_s)
-    return np.asarray(beats_s[keep], dtype=np.float64)
+    kept = np.asarray(beats_s[keep], dtype=np.float64)
+    # A beat after the last note has no onset to sit on: the activation's ripple in the ring-out would
+    # place it. The grid runs on at its tempo from the last beat that had music under it.
+    after = np.flatnonzero(kept > last_s + LEAD_IN_S)
+    if len(after) and after[0] > 0:
+        steps = np.arange(1, len(after) + 1)
+        kept[after] = kept[after[0] - 1] + steps * period_s
+    return kept
 
 
 def undouble(activation: F64, beats_s: F64) -> tuple[F64, F64]:

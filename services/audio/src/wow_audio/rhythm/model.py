@@ -5,8 +5,11 @@ channels, then one residual block per dilation (a KERNEL-tap dilated convolution
 convolution to two logits per frame: beat and downbeat. The receptive field is about ±20 s, enough to hear
 bars and phrases, which is what tells a beat from an off-beat.
 
-The weights (`model.npz`, ~0.1 MB) are this project's own, trained by `bench/rhythm_train.py` on
-public-domain music rendered from music21's corpus; they are MIT like the rest of the project.
+Two networks of this shape run, and their activations are averaged (an ensemble): `model.npz`, trained by
+`bench/rhythm_train.py` on public-domain music rendered from music21's corpus, and `model_game.npz`,
+trained on the same excerpts plus excerpts of Freedoom's soundtrack (BSD), sequenced game music with a drum
+kit. Either alone loses somewhere the pair does not (bench/RESULTS.md, "Rhythm, eighth run"). The weights
+(~0.15 MB each) are this project's own, MIT like the rest of the project.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ CHANNELS = 24
 KERNEL = 5
 DILATIONS = (1, 2, 4, 8, 16, 32, 64, 128, 256, 512)
 MODEL_PATH = Path(__file__).with_name("model.npz")
+MODEL_PATHS = (MODEL_PATH, MODEL_PATH.with_name("model_game.npz"))
+"""The ensemble's networks."""
 
 
 class ModelMissingError(RuntimeError):
@@ -35,14 +40,15 @@ def load_weights(path: Path) -> dict[str, F32]:
 
 
 @functools.cache
-def _weights() -> dict[str, F32]:
-    if not MODEL_PATH.exists():
-        raise ModelMissingError(f"{MODEL_PATH} is missing; train it with `python -m bench.rhythm_train`")
-    return load_weights(MODEL_PATH)
+def _ensemble() -> tuple[dict[str, F32], ...]:
+    missing = [str(p) for p in MODEL_PATHS if not p.exists()]
+    if missing:
+        raise ModelMissingError(f"{', '.join(missing)} missing; train with `python -m bench.rhythm_train`")
+    return tuple(load_weights(p) for p in MODEL_PATHS)
 
 
 def available() -> bool:
-    return MODEL_PATH.exists()
+    return all(p.exists() for p in MODEL_PATHS)
 
 
 def _conv(x: F32, w: F32, b: F32, dilation: int = 1) -> F32:
@@ -69,8 +75,16 @@ def _elu(x: F32) -> F32:
 
 
 def activations(log_bands: F32, weights: dict[str, F32] | None = None) -> tuple[F32, F32]:
-    """Beat and downbeat probabilities per frame [1; 0–1], by the shipped weights unless others are given."""
-    w = _weights() if weights is None else weights
+    """Beat and downbeat probabilities per frame [1; 0–1]: the mean of the ensemble's, or of one network's
+    when its weights are given."""
+    if weights is not None:
+        return _network(log_bands, weights)
+    outs = [_network(log_bands, w) for w in _ensemble()]
+    beat, down = (np.mean([o[i] for o in outs], axis=0).astype(np.float32) for i in (0, 1))
+    return beat, down
+
+
+def _network(log_bands: F32, w: dict[str, F32]) -> tuple[F32, F32]:
     h = _elu(_conv(log_bands.astype(np.float32), w["inp.weight"], w["inp.bias"]))
     for i, d in enumerate(DILATIONS):
         h += _elu(_conv(h, w[f"blocks.{i}.conv.weight"], w[f"blocks.{i}.conv.bias"], d))
