@@ -102,3 +102,16 @@ def test_the_grid_taken_from_a_click_track_in_six_eight_keeps_its_notation(tmp_p
     mono, sr = mono_from_file(render(piece.midi, tmp_path / "jig.wav"))
     g = grid_from_click(mono, sr)
     assert {(s.beats_per_bar, s.beat_unit, s.subdivision) for s in g.segments} == {(2, 8, 3)}
+
+
+@pytest.mark.parametrize(("backend", "tatums"), [("librosa", 3), ("librosa", 2)])
+def test_a_backend_that_does_not_tell_the_division_gets_it_from_the_onsets(
+    tmp_path: Path, backend: str, tatums: int
+) -> None:
+    from wow_audio.rhythm.backends import beat_division, get_backend
+
+    piece = band(tmp_path / "jig.mid", bpm=100.0, beats_per_bar=2, bars=25, tatums=tatums)
+    mono, sr = mono_from_file(render(piece.midi, tmp_path / "jig.wav"))
+    assert beat_division(mono, sr, np.asarray(piece.beats_s)) == tatums
+    r = get_backend(backend).run(mono, sr)
+    assert [s.subdivision for s in r.sections] == [beat_division(mono, sr, r.beats_s)]

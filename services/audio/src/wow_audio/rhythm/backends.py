@@ -1,10 +1,10 @@
 """Rhythm backends: the trackers an analysis can use, each with its licence stated where it is chosen.
 
-- ``wow`` (default): this package's tracker (a small TCN trained here on public-domain renders, or the
-  SuperFlux-style activation without it; comb tempogram, beat-period HMM, meter HMM over the network's
-  downbeat odds and harmony and bass evidence). MIT, like the project, weights included.
+- ``wow`` (default): this package's tracker (two small TCNs trained here on renders of public-domain and
+  BSD-licensed music, their activations averaged, or the SuperFlux-style activation without them; comb
+  tempogram, beat-period HMM, meter HMM over the networks' downbeat odds and harmony and bass evidence).
+  MIT, like the project, weights included.
 - ``librosa``: ``librosa.beat.beat_track`` with 4/4 bars from the first beat; ISC. The baseline.
-- ``none``: no tracking, for songs whose grid comes from a MIDI tempo map or the artist.
 - ``none``: no tracking, for songs whose grid comes from a MIDI tempo map or the artist.
 
 - ``madmom`` (extra: ``wow-audio[madmom]``): madmom's RNN downbeat activation and its DBN bar tracker.
@@ -23,6 +23,8 @@ import numpy as np
 import numpy.typing as npt
 
 from wow_audio.rhythm import F32, RhythmResult, Section, analyse_rhythm
+from wow_audio.rhythm.features import onset_activation
+from wow_audio.rhythm.tatum import subdivisions
 
 DEFAULT_BACKEND = "wow"
 
@@ -43,6 +45,12 @@ class Backend:
     run: Callable[[F32, int], RhythmResult]
 
 
+def beat_division(mono: F32, sr: int, beats_s: npt.NDArray[np.float64]) -> int:
+    """How the beats of a backend that does not tell divide, 3 or 2, read from the onsets between them as
+    the default backend reads its own (the whole track decides)."""
+    return int(subdivisions(onset_activation(mono, sr), beats_s, np.array([0], dtype=np.int64))[0])
+
+
 def _librosa(mono: F32, sr: int) -> RhythmResult:
     import librosa
 
@@ -60,7 +68,7 @@ def _librosa(mono: F32, sr: int) -> RhythmResult:
         np.full(len(beats), 4, dtype=np.int64),
         np.full(len(beats), 0.5),
         True,
-        [Section(0.0, duration, bpm, 4, 0.5)],
+        [Section(0.0, duration, bpm, 4, 0.5, beat_division(mono, sr, beats))],
     )
 
 
@@ -106,7 +114,7 @@ def _madmom(mono: F32, sr: int) -> RhythmResult:
     positions = np.asarray(found[:, 1], dtype=np.int64)
     bpb = _bar_lengths(positions)
     bpm = 60.0 / float(np.median(np.diff(beats)))
-    section = Section(0.0, duration, bpm, int(np.median(bpb)), 0.8)
+    section = Section(0.0, duration, bpm, int(np.median(bpb)), 0.8, beat_division(mono, sr, beats))
     return RhythmResult(bpm, beats, positions, bpb, np.full(len(beats), 0.8), True, [section])
 
 

@@ -134,6 +134,11 @@ def log_bands(y: F32, mag: F32 | None = None) -> F32:
     return np.asarray(np.log1p(100.0 * (_semitone_filterbank(SR_HZ, N_FFT) @ spec)), dtype=np.float32)
 
 
+def onset_activation(mono: F32, sr: int) -> F64:
+    """The onset activation alone (`RhythmFeatures.activation`), for a backend that needs only it [1]."""
+    return _scale(_flux(log_bands(resample(mono, sr))))
+
+
 def rhythm_features(mono: F32, sr: int) -> RhythmFeatures:
     """All rhythm features of a mono track at any native rate, the spectrogram a chunk at a time."""
     y = resample(mono, sr)
