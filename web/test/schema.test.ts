@@ -1,5 +1,15 @@
 import { describe, expect, it } from "vitest";
-import { defaultFor, getAt, paramsSchema, resolve, setAt, unitOf, variants, withDefaults } from "../src/panel/schema";
+import {
+  defaultFor,
+  getAt,
+  optionLabel,
+  paramsSchema,
+  resolve,
+  setAt,
+  unitOf,
+  variants,
+  withDefaults,
+} from "../src/panel/schema";
 import { TRACKS } from "../src/model/doc";
 
 describe("panel schema", () => {
@@ -31,4 +41,33 @@ describe("panel schema", () => {
   it("reads units from the description", () => {
     expect(unitOf(paramsSchema("motion").properties?.["scale_m"] ?? {})).toBe("m");
   });
+
+  it("a choice reads as words, its unit apart, an acronym in capitals", () => {
+    expect(optionLabel("band_peaks")).toBe("Band peaks");
+    expect(optionLabel("pulse_rate_hz")).toBe("Pulse rate (Hz)");
+    expect(optionLabel("height_m")).toBe("Height (m)");
+    expect(optionLabel("lsap")).toBe("LSAP");
+    expect(optionLabel("ease-in")).toBe("Ease-in");
+    expect(optionLabel(4)).toBe("4");
+    expect(optionLabel("_")).toBe("_");
+  });
+
+  it("every choice a clip's panel offers reads as words", () => {
+    const all = TRACKS.flatMap((t) => enums(paramsSchema(t)));
+    expect(all).toContain("pulse_rate_hz");
+    {
+      for (const e of all) {
+        const label = optionLabel(e);
+        expect(label).not.toContain("_");
+        expect(label.charAt(0)).toBe(label.charAt(0).toUpperCase());
+      }
+    }
+  });
 });
+
+function enums(s: unknown, seen = new Set<unknown>()): unknown[] {
+  if (typeof s !== "object" || s === null || seen.has(s)) return [];
+  seen.add(s);
+  const own = Array.isArray((s as { enum?: unknown }).enum) ? ((s as { enum: unknown[] }).enum) : [];
+  return [...own, ...Object.values(s).flatMap((v) => enums(v, seen))];
+}

@@ -7,6 +7,7 @@ import {
   getAt,
   labelOf,
   nullable,
+  optionLabel,
   resolve,
   setAt,
   unitOf,
@@ -74,7 +75,7 @@ function union(ctx: Ctx, s: JSONSchema, v: NonNullable<ReturnType<typeof variant
   const cur = (getAt(ctx.root, path) ?? {}) as Record<string, unknown>;
   const kind = String(cur[v.key] ?? Object.keys(v.values)[0]);
   const select = h("select", { "data-field": dataField([...path, v.key]) });
-  for (const k of Object.keys(v.values)) select.append(h("option", { value: k, selected: k === kind, text: k }));
+  for (const k of Object.keys(v.values)) select.append(h("option", { value: k, selected: k === kind, text: optionLabel(k) }));
   select.onchange = () => set(ctx, path, defaultFor(v.values[select.value] ?? {}), true);
   const variant = v.values[kind];
   const box = h("fieldset", { class: "union" }, h("legend", { text: labelOf(key || "kind", s) }), select);
@@ -141,7 +142,7 @@ function enumSet(ctx: Ctx, s: JSONSchema, item: JSONSchema, items: unknown[], pa
       if (next.length >= (s.minItems ?? 0)) set(ctx, path, next);
       else cb.checked = true;
     };
-    box.append(h("label", { class: "check" }, cb, String(e)));
+    box.append(h("label", { class: "check" }, cb, optionLabel(e)));
   }
   return row(key, s, box);
 }
@@ -154,12 +155,12 @@ function curves(ctx: Ctx, s: JSONSchema, path: Path, key: string): HTMLElement {
   for (const param of Object.keys(cur)) {
     const del = h("button", { class: "mini", text: "✕", title: `Stop animating ${param}` });
     del.onclick = () => set(ctx, [...path, param], undefined, true);
-    box.append(h("div", { class: "item" }, field(ctx, curve, [...path, param], param), del));
+    box.append(h("div", { class: "item" }, field(ctx, curve, [...path, param], optionLabel(param)), del));
   }
   const free = (s.propertyNames?.enum ?? []).map(String).filter((p) => !(p in cur));
   if (free.length) {
     const pick = h("select", { "data-field": `${dataField(path)}.add` }, h("option", { value: "", text: "+ animate…" }));
-    for (const p of free) pick.append(h("option", { value: p, text: p }));
+    for (const p of free) pick.append(h("option", { value: p, text: optionLabel(p) }));
     pick.onchange = () => {
       if (pick.value) set(ctx, [...path, pick.value], defaultFor(curve), true);
     };
@@ -181,7 +182,7 @@ function scalarControl(ctx: Ctx, s: JSONSchema, path: Path, cur: unknown, canBeN
   if (s.enum) {
     const sel = h("select", { "data-field": df });
     if (canBeNull) sel.append(h("option", { value: "", text: "—", selected: cur == null }));
-    for (const e of s.enum) sel.append(h("option", { value: String(e), text: String(e), selected: e === cur }));
+    for (const e of s.enum) sel.append(h("option", { value: String(e), text: optionLabel(e), selected: e === cur }));
     sel.onchange = () => set(ctx, path, sel.value === "" && canBeNull ? null : sel.value);
     return sel;
   }

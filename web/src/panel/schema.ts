@@ -189,3 +189,21 @@ export function labelOf(key: string, s: JSONSchema): string {
   const words = key.replace(/_(m|s|rad|hz|mps|radps|mps2)$/, "").replace(/_/g, " ");
   return s.title && !s.title.includes(" ") ? words : words.charAt(0).toUpperCase() + words.slice(1);
 }
+
+const ACRONYMS = new Set(["lsap", "rms", "rgb", "midi", "json", "scp", "rts", "imu", "gnss", "rtk", "gps", "hsv"]);
+const UNIT_SUFFIX: Record<string, string> = { m: "m", s: "s", rad: "rad", hz: "Hz", mps: "m/s", radps: "rad/s" };
+
+/** What a choice reads as: "band_peaks" → "Band peaks", "pulse_rate_hz" → "Pulse rate (Hz)", "lsap" → "LSAP".
+ *  Only the text: the option's value stays the proto's own, which is what the document stores. */
+export function optionLabel(value: unknown): string {
+  const raw = String(value);
+  const parts = raw.split("_").filter((p) => p !== "");
+  const last = parts.length > 1 ? parts[parts.length - 1] : undefined;
+  const unit = last !== undefined ? UNIT_SUFFIX[last] : undefined;
+  if (unit) parts.pop();
+  const words = parts.map((p) => (ACRONYMS.has(p.toLowerCase()) ? p.toUpperCase() : p));
+  const text = words.join(" ");
+  const capital = text.charAt(0).toUpperCase() + text.slice(1);
+  if (capital === "") return raw;
+  return unit ? `${capital} (${unit})` : capital;
+}
