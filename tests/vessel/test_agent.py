@@ -69,6 +69,20 @@ def test_flies_the_show_on_gps_time_from_load_to_finish() -> None:
     assert np.hypot(*(solo.truth_xy() - [3.0, 0.0])) < 0.1
 
 
+def test_waiting_armed_in_waves_the_heading_stays_settled() -> None:
+    """Armed at its first pose, the hull rides the waves instead of cancelling them, so the compass-less
+    filter keeps seeing its heading: held still, its uncertainty grew from 0.6° to 1.2° in 40 s."""
+    solo = Solo(line_show(duration_s=20.0), scenario="lake-moderate")
+    _armed(solo, lead_s=120.0)
+    for _ in range(8):
+        solo.run(5.0)
+        assert _mode(solo) is VesselMode.ARMED
+        assert math.degrees(solo.agent.nav.heading_std_rad) < 0.9
+    error = math.remainder(solo.agent.nav.heading_rad - solo.backend.truth().heading_rad, 2 * math.pi)
+    assert abs(error) < 3 * solo.agent.nav.heading_std_rad
+    assert np.hypot(*(solo.truth_xy() - [-3.0, 0.0])) < 0.3  # still at its first pose
+
+
 def test_hold_stays_put_and_resume_rejoins_the_running_show() -> None:
     solo = Solo(line_show(duration_s=30.0))
     _armed(solo, lead_s=1.0)

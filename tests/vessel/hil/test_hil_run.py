@@ -14,7 +14,11 @@ from wow_proto.hil import HilScore
 
 SHOW_S = 90.0
 MAX_RMSE_CM, MAX_RMSE_DEG = 3.0, 1.0
-"""The SITL accuracy on lake-moderate: one vessel in SITL scores 1.6–1.9 cm / 0.4–0.8° over 120 s."""
+"""The issue's goals on lake-moderate. One vessel in SITL, 90 s of show after a 30 s pre-roll, scores
+2.0–2.5 cm everywhere, and a heading RMSE whose median is 0.65° but which passes 1° on some seeds (4 of 19,
+seeds 8–26; all of it the estimate). The run starts the show 25 s after the agent is ready
+(`--start-lead`), as SITL's pre-roll does: with 5 s, the heading was still settling when the show began, and
+this run scored 0.50–1.03° over runs."""
 
 
 def _vessel(*args: str) -> list[str]:

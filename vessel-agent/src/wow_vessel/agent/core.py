@@ -197,13 +197,18 @@ class VesselAgent:
         elif self._plan.pose is None or not self.nav.ready:
             self._thrust = self._probe(t_s) if self._wants_control() else np.zeros(4)
         else:
-            cx, cy = self.wave.correction(float(self.nav.heading_rad))
+            cx, cy = self.wave.correction(float(self.nav.heading_rad), self._wave_gain())
             tau = self._tau_plan + np.array([cx, cy, 0.0])
             self._thrust = allocate(tau, self.mpc.b_pinv, self.vessel.thruster_max_n)
         if not np.all(np.isfinite(self._thrust)):  # between control ticks, before the estimate is judged
             self._thrust = np.zeros(4)
         lights, jet_on, jet_h = self._payload_now
         return Actuation(self._thrust, lights, jet_on, jet_h)
+
+    def _wave_gain(self) -> float:
+        """Waiting for the start, the hull rides the waves so the filter keeps its heading (WaveConfig)."""
+        waiting = self.mode in (VesselMode.LOADED, VesselMode.ARMED)
+        return self.cfg.wave.preshow_gain if waiting else self.cfg.wave.gain
 
     def _wants_control(self) -> bool:
         return self.mode is not VesselMode.IDLE

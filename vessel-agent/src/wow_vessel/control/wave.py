@@ -43,8 +43,17 @@ class WaveConfig:
     """Fraction of the fast force cancelled [1]. Not all of it: the wave motion left over is the only
     acceleration the compass-less filter sees its heading in. Measured in SITL (lake-moderate, 90 s, seeds
     0–5): gain 1.0 gives 1.6–1.9 cm but 0.48–1.20° of heading RMSE, all of it estimation error; 0.75 gives
-    2.0–2.3 cm and 0.51–0.91°, and 0.7 gives 2.2–2.4 cm and 0.49–0.86°: 0.75 meets the 3 cm / 1° the boat
-    must meet on every seed, with a margin on both."""
+    2.0–2.3 cm and 0.51–0.91°, and 0.7 gives 2.2–2.4 cm and 0.49–0.86°. Over 32 more seeds (8–39, 8 s
+    pre-roll) 0.75 gives 1.95–2.50 cm, 0.6 gives 2.3–3.0 cm and 0.45 gives 2.7–3.6 cm, while the median
+    heading RMSE moves only from 0.90° to 0.87° and 0.79°: what is left of the heading error is the start,
+    below, not the show's excitation."""
+    preshow_gain: float = 0.0
+    """Fraction of the fast force cancelled while the boat is loaded or armed, waiting at its first pose
+    for the start [1]. None: held still there, the filter has no acceleration to see its heading in, and its
+    heading uncertainty grows the whole wait (lake-moderate: 0.6° to 1.2° in 40 s); riding the waves, it
+    stays at 0.6°. The show then starts with a settled heading (one vessel, 90 s, 30 s pre-roll, seeds
+    8–26: heading RMSE median 0.79° -> 0.65°; 24 vessels, 5 min: 0.61° -> 0.57°), and position during the
+    show is unchanged. Waiting, a few centimetres of wave motion cost nothing."""
     limit_n: float = 40.0
     """Bound on any force estimate and on the correction [N]."""
 
@@ -119,9 +128,11 @@ class WaveCompensator:
         """The slow external force [N; ENU], held over the MPC's horizon."""
         return np.array(self.slow_w)
 
-    def correction(self, heading_rad: float) -> tuple[float, float]:
-        """The body force to add to the plan's so the wave band is cancelled [N; body surge, sway]."""
-        lead, gain, limit = self.cfg.lead_s, self.cfg.gain, self.cfg.limit_n
+    def correction(self, heading_rad: float, gain: float | None = None) -> tuple[float, float]:
+        """The body force to add to the plan's so the wave band is cancelled [N; body surge, sway];
+        gain: the fraction cancelled, ``cfg.gain`` unless given [1]."""
+        lead, limit = self.cfg.lead_s, self.cfg.limit_n
+        gain = self.cfg.gain if gain is None else gain
         px = self._band[0] + lead * self._band_rate[0]
         py = self._band[1] + lead * self._band_rate[1]
         bx, by = _rot(-heading_rad, px, py)

@@ -49,6 +49,11 @@ def add_hil_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--broker", help="play the shore through this broker (mqtt://user:password@host:port)")
     p.add_argument("--vessel-id", default="vessel-01", help="the agent's vessel id")
     p.add_argument("--ready-timeout", type=float, default=120.0, help="wait this long for the agent [s]")
+    p.add_argument(
+        "--start-lead", type=float, default=25.0,
+        help="from the agent's ready to the show's start, as SITL's 30 s pre-roll gives a boat after its "
+        "first fix: the wait in which it settles its heading at the first pose [s]",
+    )  # fmt: skip
     p.add_argument("--score-out", type=Path, help="write the score as JSON here")
     p.add_argument("--max-rmse-cm", type=float, help="exit 1 if the position RMSE is above this [cm]")
     p.add_argument("--max-rmse-deg", type=float, help="exit 1 if the heading RMSE is above this [°]")
@@ -148,7 +153,7 @@ def _fly(
     shore.start()
     try:
         shore.wait_ready(args.ready_timeout)
-        start = shore.start_show()
+        start = shore.start_show(args.start_lead)
         end = start + duration + 0.5
         while boat.gps_s < end and not stop.is_set():
             time.sleep(0.1)

@@ -2,7 +2,7 @@
 
 It does over MQTT and HTTP what the operator service does, for one vessel: wait until the agent reports a
 converged heading, a synced clock and a fix; load the show (the agent fetches it from this process);
-arm; start a few seconds ahead on GPS time. Alongside, RTCM3 corrections go out once a second on the
+arm; start on GPS time after the lead asked for. Alongside, RTCM3 corrections go out once a second on the
 fleet's RTK topic, so the agent's link → driver → UART path carries real frames.
 """
 
