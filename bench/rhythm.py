@@ -1,7 +1,8 @@
 """Rhythm analysis against the scores: every backend beside plain librosa, scored with mir_eval.
 
 `uv run python -m bench rhythm` (or `python -m bench.rhythm [--split NAME|all] [--only NAME]`, the splits
-in SPLITS, or one of the game music's GAME_SPLITS, bench/rhythm_game.py, which "all" leaves out) renders
+in SPLITS, or one of the game music's GAME_SPLITS, bench/rhythm_game.py, or LMMS's demo projects, "lmms",
+bench/rhythm_lmms.py; "all" leaves the last two out) renders
 the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure
 (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes the tempo a metrical
 level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched beats, and the analysis
@@ -24,6 +25,8 @@ import numpy as np
 from bench.common import machine
 from bench.rhythm_game import GAME_SPLITS
 from bench.rhythm_game import build as game_build
+from bench.rhythm_lmms import SPLIT as LMMS_SPLIT
+from bench.rhythm_lmms import build as lmms_build
 from bench.rhythm_set import Track, build
 
 
@@ -234,10 +237,18 @@ def use_weights(paths: list[Path]) -> None:
     print(f"weights: {', '.join(str(p) for p in paths)}", flush=True)
 
 
+def _tracks(split: str) -> list[Track]:
+    if split in GAME_SPLITS:
+        return game_build(split)
+    if split == LMMS_SPLIT:
+        return lmms_build()
+    return [t for t in build() if split in ("all", t.split)]
+
+
 def run(split: str = "all", only: list[str] | None = None, verbose: bool = False) -> None:
     """Every backend on the evaluation set; with split "all", one table each for dev, test and all tracks
     from the same runs."""
-    tracks = game_build(split) if split in GAME_SPLITS else [t for t in build() if split in ("all", t.split)]
+    tracks = _tracks(split)
     print(f"rhythm: {len(tracks)} tracks ({split}), machine: {machine()}", flush=True)
     rows: dict[str, list[tuple[str, dict[str, float]]]] = {}
     for name, fn in BACKENDS.items():
@@ -297,7 +308,7 @@ def timing(repeats: int = 5, n_tracks: int = 8) -> None:
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
-    p.add_argument("--split", default="all", choices=[*SPLITS, *GAME_SPLITS, "all"])
+    p.add_argument("--split", default="all", choices=[*SPLITS, *GAME_SPLITS, LMMS_SPLIT, "all"])
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")

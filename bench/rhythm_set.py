@@ -89,7 +89,8 @@ class Track:
     tempo_kind: str
     tempo_source: str = "drawn"
     """'marked': played at about the score's own metronome mark or tempo word; 'drawn': at a tempo drawn
-    across the range its beat is played at; 'midi': the MIDI file's own tempo map (bench/rhythm_game.py)."""
+    across the range its beat is played at; 'midi': the MIDI file's own tempo map (bench/rhythm_game.py);
+    'project': an LMMS project's own tempo (bench/rhythm_lmms.py)."""
     meter_stated: bool = True
     """False where the bars are the MIDI standard's default 4/4, the file stating no time signature."""
 
