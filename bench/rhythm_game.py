@@ -24,16 +24,14 @@ from __future__ import annotations
 
 import hashlib
 import itertools
-import json
 import struct
-import subprocess
 import tempfile
-from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
-from bench.rhythm_set import BEAT_RANGE_BPM, CACHE, MAX_SECONDS, SOUNDFONTS, Track, render
+from bench.debs import unpacked
+from bench.rhythm_set import BEAT_RANGE_BPM, MAX_SECONDS, SOUNDFONTS, CacheEntry, Track, render
 
 PACKAGE = "freedoom"
 INSTALLED = Path("/usr/share/games/doom")
@@ -51,15 +49,7 @@ def wad_root() -> Path:
     """The directory holding the package's WADs: the installed package, else one unpacked into the cache."""
     if all((INSTALLED / w).exists() for w in WADS.values()):
         return INSTALLED
-    unpacked = CACHE / "freedoom" / "usr" / "share" / "games" / "doom"
-    if all((unpacked / w).exists() for w in WADS.values()):
-        return unpacked
-    debs = CACHE / "debs"
-    debs.mkdir(parents=True, exist_ok=True)
-    subprocess.run(["apt-get", "download", PACKAGE], cwd=debs, check=True, stdout=subprocess.DEVNULL)
-    deb = max(debs.glob(f"{PACKAGE}_*.deb"))
-    subprocess.run(["dpkg-deb", "-x", str(deb), str(CACHE / "freedoom")], check=True)
-    return unpacked
+    return unpacked(PACKAGE) / "usr" / "share" / "games" / "doom"
 
 
 def music_lumps(wad: bytes) -> list[tuple[str, bytes]]:
@@ -163,13 +153,11 @@ def build_one(split: str, name: str, midi_bytes: bytes, index: int) -> Track | N
     import pretty_midi
     import soundfile as sf
 
-    key = hashlib.sha256(f"game{GAME_VERSION}:{name}:".encode() + midi_bytes).hexdigest()[:12]
-    meta_path = CACHE / f"{key}.json"
-    if meta_path.exists():
-        meta = json.loads(meta_path.read_text())
-        return Track(**meta) if meta else None
-    CACHE.mkdir(parents=True, exist_ok=True)
-    midi = CACHE / f"{key}.mid"
+    entry = CacheEntry.of(f"game{GAME_VERSION}:{name}:", midi_bytes)
+    built, cached = entry.load()
+    if built:
+        return cached
+    midi = entry.path("mid")
     midi.write_bytes(normalise(midi_bytes))
     pm = pretty_midi.PrettyMIDI(str(midi))
     beats = np.asarray(pm.get_beats())
@@ -179,9 +167,8 @@ def build_one(split: str, name: str, midi_bytes: bytes, index: int) -> Track | N
         BEAT_RANGE_BPM[0] <= 60.0 / gaps.max() and 60.0 / gaps.min() <= BEAT_RANGE_BPM[1]
     )
     if pm.get_end_time() < MIN_SECONDS or out_of_range:
-        meta_path.write_text("null")
-        return None
-    wav = CACHE / f"{key}.wav"
+        return entry.store(None)
+    wav = entry.path("wav")
     with tempfile.TemporaryDirectory() as tmp:
         full = Path(tmp) / "full.wav"
         render(midi, full, SOUNDFONTS[index % len(SOUNDFONTS)])
@@ -209,8 +196,7 @@ def build_one(split: str, name: str, midi_bytes: bytes, index: int) -> Track | N
         tempo_source="midi",
         meter_stated=first is not None,
     )
-    meta_path.write_text(json.dumps(asdict(track)))
-    return track
+    return entry.store(track)
 
 
 def build(split: str | None = None) -> list[Track]:

@@ -20,21 +20,20 @@ first sound to the last sound, within the first MAX_SECONDS.
 
 from __future__ import annotations
 
-import hashlib
-import json
 import os
 import shutil
 import subprocess
 import tempfile
 import zlib
-from dataclasses import asdict, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from xml.etree import ElementTree
 
 import numpy as np
 
+from bench.debs import unpacked
 from bench.rhythm_game import _beats_in_bar, bar_lengths
-from bench.rhythm_set import CACHE, MAX_SECONDS, Track
+from bench.rhythm_set import MAX_SECONDS, CacheEntry, Track
 
 PACKAGE = "lmms-common"
 INSTALLED = Path("/usr/share/lmms/projects")
@@ -119,15 +118,7 @@ def projects_root() -> Path:
     """The projects directory: the installed package's, else one unpacked into the cache."""
     if all((INSTALLED / f).is_dir() for f in FOLDERS):
         return INSTALLED
-    unpacked = CACHE / "lmms-common" / "usr" / "share" / "lmms" / "projects"
-    if all((unpacked / f).is_dir() for f in FOLDERS):
-        return unpacked
-    debs = CACHE / "debs"
-    debs.mkdir(parents=True, exist_ok=True)
-    subprocess.run(["apt-get", "download", PACKAGE], cwd=debs, check=True, stdout=subprocess.DEVNULL)
-    deb = max(debs.glob(f"{PACKAGE}_*.deb"))
-    subprocess.run(["dpkg-deb", "-x", str(deb), str(CACHE / "lmms-common")], check=True)
-    return unpacked
+    return unpacked(PACKAGE) / "usr" / "share" / "lmms" / "projects"
 
 
 def projects() -> list[Path]:
@@ -156,28 +147,22 @@ def build_one(project: Path) -> Track | None:
     import soundfile as sf
 
     raw = project.read_bytes()
-    key = hashlib.sha256(f"lmms{LMMS_VERSION}:{project.name}:".encode() + raw).hexdigest()[:12]
-    meta_path = CACHE / f"{key}.json"
-    if meta_path.exists():
-        meta = json.loads(meta_path.read_text())
-        return Track(**meta) if meta else None
-    CACHE.mkdir(parents=True, exist_ok=True)
+    entry = CacheEntry.of(f"lmms{LMMS_VERSION}:{project.name}:", raw)
+    built, cached = entry.load()
+    if built:
+        return cached
     head = read_head(project_xml(raw))
     if head.tempo_automated:
-        meta_path.write_text("null")
-        return None
+        return entry.store(None)
     with tempfile.TemporaryDirectory() as tmp:
         full = Path(tmp) / "full.wav"
         render(project, full)
         audio, sr = sf.read(full, dtype="float32", always_2d=True)
     audio = audio[: int(MAX_SECONDS * sr)]
-    track = track_of(project.stem, head, audio, int(sr), CACHE / f"{key}.wav")
-    if track is None:
-        meta_path.write_text("null")
-        return None
-    sf.write(track.audio, audio, sr)
-    meta_path.write_text(json.dumps(asdict(track)))
-    return track
+    track = track_of(project.stem, head, audio, int(sr), entry.path("wav"))
+    if track is not None:
+        sf.write(track.audio, audio, sr)
+    return entry.store(track)
 
 
 def track_of(name: str, head: Head, audio: np.ndarray, sr: int, wav: Path) -> Track | None:

@@ -103,6 +103,34 @@ class Track:
         return int(values[np.argmax(counts)])
 
 
+@dataclass(frozen=True)
+class CacheEntry:
+    """One track's place in the render cache: `<key>.json` holds its Track, or null when it is left out;
+    its renders sit beside it as `<key>.<suffix>`. The key hashes what the track is made from."""
+
+    key: str
+
+    @classmethod
+    def of(cls, tag: str, body: bytes) -> CacheEntry:
+        return cls(hashlib.sha256(tag.encode() + body).hexdigest()[:12])
+
+    def path(self, suffix: str) -> Path:
+        return CACHE / f"{self.key}.{suffix}"
+
+    def load(self) -> tuple[bool, Track | None]:
+        """(whether the track was built before, and the track, None if it was left out)."""
+        meta = self.path("json")
+        if not meta.exists():
+            CACHE.mkdir(parents=True, exist_ok=True)
+            return False, None
+        data = json.loads(meta.read_text())
+        return True, (Track(**data) if data else None)
+
+    def store(self, track: Track | None) -> Track | None:
+        self.path("json").write_text(json.dumps(asdict(track)) if track is not None else "null")
+        return track
+
+
 # ---- tempo curves ---------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class TempoCurve:

@@ -6,7 +6,8 @@ filter keeps seeing its heading. Reference: the same agent cancelling the wave b
 does during the show (`preshow_gain` = `gain`). Both fly the same seeds. The goal (issue 5): heading RMSE
 ≤ 1.0° and position RMSE ≤ 3 cm in lake-moderate.
 
-`uv run python -m bench.vessel_heading [--preroll S] [--seeds A:B]`
+`uv run python -m bench.vessel_heading [--preroll S] [--seeds A:B]`; with `--fleet`, the whole test show
+instead, 24 vessels, in lake-moderate and calm (SITL's own 30 s pre-roll).
 """
 
 from __future__ import annotations
@@ -24,15 +25,28 @@ from bench.common import machine
 SHOW_S = 90.0
 
 
-def fly(seed: int, preroll_s: float, preshow_gain: float) -> tuple[float, float]:
-    """(position RMSE [cm], heading RMSE [°]) of one seed."""
+def fly(spec: fleet.SimSpec, preshow_gain: float) -> tuple[float, float]:
+    """(position RMSE [cm], heading RMSE [°]) of one run."""
 
     def config(gain: float) -> WaveConfig:
         return WaveConfig(gain=gain, preshow_gain=preshow_gain)
 
     with mock.patch.object(fleet, "WaveConfig", config):
-        r = fleet.run(fleet.SimSpec(vessels=1, preroll_s=preroll_s, duration_s=SHOW_S, seed=seed))
+        r = fleet.run(spec)
     return r.pos_rmse_m * 100.0, r.heading_rmse_deg
+
+
+def whole_fleet() -> None:
+    """24 vessels, the whole show, both sides, in this process (one worker: a spawned worker would not
+    see the patched config)."""
+    for scenario in ("lake-moderate", "calm"):
+        spec = fleet.SimSpec(vessels=24, scenario=scenario)
+        o, r = fly(spec, 0.0), fly(spec, WaveConfig.gain)
+        print(
+            f"{scenario}, 24 vessels, whole show: ours {o[0]:.2f} cm / {o[1]:.3f}°, "
+            f"reference {r[0]:.2f} cm / {r[1]:.3f}°; heading ours / reference {o[1] / r[1]:.2f}",
+            flush=True,
+        )
 
 
 def summary(name: str, rows: list[tuple[float, float]]) -> float:
@@ -50,13 +64,19 @@ def main() -> None:
     p = argparse.ArgumentParser()
     p.add_argument("--preroll", type=float, default=30.0, help="[s] before the show starts")
     p.add_argument("--seeds", default="8:27", help="A:B, the seeds A to B-1")
+    p.add_argument("--fleet", action="store_true", help="24 vessels, the whole show, two scenarios")
     a = p.parse_args()
+    if a.fleet:
+        print(f"vessel_heading --fleet: {datetime.date.today()}, {machine()}", flush=True)
+        whole_fleet()
+        return
     first, last = (int(x) for x in a.seeds.split(":"))
     print(f"vessel_heading: 1 vessel, lake-moderate, {SHOW_S:.0f} s of show after {a.preroll:.0f} s, "
           f"seeds {first}-{last - 1}; {datetime.date.today()}, {machine()}", flush=True)  # fmt: skip
     ours, ref = [], []
     for seed in range(first, last):
-        o, r = fly(seed, a.preroll, 0.0), fly(seed, a.preroll, WaveConfig.gain)
+        spec = fleet.SimSpec(vessels=1, preroll_s=a.preroll, duration_s=SHOW_S, seed=seed)
+        o, r = fly(spec, 0.0), fly(spec, WaveConfig.gain)
         ours.append(o)
         ref.append(r)
         print(
