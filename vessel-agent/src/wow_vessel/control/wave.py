@@ -51,9 +51,10 @@ class WaveConfig:
     """Fraction of the fast force cancelled while the boat is loaded or armed, waiting at its first pose
     for the start [1]. None: held still there, the filter has no acceleration to see its heading in, and its
     heading uncertainty grows the whole wait (lake-moderate: 0.6° to 1.2° in 40 s); riding the waves, it
-    stays at 0.6°. The show then starts with a settled heading (one vessel, 90 s, 30 s pre-roll, seeds
-    8–26: heading RMSE median 0.79° -> 0.65°; 24 vessels, 5 min: 0.61° -> 0.57°), and position during the
-    show is unchanged. Waiting, a few centimetres of wave motion cost nothing."""
+    stays at 0.6°. The show then starts with a settled heading, and position during the show is unchanged
+    (bench/vessel_heading.py: one vessel, 90 s after a 30 s pre-roll, seeds 8–26, heading RMSE median
+    0.79° -> 0.65°; 24 vessels, the whole show, 0.61° -> 0.57°). Waiting, a few centimetres of wave motion
+    cost nothing."""
     limit_n: float = 40.0
     """Bound on any force estimate and on the correction [N]."""
 
