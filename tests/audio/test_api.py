@@ -198,7 +198,20 @@ def test_bad_uploads_are_refused_and_nothing_is_stored(client: TestClient, tmp_p
         44_100,
         subtype="FLOAT",
     )
+    # Masters kept as FLAC are checked in the same decode that re-encodes them: refused, nothing is left.
+    silent_aiff = tmp_path / "silent.aiff"
+    sf.write(str(silent_aiff), np.zeros((22_050, 2), np.float32), 22_050, format="AIFF", subtype="PCM_24")
+    cut_aiff = tmp_path / "cut.aiff"
+    sf.write(str(cut_aiff), np.full((44_100, 2), 0.3, np.float32), 22_050, format="AIFF", subtype="PCM_16")
+    cut_aiff.write_bytes(cut_aiff.read_bytes()[:-40_000])
+    nan_aiff = tmp_path / "nan.aiff"
+    bad = np.full((22_050, 1), 0.3, np.float32)
+    bad[9_000] = np.nan
+    sf.write(str(nan_aiff), bad, 22_050, format="AIFF", subtype="FLOAT")
     expected = {
+        silent_aiff: (422, "silent"),
+        cut_aiff: (422, "truncated"),
+        nan_aiff: (422, "not-audio"),
         silent: (422, "silent"),
         text: (422, "not-audio"),
         empty: (422, "empty"),

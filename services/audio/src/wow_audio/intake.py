@@ -5,10 +5,12 @@ from __future__ import annotations
 import hashlib
 import os
 import subprocess
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 import soundfile as sf
 
 from wow_audio.analysis.decode import SILENCE_PEAK, AudioRejectedError, probe, reason_of
@@ -39,17 +41,33 @@ class Checked:
 
 def check_file(path: Path, max_duration_s: float) -> Checked:
     """Decode the whole file block by block (so nothing large is held) and refuse what a show cannot use."""
+    return _checked(path, _probed(path, max_duration_s), None)
+
+
+Sink = Callable[[npt.NDArray[np.generic]], None]
+"""Takes each decoded block, as it is checked (the FLAC re-encode writes it)."""
+
+
+def _probed(path: Path, max_duration_s: float) -> sf._SoundFileInfo:
     info = probe(path, max_duration_s)
     if info.format not in EXTENSION and info.format not in KEPT_AS_FLAC:
         raise AudioRejectedError("not-audio", f"{info.format} files are not accepted; send {ACCEPTED}")
+    return info
+
+
+def _checked(path: Path, info: sf._SoundFileInfo, sink: Sink | None) -> Checked:
+    """The check's one decode. With a sink, integer PCM is read as int32, which the sink gets unscaled
+    (see as_flac), and its peak is taken in full-scale units; otherwise, float32."""
     peak, frames = 0.0, 0
     try:
         with sf.SoundFile(str(path)) as fh:
-            for block in fh.blocks(blocksize=1 << 18, dtype="float32", always_2d=True):
+            integer = sink is not None and fh.subtype.startswith("PCM_")
+            dtype = "int32" if integer else "float32"
+            for block in fh.blocks(blocksize=1 << 18, dtype=dtype, always_2d=True):
                 frames += len(block)
-                if not np.all(np.isfinite(block)):
-                    raise AudioRejectedError("not-audio", "the audio holds non-finite samples")
-                peak = max(peak, float(np.max(np.abs(block), initial=0.0)))
+                peak = max(peak, _block_peak(block, integer))
+                if sink is not None:
+                    sink(block)
     except (sf.LibsndfileError, RuntimeError) as exc:
         detail = f"the audio data is damaged or cut short: {reason_of(exc)}"
         raise AudioRejectedError("truncated", detail) from exc
@@ -59,6 +77,15 @@ def check_file(path: Path, max_duration_s: float) -> Checked:
     if peak < SILENCE_PEAK:
         raise AudioRejectedError("silent", "the track is silent (peak below −60 dBFS)")
     return Checked(info.format, int(info.samplerate), int(info.channels), frames / info.samplerate)
+
+
+def _block_peak(block: npt.NDArray[np.generic], integer: bool) -> float:
+    """Peak of one block [1; full scale]. Float samples must be finite."""
+    if integer:
+        return float(np.max(np.abs(block.astype(np.int64)), initial=0)) / 2.0**31
+    if not np.all(np.isfinite(block)):
+        raise AudioRejectedError("not-audio", "the audio holds non-finite samples")
+    return float(np.max(np.abs(block), initial=0.0))
 
 
 CUT_SHORT_TOLERANCE = 0.001
@@ -104,23 +131,29 @@ class Kept:
     checked: Checked
 
 
-def as_flac(path: Path, checked: Checked) -> Kept:
-    """The checked upload at path re-encoded as FLAC beside it (the original removed): 16-bit sources stay
-    16-bit, deeper ones become 24-bit, FLAC's deepest. Written block by block, like the check.
+def as_flac(path: Path, info: sf._SoundFileInfo) -> Kept:
+    """The upload at path checked and re-encoded as FLAC beside it in the same decode (the original
+    removed; nothing kept if the check refuses it): 16-bit sources stay 16-bit, deeper ones become 24-bit,
+    FLAC's deepest.
 
     Integer samples go through as int32, which libsndfile shifts exactly (through float it scales by
     2^15 one way and 2^15 − 1 the other, so no sample would come back the same); float ones are clipped
     to full scale first."""
     out = path.with_suffix(".flac.part")
-    with sf.SoundFile(str(path)) as src:
-        subtype = "PCM_16" if src.subtype in ("PCM_S8", "PCM_U8", "PCM_16") else "PCM_24"
-        integer = src.subtype.startswith("PCM_")
+    subtype = "PCM_16" if info.subtype in ("PCM_S8", "PCM_U8", "PCM_16") else "PCM_24"
+    integer = info.subtype.startswith("PCM_")
+    try:
         with sf.SoundFile(
-            str(out), "w", samplerate=src.samplerate, channels=src.channels, format="FLAC", subtype=subtype
+            str(out), "w", samplerate=info.samplerate, channels=info.channels, format="FLAC", subtype=subtype
         ) as dst:
-            dtype = "int32" if integer else "float32"
-            for block in src.blocks(blocksize=1 << 18, dtype=dtype, always_2d=True):
+
+            def write(block: npt.NDArray[np.generic]) -> None:
                 dst.write(block if integer else np.clip(block, -1.0, 1.0))
+
+            checked = _checked(path, info, write)
+    except BaseException:
+        out.unlink(missing_ok=True)
+        raise
     digest, size = _digest(out)
     os.replace(out, path)
     return Kept(path, digest, size, replace(checked, format="FLAC"))
@@ -174,9 +207,10 @@ def kept_file(path: Path, max_duration_s: float) -> Kept:
     decoded = is_mp4(path)
     if decoded:
         flac_from_mp4(path, max_duration_s)
-    checked = check_file(path, max_duration_s)
-    if checked.format in KEPT_AS_FLAC:
-        return as_flac(path, checked)
+    info = _probed(path, max_duration_s)
+    if info.format in KEPT_AS_FLAC:
+        return as_flac(path, info)
+    checked = _checked(path, info, None)
     if decoded:
         digest, size = _digest(path)
         return Kept(path, digest, size, checked)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -46,19 +47,30 @@ class Decoded:
         return int(self.samples.shape[0])
 
 
-def _wav_truncated(path: Path) -> bool:
-    """True when a RIFF/WAVE file's `data` chunk declares more bytes than the file holds.
+CHUNKED: dict[tuple[bytes, bytes], tuple[bytes, Literal["little", "big"]]] = {
+    (b"RIFF", b"WAVE"): (b"data", "little"),
+    (b"FORM", b"AIFF"): (b"SSND", "big"),
+}
+CHUNKED[(b"FORM", b"AIFC")] = CHUNKED[(b"FORM", b"AIFF")]
+"""Chunked containers (RIFF/WAVE and IFF/AIFF, AIFF-C): the chunk that holds the samples, and the byte order
+of the chunk sizes."""
+
+
+def _chunks_truncated(path: Path) -> bool:
+    """True when a WAV or AIFF file's sample chunk (`data`, `SSND`) declares more bytes than the file holds.
 
     libsndfile counts frames from what is present, so a cut-off upload would otherwise pass as shorter audio.
     """
     with path.open("rb") as fh:
         head = fh.read(1 << 16)
-    if head[:4] != b"RIFF" or head[8:12] != b"WAVE":
+    layout = CHUNKED.get((head[:4], head[8:12]))
+    if layout is None:
         return False
+    samples, order = layout
     pos = 12
     while pos + 8 <= len(head):
-        chunk, size = head[pos : pos + 4], int.from_bytes(head[pos + 4 : pos + 8], "little")
-        if chunk == b"data":
+        chunk, size = head[pos : pos + 4], int.from_bytes(head[pos + 4 : pos + 8], order)
+        if chunk == samples:
             return pos + 8 + size > path.stat().st_size
         pos += 8 + size + (size & 1)
     return False
@@ -75,7 +87,7 @@ def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileIn
         raise AudioRejectedError("not-audio", detail) from exc
     if info.frames <= 0 or info.samplerate <= 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
-    if info.format in ("WAV", "WAVEX") and _wav_truncated(path):
+    if info.format in ("WAV", "WAVEX", "AIFF") and _chunks_truncated(path):
         raise AudioRejectedError(
             "truncated", "the file is cut short: its header promises more audio than it holds"
         )
