@@ -149,3 +149,22 @@ def test_a_cut_short_ogg_is_refused_saying_what_was_decodable(tmp_path: Path) ->
         with pytest.raises(AudioRejectedError) as err:
             check_file(cut, 600)
         assert err.value.reason == "truncated" and "decodable" in str(err.value), fraction
+
+
+def test_a_failing_flac_write_is_our_error_not_a_damaged_upload(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The master is checked in the decode that re-encodes it: a write that fails (a full disk) must not be
+    reported as damage to the client's file, and leaves no partial FLAC."""
+    from wow_audio.intake import kept_file
+
+    master = tmp_path / "m.aiff"
+    sf.write(str(master), np.full((22_050, 2), 0.3, np.float32), 22_050, format="AIFF", subtype="PCM_16")
+
+    def full_disk(self: sf.SoundFile, data: object) -> None:
+        raise sf.LibsndfileError(1, "No space left on device: ")
+
+    monkeypatch.setattr(sf.SoundFile, "write", full_disk)
+    with pytest.raises(OSError, match="writing the FLAC failed"):
+        kept_file(master, 600)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["m.aiff"]

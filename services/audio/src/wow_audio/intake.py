@@ -148,7 +148,10 @@ def as_flac(path: Path, info: sf._SoundFileInfo) -> Kept:
         ) as dst:
 
             def write(block: npt.NDArray[np.generic]) -> None:
-                dst.write(block if integer else np.clip(block, -1.0, 1.0))
+                try:
+                    dst.write(block if integer else np.clip(block, -1.0, 1.0))
+                except sf.LibsndfileError as exc:  # our disk, not the upload: not to be read as damage
+                    raise OSError(f"writing the FLAC failed: {reason_of(exc)}") from exc
 
             checked = _checked(path, info, write)
     except BaseException:
