@@ -142,7 +142,7 @@ def bar_lengths(beats_s: np.ndarray, downbeats_s: np.ndarray, last_bar_beats: in
     return [*counts, last_bar_beats] if len(downbeats_s) else []
 
 
-def _beats_in_bar(numerator: int, denominator: int) -> int:
+def beats_in_bar(numerator: int, denominator: int) -> int:
     """pretty_midi's count: a compound meter (6/8, 9/8, 12/8) counts its dotted quarters."""
     compound = denominator == 8 and numerator % 3 == 0 and numerator > 3
     return numerator // 3 if compound else numerator
@@ -179,7 +179,7 @@ def build_one(split: str, name: str, midi_bytes: bytes, index: int) -> Track | N
     beats, downs = beats[beats < cut_s], downs[downs < cut_s]
     signatures = pm.time_signature_changes
     last = [s for s in signatures if s.time <= (downs[-1] if len(downs) else 0.0)]
-    last_bar = _beats_in_bar(last[-1].numerator, last[-1].denominator) if last else 4
+    last_bar = beats_in_bar(last[-1].numerator, last[-1].denominator) if last else 4
     first = signatures[0] if signatures else None
     ibi = np.diff(beats)
     tempo_changes = len(pm.get_tempo_changes()[0])

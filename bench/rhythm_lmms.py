@@ -32,7 +32,7 @@ from xml.etree import ElementTree
 import numpy as np
 
 from bench.debs import unpacked
-from bench.rhythm_game import _beats_in_bar, bar_lengths
+from bench.rhythm_game import bar_lengths, beats_in_bar
 from bench.rhythm_set import MAX_SECONDS, CacheEntry, Track
 
 PACKAGE = "lmms-common"
@@ -92,7 +92,7 @@ def grid(head: Head, end_s: float) -> tuple[np.ndarray, np.ndarray, int, bool]:
     quarters_per_bar = 4.0 * head.numerator / head.denominator
     stated = head.numerator > 1 and quarters_per_bar != 8.0
     numerator, denominator = (head.numerator, head.denominator) if stated else (4, 4)
-    per_bar = _beats_in_bar(numerator, denominator)
+    per_bar = beats_in_bar(numerator, denominator)
     bar_s = 4.0 * numerator / denominator * 60.0 / head.bpm
     beat_s = bar_s / per_bar
     beats = np.arange(0.0, end_s + 1e-9, beat_s)

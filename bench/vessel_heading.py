@@ -3,8 +3,8 @@ show's first 90 s, one run per seed, the hull waiting at its first pose for the 
 
 Ours: while loaded or armed the hull rides the waves (`WaveConfig.preshow_gain` = 0), so the compass-less
 filter keeps seeing its heading. Reference: the same agent cancelling the wave band the whole time, as it
-does during the show (`preshow_gain` = `gain`). Both fly the same seeds. The goal (issue 5): heading RMSE
-≤ 1.0° and position RMSE ≤ 3 cm in lake-moderate.
+does during the show (`SimSpec.preshow_gain` = `WaveConfig.gain`). Both fly the same seeds. The goal
+(issue 5): heading RMSE ≤ 1.0° and position RMSE ≤ 3 cm in lake-moderate.
 
 `uv run python -m bench.vessel_heading [--preroll S] [--seeds A:B]`; with `--fleet`, the whole test show
 instead, 24 vessels, in lake-moderate and calm (SITL's own 30 s pre-roll).
@@ -13,9 +13,9 @@ instead, 24 vessels, in lake-moderate and calm (SITL's own 30 s pre-roll).
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import datetime
 import statistics
-from unittest import mock
 
 from wow_vessel.control.wave import WaveConfig
 from wow_vessel.sim import fleet
@@ -27,18 +27,12 @@ SHOW_S = 90.0
 
 def fly(spec: fleet.SimSpec, preshow_gain: float) -> tuple[float, float]:
     """(position RMSE [cm], heading RMSE [°]) of one run."""
-
-    def config(gain: float) -> WaveConfig:
-        return WaveConfig(gain=gain, preshow_gain=preshow_gain)
-
-    with mock.patch.object(fleet, "WaveConfig", config):
-        r = fleet.run(spec)
+    r = fleet.run(dataclasses.replace(spec, preshow_gain=preshow_gain))
     return r.pos_rmse_m * 100.0, r.heading_rmse_deg
 
 
 def whole_fleet() -> None:
-    """24 vessels, the whole show, both sides, in this process (one worker: a spawned worker would not
-    see the patched config)."""
+    """24 vessels, the whole show, both sides."""
     for scenario in ("lake-moderate", "calm"):
         spec = fleet.SimSpec(vessels=24, scenario=scenario)
         o, r = fly(spec, 0.0), fly(spec, WaveConfig.gain)

@@ -11,7 +11,7 @@ import numpy as np
 import pretty_midi
 import pytest
 
-from bench.rhythm_game import _beats_in_bar, bar_lengths, music_lumps, normalise
+from bench.rhythm_game import bar_lengths, beats_in_bar, music_lumps, normalise
 
 
 def _song(tempo_on_track: int, bpm: float = 90.0, signature: tuple[int, int] | None = (3, 4)) -> bytes:
@@ -66,7 +66,7 @@ def test_bar_lengths_count_the_beats_from_each_downbeat_and_the_last_bar_by_its_
     ("signature", "beats"), [((4, 4), 4), ((3, 4), 3), ((6, 8), 2), ((9, 8), 3), ((12, 8), 4), ((3, 8), 3)]
 )
 def test_beats_in_a_bar_follow_pretty_midis_compound_rule(signature: tuple[int, int], beats: int) -> None:
-    assert _beats_in_bar(*signature) == beats
+    assert beats_in_bar(*signature) == beats
 
 
 def _wad(lumps: list[tuple[str, bytes]]) -> bytes:

@@ -52,6 +52,8 @@ class SimSpec:
     keep_truth: bool = False
     wave_gain: float = WaveConfig.gain
     """Fraction of the wave band the agents cancel (0 = plain MPC, for comparison) [1]."""
+    preshow_gain: float = WaveConfig.preshow_gain
+    """The same while they wait loaded or armed for the start (WaveConfig.preshow_gain) [1]."""
     vectorised: bool = True
     """Step all hulls of a process as arrays (False steps each hull on its own, for comparison)."""
     nice: int = 0
@@ -210,7 +212,7 @@ def _make_fleet(
     boats = []
     for i, backend in zip(indices, fleet.backends, strict=True):
         vid = show.vessel_ids[i]
-        cfg = AgentConfig(vessel_id=vid, wave=WaveConfig(gain=spec.wave_gain))
+        cfg = AgentConfig(vessel_id=vid, wave=WaveConfig(gain=spec.wave_gain, preshow_gain=spec.preshow_gain))
         agent = VesselAgent(cfg, REFERENCE_VESSEL, SIM_KEY)
         # The show was verified once for the whole process; on a boat, load_show verifies its own copy.
         agent.take_show(ShowPlayer(show, vid), backend.clock().gps_s)

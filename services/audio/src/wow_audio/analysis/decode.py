@@ -50,8 +50,8 @@ class Decoded:
 CHUNKED: dict[tuple[bytes, bytes], tuple[bytes, Literal["little", "big"]]] = {
     (b"RIFF", b"WAVE"): (b"data", "little"),
     (b"FORM", b"AIFF"): (b"SSND", "big"),
+    (b"FORM", b"AIFC"): (b"SSND", "big"),
 }
-CHUNKED[(b"FORM", b"AIFC")] = CHUNKED[(b"FORM", b"AIFF")]
 """Chunked containers (RIFF/WAVE and IFF/AIFF, AIFF-C): the chunk that holds the samples, and the byte order
 of the chunk sizes."""
 
