@@ -126,20 +126,30 @@ def projects() -> list[Path]:
     return sorted(p for f in FOLDERS for p in (root / f).rglob("*.mmp*") if p.suffix in (".mmp", ".mmpz"))
 
 
+RENDER_ATTEMPTS = 3
+"""Renders of one project before its crash is the builder's error."""
+
+
 def render(project: Path, wav: Path) -> None:
     """LMMS's own render of the whole song, with no screen (Qt's offscreen platform)."""
     lmms = shutil.which("lmms")
     if lmms is None:
         raise RuntimeError("the lmms split needs LMMS to render it (Debian: apt-get install lmms)")
     root = ["--allowroot"] if os.geteuid() == 0 else []  # it refuses root unless told
-    subprocess.run(
-        [lmms, *root, "render", str(project), "--format", "wav", "--output", str(wav)],
-        check=True,
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env={**os.environ, "QT_QPA_PLATFORM": "offscreen"},
-        timeout=900,
-    )
+    command = [lmms, *root, "render", str(project), "--format", "wav", "--output", str(wav)]
+    for attempt in range(RENDER_ATTEMPTS):
+        done = subprocess.run(
+            command,
+            check=False,
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+            env={**os.environ, "QT_QPA_PLATFORM": "offscreen"},
+            timeout=900,
+        )
+        # A crash (a signal) is retried: LMMS 1.2 sometimes dies rendering a project it renders the next time.
+        if done.returncode >= 0 or attempt == RENDER_ATTEMPTS - 1:
+            done.check_returncode()
+            return
 
 
 def build_one(project: Path) -> Track | None:

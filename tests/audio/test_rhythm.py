@@ -8,7 +8,7 @@ import mir_eval
 import numpy as np
 import pytest
 from wow_audio.analysis.pipeline import mono_from_file
-from wow_audio.rhythm import analyse_rhythm
+from wow_audio.rhythm import MIN_PERIODICITY, NET_MIN_BEAT_LEVEL, analyse_rhythm
 from wow_audio.rhythm.backends import BACKENDS, UnknownBackendError, get_backend
 
 from tests.support.midi import band, render
@@ -41,6 +41,7 @@ def test_beats_downbeats_and_meter_of_a_rendered_band(tmp_path: Path, bpm: float
     matched = [b - piece.beats_s[np.argmin(np.abs(piece.beats_s - b))] for b in r.beats_s]
     assert abs(float(np.median(matched))) <= 0.02  # the calibrated chain is on time
     assert all(0.0 <= s.confidence <= 1.0 for s in r.sections)
+    assert r.pulse is not None and r.pulse.periodicity >= 3 * MIN_PERIODICITY  # far from the noise
 
 
 def test_noise_and_a_pad_have_no_pulse_and_get_no_grid() -> None:
@@ -56,6 +57,58 @@ def test_noise_and_a_pad_have_no_pulse_and_get_no_grid() -> None:
         assert not r.steady
         assert len(r.beats_s) == 0 and r.tempo_bpm == 0.0
         assert r.sections and r.sections[0].confidence == 0.0
+
+
+def _random_clicks(rate_hz: float, duration_s: float, sr: int, seed: int) -> np.ndarray:
+    """Decaying clicks at Poisson instants over a faint hiss: rain on a roof, applause, crackle."""
+    rng = np.random.default_rng(seed)
+    n = int(duration_s * sr)
+    impulses = np.where(rng.random(n) < rate_hz / sr, rng.normal(0.0, 0.5, n), 0.0)
+    return np.convolve(impulses, np.exp(-np.arange(300) / 40.0), "same") + 0.01 * rng.normal(0.0, 1.0, n)
+
+
+@pytest.mark.parametrize("rate_hz", [5.0, 10.0, 30.0])
+def test_random_clicks_get_no_invented_grid(rate_hz: float) -> None:
+    """The network answers each click as an onset, and a decoder that may change tempo at every beat lines
+    its beats up on enough of them to pass the level test (which alone called these steady); what they
+    lack is periodicity at the beat."""
+    sr = 22_050
+    r = analyse_rhythm(_random_clicks(rate_hz, 40.0, sr, seed=3).astype(np.float32), sr)
+    assert not r.steady and len(r.beats_s) == 0 and r.tempo_bpm == 0.0
+    assert r.pulse is not None and r.pulse.periodicity < MIN_PERIODICITY
+    assert r.pulse.level >= NET_MIN_BEAT_LEVEL, "the level test alone would have invented a grid"
+
+
+def test_a_stretch_of_random_clicks_inside_a_song_is_a_section_of_low_confidence(tmp_path: Path) -> None:
+    """Clicks where the middle eight bars were: the clicks are strong and sharp on the beats a decoder
+    lines up on them, so only their lack of periodicity tells that section's listener there is no beat."""
+    piece = band(tmp_path / "song.mid", bpm=120.0, beats_per_bar=4, bars=24)
+    mono, sr = mono_from_file(render(piece.midi, tmp_path / "song.wav"))
+    t = np.arange(len(mono)) / sr
+    middle = (t >= 16.4) & (t < 32.4)
+    clicks = _random_clicks(5.0, len(mono) / sr, sr, seed=4)[: len(mono)]
+    mono = np.where(middle, clicks * np.abs(mono).max() / np.abs(clicks).max(), mono).astype(np.float32)
+    r = analyse_rhythm(mono, sr)
+    assert r.steady
+
+    def sure_at(time_s: float) -> float:
+        return next(s.confidence for s in r.sections if s.start_s <= time_s < s.end_s)
+
+    before, inside, after = sure_at(8.0), sure_at(24.0), sure_at(40.0)
+    assert inside < 0.5 * min(before, after), (before, inside, after)
+
+
+def test_periodicity_is_high_at_a_pulse_trains_period_and_low_on_random_spikes() -> None:
+    from wow_audio.rhythm.beats import global_acf, periodicity
+
+    rng = np.random.default_rng(0)
+    n, period = 3000, 50  # 30 s at 100 frames a second, a beat every 0.5 s
+    train = np.zeros(n)
+    train[::period] = 1.0
+    spikes = (rng.random(n) < 1.0 / period).astype(np.float64)
+    assert periodicity(global_acf(train), period) > 0.8
+    assert periodicity(global_acf(spikes), period) < MIN_PERIODICITY
+    assert periodicity(global_acf(train), 0.0) == 0.0
 
 
 def test_very_short_audio_is_handled() -> None:

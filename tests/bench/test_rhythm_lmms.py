@@ -95,3 +95,40 @@ def test_a_render_with_too_little_sound_is_left_out(tmp_path: Path) -> None:
     audio = np.zeros(40 * sr, dtype=np.float32)
     audio[: 15 * sr] = 0.5
     assert track_of("short", Head(120.0, 4, 4, False), audio, sr, tmp_path / "s.wav") is None
+
+
+def _fake_lmms(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, crashes: int, status: int = 0) -> Path:
+    """An `lmms` on PATH that dies of a segfault on its first `crashes` runs, then exits with `status`;
+    each run is counted in a file."""
+    runs = tmp_path / "runs"
+    runs.write_text("")
+    script = tmp_path / "bin" / "lmms"
+    script.parent.mkdir()
+    script.write_text(
+        "#!/bin/sh\n"
+        f"echo run >> {runs}\n"
+        f'if [ "$(wc -l < {runs})" -le {crashes} ]; then kill -SEGV $$; fi\n'
+        f"exit {status}\n"
+    )
+    script.chmod(0o755)
+    monkeypatch.setenv("PATH", f"{script.parent}:/usr/bin:/bin")
+    return runs
+
+
+@pytest.mark.parametrize(
+    ("crashes", "status", "fails", "runs"), [(2, 0, False, 3), (3, 0, True, 3), (0, 1, True, 1)]
+)
+def test_a_render_that_crashes_is_retried_but_a_refusal_is_not(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, crashes: int, status: int, fails: bool, runs: int
+) -> None:
+    import subprocess
+
+    from bench.rhythm_lmms import render
+
+    counted = _fake_lmms(tmp_path, monkeypatch, crashes, status)
+    if fails:
+        with pytest.raises(subprocess.CalledProcessError):
+            render(tmp_path / "song.mmpz", tmp_path / "song.wav")
+    else:
+        render(tmp_path / "song.mmpz", tmp_path / "song.wav")
+    assert len(counted.read_text().splitlines()) == runs

@@ -14,7 +14,14 @@ import numpy.typing as npt
 from wow_proto.grid import section_tatums
 
 from wow_audio.rhythm import model
-from wow_audio.rhythm.beats import MAX_BPM, NETWORK_PRIOR_OCTAVES, track_beats
+from wow_audio.rhythm.beats import (
+    MAX_BPM,
+    NETWORK_PRIOR_OCTAVES,
+    global_acf,
+    periodicity,
+    smooth,
+    track_beats,
+)
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
 from wow_audio.rhythm.tatum import subdivisions
@@ -28,6 +35,11 @@ pulse: noise, pads and ambient textures score about 0.05, the quietest scored mu
 NET_MIN_BEAT_LEVEL = 0.32
 """With the network, a track has a pulse when its beat activation on the tracked beats reaches this
 (median): white noise gives 0.23, a pad 0.01, the quietest scored music 0.41."""
+MIN_PERIODICITY = 0.10
+"""With the network, a track has a pulse only when its activation is also periodic at the beat
+(`beats.periodicity`). On the tuning splits' scored music it measures 0.08–0.92 (one track under 0.12).
+Of 56 synthetic noises and random clicks (8–150 s) that the level test alone took for music, 7 reach it,
+five of them 8 s long (bench/runs/rhythm-pulse-protocol-2026-12-24.txt)."""
 NET_WEIGHT = 0.5
 """Share of the network's downbeat log-odds in the bar evidence; the rest is the harmony and bass evidence."""
 SECTION_BARS = 8
@@ -47,6 +59,22 @@ class Section:
 
 
 @dataclass(frozen=True)
+class PulseEvidence:
+    """What the network's pulse verdict was drawn from."""
+
+    level: float
+    """Median beat activation on the tracked beats [1; 0–1]."""
+    periodicity: float
+    """The activation's autocorrelation at the beat period over its median (`beats.periodicity`) [1]."""
+
+    @property
+    def heard(self) -> bool:
+        """A steady pulse: strong on the tracked beats (noise and pads are weak on them) and periodic at
+        their period (random clicks are strong wherever a tracker puts its beats)."""
+        return self.level >= NET_MIN_BEAT_LEVEL and self.periodicity >= MIN_PERIODICITY
+
+
+@dataclass(frozen=True)
 class RhythmResult:
     tempo_bpm: float
     """Median tempo; 0 when no steady pulse was found [1/min]."""
@@ -57,6 +85,8 @@ class RhythmResult:
     """Per beat [1; 0–1]."""
     steady: bool
     sections: list[Section]
+    pulse: PulseEvidence | None = None
+    """The network chain's pulse evidence; None where no network ran or too few beats were found."""
 
     @property
     def downbeats_s(self) -> F64:
@@ -70,10 +100,10 @@ class RhythmResult:
         return int(values[np.argmax(counts)])
 
     @classmethod
-    def no_pulse(cls, duration_s: float) -> RhythmResult:
+    def no_pulse(cls, duration_s: float, pulse: PulseEvidence | None = None) -> RhythmResult:
         empty = np.zeros(0)
         none = np.zeros(0, dtype=np.int64)
-        return cls(0.0, empty, none, none, empty, False, [Section(0.0, duration_s, 0.0, 0, 0.0)])
+        return cls(0.0, empty, none, none, empty, False, [Section(0.0, duration_s, 0.0, 0, 0.0)], pulse)
 
 
 def section_notation(beats_s: F64, sections: list[Section]) -> tuple[I64, I64]:
@@ -95,7 +125,12 @@ def beat_salience(activation: F64, beats_s: F64) -> F64:
     return np.asarray((on - off) / (on + off + 1e-9), dtype=np.float64)
 
 
-def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64) -> list[Section]:
+def _sections(
+    beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64, beat_act: F64 | None = None
+) -> list[Section]:
+    """Sections of about SECTION_BARS bars. With the network's beat activation, a section is only as sure
+    as its own stretch of activation is periodic at its beat (`section_periodicity`): a stretch of noise
+    or clicks inside a song keeps the grid that carries across it, at a low confidence."""
     out: list[Section] = []
     step = SECTION_BARS * max(int(np.median(bpb)) if len(bpb) else 4, 1)
     starts = range(0, len(beats_s), step)
@@ -105,17 +140,37 @@ def _sections(beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64)
         seg = beats_s[lo:hi]
         ibi = np.diff(beats_s[lo : min(hi + 1, len(beats_s))])
         values, counts = np.unique(bpb[lo:hi], return_counts=True)
+        sure = float(np.mean(conf[lo:hi]))
+        if beat_act is not None and len(ibi):
+            sure *= section_periodicity(
+                beat_act, float(seg[0]), float(seg[-1] + ibi[-1]), float(np.median(ibi))
+            )
         out.append(
             Section(
                 start_s=float(seg[0]) if lo else 0.0,
                 end_s=float(beats_s[hi]) if hi < len(beats_s) else duration_s,
                 tempo_bpm=60.0 / float(np.median(ibi)) if len(ibi) else 0.0,
                 beats_per_bar=int(values[np.argmax(counts)]),
-                confidence=float(np.clip(np.mean(conf[lo:hi]), 0.0, 1.0)),
+                confidence=float(np.clip(sure, 0.0, 1.0)),
                 subdivision=int(tatum),
             )
         )
     return out
+
+
+FULL_PERIODICITY = 0.3
+"""A section whose activation is this periodic at its beat (rendered bands and most scored music are more)
+is fully sure of its pulse; less, and its confidence falls in proportion [1]."""
+
+
+def section_periodicity(beat_act: F64, start_s: float, end_s: float, period_s: float) -> float:
+    """How periodic the activation between two instants is at a beat period, as a share of
+    FULL_PERIODICITY [1; 0–1]."""
+    lo, hi = max(0, int(start_s * FPS)), min(len(beat_act), int(end_s * FPS))
+    if hi - lo < 4 * period_s * FPS:
+        return 1.0  # too short to judge on its own: the whole track's verdict stands
+    value = periodicity(global_acf(beat_act[lo:hi]), period_s * FPS)
+    return float(np.clip(value / FULL_PERIODICITY, 0.0, 1.0))
 
 
 def analyse_features(feats: RhythmFeatures) -> RhythmResult:
@@ -132,8 +187,10 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     times = within_sound(beats.beats_s, onsets)
     if len(times) < 4:
         return RhythmResult.no_pulse(feats.duration_s)
-    if net and float(np.median(_peaks(feats.activation, times))) < NET_MIN_BEAT_LEVEL:
-        return RhythmResult.no_pulse(feats.duration_s)
+    level = float(np.median(_peaks(feats.activation, times)))
+    pulse = PulseEvidence(level, beats.periodicity) if net else None
+    if pulse is not None and not pulse.heard:
+        return RhythmResult.no_pulse(feats.duration_s, pulse)
     times, salience = undouble(feats.activation, times)
     if float(np.median(salience)) < MIN_SALIENCE and not net:
         return RhythmResult.no_pulse(feats.duration_s)
@@ -142,6 +199,8 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     if net:
         evidence = NET_WEIGHT * _network_evidence(down_act, times) + (1 - NET_WEIGHT) * evidence
     meter = decode_meter(evidence, beat_periods_s(times))
+    # As the beat tracker sees it, for each section's own periodicity.
+    tracked_act = smooth(np.clip(feats.activation, 0.0, 1.0))
     # A beat is as sure as the pulse under it and the bar structure around it.
     conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
     return RhythmResult(
@@ -151,7 +210,10 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         beats_per_bar=meter.beats_per_bar,
         confidence=conf,
         steady=True,
-        sections=_sections(times, meter.beats_per_bar, conf, feats.duration_s, onsets),
+        sections=_sections(
+            times, meter.beats_per_bar, conf, feats.duration_s, onsets, tracked_act if net else None
+        ),
+        pulse=pulse,
     )
 
 

@@ -55,6 +55,9 @@ class BeatTrack:
     """Activation at each beat [1; 0–1]."""
     pulse_clarity: float
     """How strongly the activation is periodic at the tracked period [1; 0–1]."""
+    periodicity: float = 0.0
+    """How far the activation's autocorrelation at the tracked beat period stands above its median over
+    a quarter to four periods (`periodicity`) [1]."""
 
 
 def global_acf(activation: F64) -> F64:
@@ -84,9 +87,9 @@ def _peak_near(acf: F64, idx: npt.NDArray[np.intp]) -> F64:
     return np.maximum(np.maximum(acf[lo], acf[idx]), acf[hi])
 
 
-def estimate_period(activation: F64, prior_octaves: float = PRIOR_OCTAVES) -> tuple[float, float]:
-    """The global beat period [frames] and the pulse clarity (ACF at that period) [1]."""
-    acf = global_acf(activation)
+def period_from_acf(acf: F64, prior_octaves: float = PRIOR_OCTAVES) -> tuple[float, float]:
+    """The global beat period [frames] and the pulse clarity (the ACF at that period) [1], from the
+    activation's `global_acf`."""
     lags, score = tempo_candidates(acf, prior_octaves)
     best = int(np.argmax(score))
     lag = lags[best]
@@ -99,6 +102,22 @@ def estimate_period(activation: F64, prior_octaves: float = PRIOR_OCTAVES) -> tu
             lag = i + 0.5 * (a - c) / denom
     clarity = float(np.clip(_peak_near(acf, np.array([round(lag)]))[0], 0.0, 1.0))
     return float(lag), clarity
+
+
+def periodicity(acf: F64, period: float) -> float:
+    """The ACF at a beat period [frames] less its median over lags of ¼ to 4 periods [1].
+
+    An activation that fires at random instants (rain, applause, crackle: the network answers each as an
+    onset) has a nearly flat ACF, so this is near 0 however many of its spikes a flexible tracker lines up
+    on; music's ACF peaks at its beat. Beat activation level alone cannot tell the two apart."""
+    if period < 1 or len(acf) < 3:
+        return 0.0
+    top = min(len(acf), int(4 * period))
+    lags = np.arange(max(1, int(period / 4)), top)
+    centre = min(round(period), len(acf) - 2)
+    if len(lags) == 0:
+        return 0.0
+    return float(_peak_near(acf, np.array([centre]))[0] - np.median(acf[lags]))
 
 
 @numba.njit(cache=True)
@@ -222,14 +241,15 @@ def track_beats(
     act = smooth(np.clip(feats.activation, 0.0, 1.0))
     if feats.n_frames < 4 * FPS or float(act.max(initial=0.0)) <= 0:
         return BeatTrack(0.0, np.zeros(0), np.zeros(0), 0.0)
-    period, clarity = estimate_period(act, prior_octaves)
+    acf = global_acf(act)
+    period, clarity = period_from_acf(acf, prior_octaves)
     frames = decode_beats(act, period)
     times = refine(act, frames) / FPS - calibration_s
     keep = _spaced(times, 0.5 * period / FPS)
     times, frames = times[keep], frames[keep]
     ibi = np.diff(times)
     tempo = 60.0 / float(np.median(ibi)) if len(ibi) else 60.0 * FPS / period
-    return BeatTrack(tempo, times, act[frames], clarity)
+    return BeatTrack(tempo, times, act[frames], clarity, periodicity(acf, 60.0 * FPS / tempo))
 
 
 def smooth(x: F64, width: int = 3) -> F64:
