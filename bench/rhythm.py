@@ -237,7 +237,8 @@ def use_weights(paths: list[Path]) -> None:
     print(f"weights: {', '.join(str(p) for p in paths)}", flush=True)
 
 
-def _tracks(split: str) -> list[Track]:
+def split_tracks(split: str) -> list[Track]:
+    """The tracks of one split, an older split's, a game split's or lmms (built on first use)."""
     if split in GAME_SPLITS:
         return game_build(split)
     if split == LMMS_SPLIT:
@@ -248,7 +249,7 @@ def _tracks(split: str) -> list[Track]:
 def run(split: str = "all", only: list[str] | None = None, verbose: bool = False) -> None:
     """Every backend on the evaluation set; with split "all", one table each for dev, test and all tracks
     from the same runs."""
-    tracks = _tracks(split)
+    tracks = split_tracks(split)
     print(f"rhythm: {len(tracks)} tracks ({split}), machine: {machine()}", flush=True)
     rows: dict[str, list[tuple[str, dict[str, float]]]] = {}
     for name, fn in BACKENDS.items():

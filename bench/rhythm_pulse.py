@@ -5,17 +5,25 @@ pink, brown and gusting noise and random clicks (rain, applause, crackle) at 2, 
 runs the default analysis on each, and prints each signal's network pulse evidence (`PulseEvidence`) and
 how many the two verdicts take for music: the level test alone (the reference, as it shipped before) and
 ours (level and periodicity). None of these signals has a beat, so every "steady" is an invented grid.
+
+`--crops SPLIT ...` instead crops the music of the named splits (bench/rhythm.py) to 8 and 12 s, from its
+first beat and 15 s later, and prints the periodicity of each crop that passes the level test: how a
+threshold for short clips would treat short music.
 """
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
+from wow_audio.analysis.pipeline import mono_from_file
 from wow_audio.rhythm import NET_MIN_BEAT_LEVEL, analyse_rhythm
 
 from bench.common import machine
+from bench.rhythm import split_tracks
+from bench.rhythm_set import Track
 
 SR_HZ = 22_050
 DURATIONS_S = (8, 20, 60, 150)
@@ -74,10 +82,48 @@ def run(seeds: int) -> None:
     print(f"invented grids of {total} pulseless signals: level test {by_level}, ours {by_ours}")
 
 
+CROPS_S = (8.0, 12.0)
+CROP_OFFSETS_S = (0.0, 15.0)
+
+
+def _crop_pulses(track: Track) -> Iterator[tuple[float, float, float]]:
+    """(crop length [s], offset after the first beat [s], periodicity) of each crop that passes the level
+    test."""
+    mono, sr = mono_from_file(Path(track.audio))
+    first_s = track.beats_s[0] if track.beats_s else 0.0
+    for duration in CROPS_S:
+        for offset in CROP_OFFSETS_S:
+            lo = int((first_s + offset) * sr)
+            crop = mono[lo : lo + int(duration * sr)]
+            if len(crop) < int(duration * sr):
+                continue
+            p = analyse_rhythm(crop.astype(np.float32), sr).pulse
+            if p is not None and p.level >= NET_MIN_BEAT_LEVEL:
+                yield duration, offset, p.periodicity
+
+
+def crops(splits: list[str]) -> None:
+    print(f"rhythm_pulse crops: {' '.join(splits)}, machine: {machine()}", flush=True)
+    kept: dict[float, list[float]] = {d: [] for d in CROPS_S}
+    for split in splits:
+        for track in split_tracks(split):
+            for duration, offset, value in _crop_pulses(track):
+                kept[duration].append(value)
+                print(f"  {duration:4.0f} s +{offset:4.1f} s periodicity={value:.3f} {track.name}")
+    for duration, values in kept.items():
+        lowest = np.round(np.sort(values)[:6], 3)
+        print(f"{duration:.0f} s crops passing the level test: {len(values)}; lowest periodicities {lowest}")
+
+
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--seeds", type=int, default=4)
-    run(p.parse_args().seeds)
+    p.add_argument("--crops", nargs="+", metavar="SPLIT")
+    a = p.parse_args()
+    if a.crops:
+        crops(a.crops)
+    else:
+        run(a.seeds)
 
 
 if __name__ == "__main__":
