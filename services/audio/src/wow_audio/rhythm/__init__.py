@@ -37,9 +37,10 @@ NET_MIN_BEAT_LEVEL = 0.32
 (median): white noise gives 0.23, a pad 0.01, the quietest scored music 0.41."""
 MIN_PERIODICITY = 0.10
 """With the network, a track has a pulse only when its activation is also periodic at the beat
-(`beats.periodicity`). On the tuning splits' scored music it measures 0.08–0.92 (one track under 0.12).
-Of 56 synthetic noises and random clicks (8–150 s) that the level test alone took for music, 7 reach it,
-five of them 8 s long (bench/runs/rhythm-pulse-protocol-2026-12-24.txt)."""
+(`beats.periodicity`). The tuning splits' scored music that passes the level test measures 0.08–0.92; the
+one track under this (0.083) was tracked at the wrong tempo. Of 54 noises and random clicks (8–150 s) that
+the level test alone took for music, 6 reach it, five of them 8 s long (`bench/rhythm_pulse.py`; the
+choice: bench/runs/rhythm-pulse-protocol-2026-12-24.txt)."""
 NET_WEIGHT = 0.5
 """Share of the network's downbeat log-odds in the bar evidence; the rest is the harmony and bass evidence."""
 SECTION_BARS = 8
