@@ -1,17 +1,22 @@
 """The MPC solve of the agent against cvxpy with Parameters built once (DPP) and warm-started OSQP, on the
 same 40 ticks of the same plan; and the agent's whole control tick (EKF + wave compensation + MPC +
-allocation, per 0.1 s) from a SITL flight.
+allocation, per 0.1 s) from a SITL flight; and one SITL boat's physics step, ours against the array hull.
 
 Goal (issue 5): tick p99 ≤ 2 ms on this machine.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 from wow_proto.vessel import REFERENCE_VESSEL as V
 from wow_vessel.control.mpc import Mpc
 from wow_vessel.sim.fleet import SimSpec
 from wow_vessel.sim.fleet import run as fly
+from wow_vessel.sim.hull import Hull, Loads
+from wow_vessel.sim.scenario import load_scenario
+from wow_vessel.sim.world import SimFleet
 
 from bench.common import Timing, interleaved, report, report_pair
 from bench.vessel_reference import CvxpyMpc, ticks
@@ -57,8 +62,51 @@ def bench_tick() -> dict[str, object]:
     )
 
 
+SIM_STEPS = 1000
+"""Physics steps per round of the one-hull bench: 10 s of a SITL boat's water [1]."""
+
+
+class _ArrayHull(Hull):
+    """The reference: the hull model as a fleet simulation writes it, numpy arrays for any number of
+    hulls, used for a fleet of one (as SITL stepped each boat before the one-hull path)."""
+
+    def derivative(self, s: np.ndarray, cmd_n: np.ndarray, loads: Loads) -> np.ndarray:
+        return self.fleet_derivative(s, cmd_n, loads)
+
+
+def bench_sitl_physics() -> dict[str, object]:
+    """One SITL boat's physics step (RK4 and the accelerometer's derivative, with the environment and the
+    sensors), ours against the array hull, on the same seed and the same thrusts."""
+    thrust = np.array([[40.0, -25.0, 30.0, -10.0]])
+
+    def steps(hull: Hull) -> Callable[[], np.ndarray]:
+        def go() -> np.ndarray:
+            fleet = SimFleet(load_scenario("lake-moderate"), V, [(0.0, 0.0, 0.3)], seed=5)
+            fleet.hull = hull
+            for _ in range(SIM_STEPS):
+                fleet.step(thrust)
+            return fleet.state
+
+        return go
+
+    ours, ref = steps(Hull(V)), steps(_ArrayHull(V))
+    t = interleaved({"ours": ours, "reference": ref})
+    diff = float(np.max(np.abs(ours() - ref())))
+
+    def per_step(side: Timing) -> Timing:
+        return Timing(tuple(x / SIM_STEPS for x in side.samples))
+
+    return report_pair(
+        "sitl_physics_step",
+        per_step(t["ours"]),
+        per_step(t["reference"]),
+        COMMAND,
+        state_max_diff=f"{diff:.3g}",
+    )
+
+
 def run() -> list[dict[str, object]]:
-    return [bench_mpc(), bench_tick()]
+    return [bench_mpc(), bench_tick(), bench_sitl_physics()]
 
 
 if __name__ == "__main__":

@@ -41,6 +41,36 @@ def test_allocation_capacity_matches_the_proto_constants() -> None:
     assert np.hypot(diag[0], diag[1]) == pytest.approx(float(V.force_capacity_n(math.pi / 4)))
 
 
+_finite = st.floats(-50.0, 50.0, allow_nan=False)
+
+
+@given(
+    st.lists(_finite, min_size=10, max_size=10),
+    st.lists(st.floats(-400.0, 400.0, allow_nan=False), min_size=4, max_size=4),
+    st.lists(_finite, min_size=4, max_size=4),
+    st.integers(2, 5),
+)
+def test_one_hull_and_a_fleet_follow_the_same_dynamics(
+    state: list[float], cmd: list[float], load: list[float], n: int
+) -> None:
+    """The one-hull path (SITL's fleet of one) and the array path (a simulated fleet) are one model."""
+    hull = Hull(V)
+    s, c = np.array(state), np.array(cmd)
+    loads = Loads(np.array(load[:2]), np.array(load[2:]))
+    fleet = hull.derivative(
+        np.tile(s, (n, 1)),
+        np.tile(c, (n, 1)),
+        Loads(*(np.tile(a, (n, 1)) for a in (loads.water_velocity_mps, loads.external_force_n))),
+    )
+    one = hull.derivative(s, c, loads)
+    of_one = hull.derivative(
+        s[None, :], c[None, :], Loads(loads.water_velocity_mps[None, :], loads.external_force_n[None, :])
+    )
+    assert one.shape == (10,) and of_one.shape == (1, 10)
+    np.testing.assert_allclose(one, fleet[0], rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(of_one[0], fleet[-1], rtol=1e-12, atol=1e-9)
+
+
 def test_steady_surge_speed_balances_drag() -> None:
     hull = Hull(V)
     s = initial_state()
