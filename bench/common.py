@@ -61,6 +61,10 @@ class Timing:
     def text(self) -> str:
         return f"{self.median_s:.4g} s ({self.min_s:.4g}–{self.max_s:.4g})"
 
+    def per(self, count: int) -> Timing:
+        """The same rounds, each divided by the work units it timed (ticks, steps) [s per unit]."""
+        return Timing(tuple(x / count for x in self.samples))
+
 
 REPEAT = 5
 """Timed rounds per side, after the same warm-up: the least any published figure rests on."""

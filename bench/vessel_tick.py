@@ -18,7 +18,7 @@ from wow_vessel.sim.hull import Hull, Loads
 from wow_vessel.sim.scenario import load_scenario
 from wow_vessel.sim.world import SimFleet
 
-from bench.common import Timing, interleaved, report, report_pair
+from bench.common import interleaved, report, report_pair
 from bench.vessel_reference import CvxpyMpc, ticks
 
 COMMAND = "uv run python -m bench vessel_tick"
@@ -38,13 +38,10 @@ def bench_mpc() -> dict[str, object]:
     diff = max(float(np.max(np.abs(a - b))) for a, b in zip(run_ours(), run_ref(), strict=True))
     scale = max(float(np.max(np.abs(a))) for a in run_ref())
 
-    def per_tick(side: Timing) -> Timing:
-        return Timing(tuple(s / len(inputs) for s in side.samples))
-
     return report_pair(
         "vessel_mpc_solve_per_tick",
-        per_tick(t["ours"]),
-        per_tick(t["reference"]),
+        t["ours"].per(len(inputs)),
+        t["reference"].per(len(inputs)),
         COMMAND,
         first_wrench_max_diff=f"{diff:.3g} of {scale:.3g}",
     )
@@ -93,13 +90,10 @@ def bench_sitl_physics() -> dict[str, object]:
     t = interleaved({"ours": ours, "reference": ref})
     diff = float(np.max(np.abs(ours() - ref())))
 
-    def per_step(side: Timing) -> Timing:
-        return Timing(tuple(x / SIM_STEPS for x in side.samples))
-
     return report_pair(
         "sitl_physics_step",
-        per_step(t["ours"]),
-        per_step(t["reference"]),
+        t["ours"].per(SIM_STEPS),
+        t["reference"].per(SIM_STEPS),
         COMMAND,
         state_max_diff=f"{diff:.3g}",
     )
