@@ -167,6 +167,9 @@ def test_a_hold_stays_fast_while_a_fleet_sized_assignment_runs(shore: Shore, age
         while not done.is_set():
             rtts += _round_trips(shore, 1)
         worker.join()
+        # As many idle samples as loaded ones: the worst of 70 draws is larger than the worst of 20
+        # from the same machine, assign or not, and the two maxima are what the bound compares.
+        idle += _round_trips(shore, max(0, (len(rtts) - len(idle) + 1) // 2))
     worst, slowest_idle = max(rtts), max(idle)
     figure(
         f"hold and /healthz under a {n} × {n} assign (worst {worst * 1000:.0f} ms, "
