@@ -3,9 +3,20 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import given
 from hypothesis import strategies as st
-from wow_audio.rhythm.meter import BAR_CENTRE_S, METERS, bar_length_prior, decode_meter
+from wow_audio.rhythm.meter import (
+    BAR_CENTRE_S,
+    METERS,
+    MeterTrack,
+    bar_contrast,
+    bar_length_prior,
+    decode_meter,
+    every_other,
+    fixed_bars,
+    split_bars,
+)
 
 
 def _accents(n_beats: int, every: int, strong: float, middle: float) -> np.ndarray:
@@ -52,3 +63,60 @@ def test_the_preference_peaks_at_the_bar_nearest_the_centre(period_s: float) -> 
     nearest = min(METERS, key=lambda m: abs(np.log2(m * period_s / BAR_CENTRE_S)))
     assert best == nearest
     assert all(float(prior[m][0]) <= 0.0 for m in METERS)
+
+
+def _bars(n_beats: int, m: int) -> MeterTrack:
+    positions = (np.arange(n_beats) % m + 1).astype(np.int64)
+    return MeterTrack(positions, np.full(n_beats, m, dtype=np.int64), np.ones(n_beats))
+
+
+@pytest.mark.parametrize(
+    ("m", "period_s", "weak", "split"),
+    [
+        (4, 0.3, 0.2, 4),  # 200 BPM, bars of 4 alternating: half-bars of a kit's eighths
+        (4, 0.3, 0.8, 0),  # the same bars, all as strong: bars
+        (4, 0.42, 0.2, 0),  # 143 BPM: halved to 71, slower than a kit's eighths are tracked
+        (3, 0.3, 0.2, 0),  # bars of 3 alternating could be bars of 6: the notation's call
+        (2, 0.3, 0.2, 0),
+    ],
+)
+def test_half_bars_are_split_only_where_a_double_bar_could_not_be_counted(
+    m: int, period_s: float, weak: float, split: int
+) -> None:
+    beats = np.arange(64, dtype=np.float64) * period_s
+    track = _bars(64, m)
+    strength = np.full(64, 0.05)
+    down = np.flatnonzero(track.positions == 1)
+    strength[down[0::2]], strength[down[1::2]] = 0.9, weak
+    assert split_bars(beats, track, strength) == split
+
+
+def test_a_meter_that_changes_is_not_split() -> None:
+    track = _bars(64, 4)
+    lengths = np.r_[np.full(32, 4), np.full(32, 5)].astype(np.int64)
+    mixed = MeterTrack(track.positions, lengths, track.confidence)
+    strength = np.where(np.arange(64) % 8 == 0, 0.9, 0.05)
+    assert split_bars(np.arange(64, dtype=np.float64) * 0.3, track, strength) == 4
+    assert split_bars(np.arange(64, dtype=np.float64) * 0.3, mixed, strength) == 0
+
+
+@given(st.lists(st.floats(min_value=0.0, max_value=1.0), min_size=4, max_size=40))
+def test_bar_contrast_is_a_share_blind_to_which_set_is_strong(strength: list[float]) -> None:
+    x = np.asarray(strength)
+    c = bar_contrast(x)
+    assert 0.0 <= c <= 1.0
+    # Which of the two sets is the strong one does not matter: reversed, an even count swaps them.
+    even = x[: len(x) // 2 * 2]
+    assert bar_contrast(even[::-1]) == pytest.approx(bar_contrast(even), abs=1e-9)
+    assert bar_contrast(np.full(len(x), float(x[0]))) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_every_other_keeps_the_stronger_phase_and_fixed_bars_start_on_the_evidence() -> None:
+    strength = np.tile([0.6, 0.9], 10)
+    keep = every_other(strength)
+    assert keep.sum() == 10 and np.all(np.flatnonzero(keep) % 2 == 1)
+    evidence = np.tile([-1.0, 2.0, -1.0, 0.0], 6)  # bars of 4 that start on the second beat
+    bars = fixed_bars(evidence, 4)
+    assert list(np.flatnonzero(bars.positions == 1)[:3]) == [1, 5, 9]
+    assert bars.positions[0] == 4 and np.all(bars.beats_per_bar == 4)
+    assert np.all((bars.confidence >= 0) & (bars.confidence <= 1))

@@ -257,3 +257,52 @@ def test_the_beat_after_the_last_note_runs_on_at_the_grids_tempo() -> None:
     assert kept[-2] == pytest.approx(23.5)
     assert kept[-1] == pytest.approx(24.0)
     np.testing.assert_allclose(np.diff(kept), 0.5)
+
+
+def _eighths_with_bars(
+    n_frames: int, eighth_s: float, bar_down: float, half_down: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Network activations for a kit at a quarter of 2 × eighth_s: the beat activation fires on every
+    eighth (a little more on the quarters), the downbeat activation on the bar (every eight eighths) and,
+    at `half_down`, on the half-bar."""
+    from wow_audio.rhythm.features import FPS
+
+    beat = np.full(n_frames, 0.01, dtype=np.float32)
+    down = np.full(n_frames, 0.01, dtype=np.float32)
+    step = eighth_s * FPS
+    for k in range(int(n_frames / step)):
+        f = round(k * step)
+        beat[f] = 0.9 if k % 2 == 0 else 0.75
+        down[f] = bar_down if k % 8 == 0 else half_down if k % 4 == 0 else 0.01
+    return beat, down
+
+
+@pytest.mark.parametrize(("half_down", "unsplit"), [(0.3, True), (0.9, False)])
+def test_half_bars_of_a_kits_eighths_become_bars_of_its_quarters(
+    monkeypatch: pytest.MonkeyPatch, half_down: float, unsplit: bool
+) -> None:
+    """Tracked on the eighths (200 BPM), the bar decoder counts bars of 4 eighths. Where the downbeats
+    alternate strong and weak (the network hears the bar of 8), the beats are every second eighth from
+    the quarters, at 100 BPM, in bars of 4 from the strong downbeats; where they do not, the grid stays."""
+    from wow_audio.rhythm import analyse_features, model
+    from wow_audio.rhythm.features import rhythm_features
+
+    sr, eighth_s = 22050, 0.3
+    mono = np.zeros(int(30 * sr), dtype=np.float32)
+    for t in np.arange(0.0, 29.5, eighth_s):
+        mono[int(t * sr) : int(t * sr) + 200] = np.random.default_rng(int(t * 10)).uniform(-0.5, 0.5, 200)
+    feats = rhythm_features(mono, sr)
+    acts = _eighths_with_bars(feats.n_frames, eighth_s, 0.9, half_down)
+    monkeypatch.setattr(model, "activations", lambda bands, weights=None: acts)
+    r = analyse_features(feats)
+    assert r.steady and r.main_beats_per_bar == 4
+    bar_s = np.diff(r.downbeats_s)
+    if unsplit:
+        assert r.tempo_bpm == pytest.approx(100.0, rel=0.02)
+        assert np.median(bar_s) == pytest.approx(8 * eighth_s, rel=0.02)
+        # On the quarters, and the bar starts where the network heard it: every 2.4 s from 0.
+        assert np.max(np.abs(((r.beats_s + 0.1) % (2 * eighth_s)) - 0.1)) < 0.03
+        assert np.max(np.abs(((r.downbeats_s + 0.1) % (8 * eighth_s)) - 0.1)) < 0.03
+    else:
+        assert r.tempo_bpm == pytest.approx(200.0, rel=0.02)
+        assert np.median(bar_s) == pytest.approx(4 * eighth_s, rel=0.02)

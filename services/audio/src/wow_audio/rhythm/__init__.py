@@ -23,7 +23,14 @@ from wow_audio.rhythm.beats import (
     track_beats,
 )
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
-from wow_audio.rhythm.meter import decode_meter, downbeat_evidence
+from wow_audio.rhythm.meter import (
+    MeterTrack,
+    decode_meter,
+    downbeat_evidence,
+    every_other,
+    fixed_bars,
+    split_bars,
+)
 from wow_audio.rhythm.tatum import subdivisions
 
 F32 = npt.NDArray[np.float32]
@@ -195,11 +202,11 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     times, salience = undouble(feats.activation, times)
     if float(np.median(salience)) < MIN_SALIENCE and not net:
         return RhythmResult.no_pulse(feats.duration_s)
-    tempo = 60.0 / float(np.median(np.diff(times)))
-    evidence = downbeat_evidence(feats, times)
-    if net:
-        evidence = NET_WEIGHT * _network_evidence(down_act, times) + (1 - NET_WEIGHT) * evidence
+    evidence = _bar_evidence(feats, times, down_act if net else None)
     meter = decode_meter(evidence, beat_periods_s(times))
+    if net:
+        times, salience, meter = _unsplit_bars(feats, times, salience, meter, down_act)
+    tempo = 60.0 / float(np.median(np.diff(times)))
     # As the beat tracker sees it, for each section's own periodicity.
     tracked_act = smooth(np.clip(feats.activation, 0.0, 1.0))
     # A beat is as sure as the pulse under it and the bar structure around it.
@@ -274,6 +281,29 @@ def _peaks_at(activation: F64 | F32, frames: I64) -> F64:
 def _peaks(activation: F64 | F32, beats_s: F64) -> F64:
     """The activation's maximum within ±20 ms of each beat."""
     return _peaks_at(activation, np.clip(np.round(beats_s * FPS).astype(np.int64), 0, len(activation) - 1))
+
+
+def _unsplit_bars(
+    feats: RhythmFeatures, times: F64, salience: F64, meter: MeterTrack, down_act: F32
+) -> tuple[F64, F64, MeterTrack]:
+    """The beats, their salience and the bars, with every second beat dropped (the half where the beat
+    activation is weaker) where the network's downbeats say the decoded bars are half-bars of a
+    subdivision (`meter.split_bars`); the bars are then placed again on the beats that are left."""
+    beats_per_bar = split_bars(times, meter, _peaks(down_act, times))
+    if not beats_per_bar:
+        return times, salience, meter
+    times = times[every_other(_peaks(feats.activation, times))]
+    bars = fixed_bars(_bar_evidence(feats, times, down_act), beats_per_bar)
+    return times, beat_salience(feats.activation, times), bars
+
+
+def _bar_evidence(feats: RhythmFeatures, beats_s: F64, down_act: F32 | None) -> F64:
+    """Per beat, the log-odds that a bar starts there: the harmony and bass evidence, and with the network
+    its downbeat activation."""
+    evidence = downbeat_evidence(feats, beats_s)
+    if down_act is None:
+        return evidence
+    return NET_WEIGHT * _network_evidence(down_act, beats_s) + (1 - NET_WEIGHT) * evidence
 
 
 def _network_evidence(down_act: F32, beats_s: F64) -> F64:

@@ -135,11 +135,12 @@ def decode_meter(evidence: F64, beat_period_s: F64 | None = None) -> MeterTrack:
         path[t - 1] = back[t, path[t]]
     positions = np.array([states[s][1] + 1 for s in path], dtype=np.int64)
     lengths = np.array([states[s][0] for s in path], dtype=np.int64)
-    return MeterTrack(positions, lengths, _confidence(evidence, positions))
+    return MeterTrack(positions, lengths, bar_confidence(evidence, positions))
 
 
-def _confidence(evidence: F64, positions: I64) -> F64:
-    """Local contrast between the evidence on downbeats and on other beats, squashed to [0, 1]."""
+def bar_confidence(evidence: F64, positions: I64) -> F64:
+    """Per beat, the local contrast between the evidence on the downbeats and on the other beats of a bar
+    structure, squashed to [0, 1]."""
     down = (positions == 1).astype(np.float64)
 
     def local(x: F64) -> F64:
@@ -148,3 +149,59 @@ def _confidence(evidence: F64, positions: I64) -> F64:
     on = local(evidence * down) / np.maximum(local(down), 1e-9)
     off = local(evidence * (1 - down)) / np.maximum(local(1 - down), 1e-9)
     return np.asarray(1.0 / (1.0 + np.exp(-(on - off) + 1.0)), dtype=np.float64)
+
+
+MIN_BAR_CONTRAST = 0.4
+"""Where the downbeat strength alternates this much from one decoded bar to the next, the decoded bars may
+be half-bars [1; (strong − weak) / (strong + weak)]. On bars of 4 or more beats of the tuning splits'
+right-tempo tracks it measures at most 0.23, but for one game track at 0.56 (tracked at 140 BPM, under the
+floor below); on half-bars of a kit tracked on its eighths, 0.05–0.94
+(bench/runs/rhythm-halfbar-protocol-2026-12-25.txt)."""
+MIN_HALVED_BPM = 75.0
+"""The halved beat must be at least this fast [1/min]: a kit tracked at 140 BPM whose bars alternate is as
+often right as not; at 150 and more it is mostly on the hi-hat's eighths. Not always: on the lmms split a
+177 BPM track was halved wrongly, beside a 200 BPM one halved rightly."""
+
+
+def bar_contrast(downbeat_strength: F64) -> float:
+    """How much the strength at successive downbeats alternates, (strong − weak) / (strong + weak) [1]."""
+    if len(downbeat_strength) < 4:
+        return 0.0
+    even, odd = float(np.mean(downbeat_strength[0::2])), float(np.mean(downbeat_strength[1::2]))
+    return abs(even - odd) / max(even + odd, 1e-9)
+
+
+def split_bars(beats_s: F64, track: MeterTrack, downbeat_strength: F64) -> int:
+    """The bar length [beats] where the decoded bars are the music's half-bars and its beats every second
+    tracked beat (`downbeat_strength`: the network's downbeat activation at each beat [1; 0–1]); 0 where
+    they are not.
+
+    A bar of m ≥ 4 tracked beats whose downbeats alternate strong and weak would be a bar of 2m ≥ 8 tracked
+    beats, which no meter here counts: the tracker is on the subdivision (the hi-hat's eighths of a kit
+    at 90–120 BPM, tracked at 180–240). Bars of 2 and 3 are left alone: whether a reel is 2 half notes or
+    4 quarters a bar is the notation's call, not one these cues can make."""
+    down = np.flatnonzero(track.positions == 1)
+    m = int(track.beats_per_bar[0]) if len(track.beats_per_bar) else 0
+    if len(down) < 4 or 2 * m <= max(METERS) or np.any(track.beats_per_bar != m):
+        return 0
+    halved_bpm = 30.0 / float(np.median(np.diff(beats_s)))
+    if bar_contrast(downbeat_strength[down]) < MIN_BAR_CONTRAST or halved_bpm < MIN_HALVED_BPM:
+        return 0
+    return m
+
+
+def every_other(strength: F64) -> npt.NDArray[np.bool_]:
+    """Which half of the beats to keep: every second one, on the phase where `strength` is higher."""
+    keep = np.arange(len(strength)) % 2 == 0
+    on_even = strength[keep].mean() >= strength[~keep].mean()
+    return np.asarray(keep if on_even else ~keep, dtype=np.bool_)
+
+
+def fixed_bars(evidence: F64, beats_per_bar: int) -> MeterTrack:
+    """Bars of one length, at the phase that puts the most downbeat evidence on their first beats."""
+    n = len(evidence)
+    scores = [float(np.mean(evidence[k::beats_per_bar])) if k < n else -np.inf for k in range(beats_per_bar)]
+    first = int(np.argmax(scores))
+    positions = ((np.arange(n) - first) % beats_per_bar + 1).astype(np.int64)
+    bars = np.full(n, beats_per_bar, dtype=np.int64)
+    return MeterTrack(positions, bars, bar_confidence(evidence, positions))
