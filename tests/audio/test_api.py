@@ -204,6 +204,9 @@ def test_bad_uploads_are_refused_and_nothing_is_stored(client: TestClient, tmp_p
     cut_aiff = tmp_path / "cut.aiff"
     sf.write(str(cut_aiff), np.full((44_100, 2), 0.3, np.float32), 22_050, format="AIFF", subtype="PCM_16")
     cut_aiff.write_bytes(cut_aiff.read_bytes()[:-40_000])
+    cut_w64 = tmp_path / "cut.w64"
+    sf.write(str(cut_w64), np.full((44_100, 2), 0.3, np.float32), 22_050, format="W64", subtype="PCM_16")
+    cut_w64.write_bytes(cut_w64.read_bytes()[:-40_000])
     nan_aiff = tmp_path / "nan.aiff"
     bad = np.full((22_050, 1), 0.3, np.float32)
     bad[9_000] = np.nan
@@ -211,6 +214,7 @@ def test_bad_uploads_are_refused_and_nothing_is_stored(client: TestClient, tmp_p
     expected = {
         silent_aiff: (422, "silent"),
         cut_aiff: (422, "truncated"),
+        cut_w64: (422, "truncated"),
         nan_aiff: (422, "not-audio"),
         silent: (422, "silent"),
         text: (422, "not-audio"),

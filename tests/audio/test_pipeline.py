@@ -8,6 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 import soundfile as sf
+from hypothesis import given
+from hypothesis import strategies as st
 from wow_audio.analysis.bands import BandError, PeakQuery, band_peaks, band_range
 from wow_audio.analysis.decode import AudioRejectedError, decode, probe
 from wow_audio.analysis.pipeline import Features, analyze, mono_from_file
@@ -115,6 +117,41 @@ def test_bad_files_are_refused_with_a_reason(tmp_path: Path) -> None:
     with pytest.raises(AudioRejectedError) as err:
         probe(good, max_duration_s=2.0)
     assert err.value.reason == "too-long"
+
+
+@pytest.mark.parametrize("fmt", ["WAV", "RF64", "W64", "AIFF"])
+@pytest.mark.parametrize("kept", [0.3, 0.9, 0.999])
+def test_a_cut_off_chunked_file_is_refused_not_read_as_shorter_audio(
+    tmp_path: Path, fmt: str, kept: float
+) -> None:
+    """libsndfile counts frames from what is present, so a cut-off RF64 or Wave64 file (WAV past 4 GB, a
+    DAW's long bounce) read as shorter audio, and the show lost its end. The sample chunk's own size
+    (RF64's in its ds64 chunk, Wave64's in a 64-bit GUID chunk) says it was cut."""
+    whole = tmp_path / f"whole.{fmt.lower()}"
+    x = np.random.default_rng(1).uniform(-0.5, 0.5, (22_050 * 3, 2)).astype(np.float32)
+    sf.write(str(whole), x, 22_050, format=fmt, subtype="PCM_16")
+    assert decode(whole).duration_s == pytest.approx(3.0)
+    raw = whole.read_bytes()
+    cut = tmp_path / f"cut.{fmt.lower()}"
+    cut.write_bytes(raw[: int(len(raw) * kept)])
+    assert sf.info(str(cut)).format == fmt  # libsndfile itself takes it for audio
+    with pytest.raises(AudioRejectedError) as err:
+        probe(cut)
+    assert err.value.reason == "truncated"
+
+
+@given(
+    st.sampled_from([b"RIFF\0\0\0\0WAVE", b"RF64\xff\xff\xff\xffWAVE", b"FORM\0\0\0\0AIFF"]),
+    st.binary(max_size=200),
+)
+def test_the_chunk_walk_survives_any_header(magic: bytes, rest: bytes) -> None:
+    """Whatever follows a container's magic, the walk ends with an answer, never an exception."""
+    from wow_audio.analysis.decode import W64_GUID_TAIL, W64_RIFF, _riff_data_end, _w64_data_end
+
+    end = _riff_data_end(magic + rest)
+    assert end is None or end >= 12
+    w64 = _w64_data_end(W64_RIFF + bytes(8) + b"wave" + W64_GUID_TAIL + rest)
+    assert w64 is None or w64 >= 40
 
 
 def test_band_ranges() -> None:

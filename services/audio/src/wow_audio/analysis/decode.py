@@ -49,31 +49,63 @@ class Decoded:
 
 CHUNKED: dict[tuple[bytes, bytes], tuple[bytes, Literal["little", "big"]]] = {
     (b"RIFF", b"WAVE"): (b"data", "little"),
+    (b"RF64", b"WAVE"): (b"data", "little"),
+    (b"BW64", b"WAVE"): (b"data", "little"),
     (b"FORM", b"AIFF"): (b"SSND", "big"),
     (b"FORM", b"AIFC"): (b"SSND", "big"),
 }
-"""Chunked containers (RIFF/WAVE and IFF/AIFF, AIFF-C): the chunk that holds the samples, and the byte order
-of the chunk sizes."""
+"""Chunked containers (RIFF/WAVE and its 64-bit forms RF64 and BW64, IFF/AIFF, AIFF-C): the chunk that holds
+the samples, and the byte order of the chunk sizes."""
+NO_SIZE = 0xFFFFFFFF
+"""An RF64 chunk size that says "see the ds64 chunk" (EBU Tech 3306)."""
+W64_GUID_TAIL = bytes.fromhex("f3acd3118cd100c04f8edb8a")
+"""The last 12 bytes of Sony Wave64's chunk GUIDs ("wave", "fmt ", "data", …); its "riff" GUID differs."""
+W64_RIFF = b"riff" + bytes.fromhex("2e91cf11a5d628db04c10000")
 
 
 def _chunks_truncated(path: Path) -> bool:
-    """True when a WAV or AIFF file's sample chunk (`data`, `SSND`) declares more bytes than the file holds.
+    """True when a WAV, RF64, Wave64 or AIFF file's sample chunk declares more bytes than the file holds.
 
     libsndfile counts frames from what is present, so a cut-off upload would otherwise pass as shorter audio.
     """
     with path.open("rb") as fh:
         head = fh.read(1 << 16)
+    end = _w64_data_end(head) if head[:16] == W64_RIFF else _riff_data_end(head)
+    return end is not None and end > path.stat().st_size
+
+
+def _riff_data_end(head: bytes) -> int | None:
+    """Where a RIFF-style file's sample chunk says its data ends [B]; None where that is not in `head`."""
     layout = CHUNKED.get((head[:4], head[8:12]))
     if layout is None:
-        return False
+        return None
     samples, order = layout
+    ds64_data: int | None = None
     pos = 12
     while pos + 8 <= len(head):
         chunk, size = head[pos : pos + 4], int.from_bytes(head[pos + 4 : pos + 8], order)
+        if chunk == b"ds64" and pos + 32 <= len(head):
+            ds64_data = int.from_bytes(head[pos + 16 : pos + 24], "little")
         if chunk == samples:
-            return pos + 8 + size > path.stat().st_size
+            if size == NO_SIZE and ds64_data is not None:
+                size = ds64_data
+            return pos + 8 + size
         pos += 8 + size + (size & 1)
-    return False
+    return None
+
+
+def _w64_data_end(head: bytes) -> int | None:
+    """Where a Wave64 file's data chunk says its data ends [B]: chunks are a 16-byte GUID and a 64-bit
+    size that counts their own 24-byte header, each starting on an 8-byte boundary."""
+    pos = 40
+    while pos + 24 <= len(head):
+        guid, size = head[pos : pos + 16], int.from_bytes(head[pos + 16 : pos + 24], "little")
+        if guid == b"data" + W64_GUID_TAIL:
+            return pos + size
+        if size < 24:
+            return None
+        pos += (size + 7) & ~7
+    return None
 
 
 def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileInfo:
@@ -87,7 +119,7 @@ def probe(path: Path, max_duration_s: float = MAX_DURATION_S) -> sf._SoundFileIn
         raise AudioRejectedError("not-audio", detail) from exc
     if info.frames <= 0 or info.samplerate <= 0:
         raise AudioRejectedError("empty", "the file holds no audio frames")
-    if info.format in ("WAV", "WAVEX", "AIFF") and _chunks_truncated(path):
+    if info.format in ("WAV", "WAVEX", "AIFF", "RF64", "W64") and _chunks_truncated(path):
         raise AudioRejectedError(
             "truncated", "the file is cut short: its header promises more audio than it holds"
         )
