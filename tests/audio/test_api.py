@@ -328,3 +328,20 @@ def test_an_oversize_upload_is_refused_before_it_is_read(client: TestClient) -> 
         headers=TOKEN,
     )
     assert field.status_code == 413 and "beside" in field.json()["detail"]
+
+
+def test_the_m4a_decoder_runs_under_a_memory_cap(
+    client: TestClient, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """ffmpeg decodes hostile bytes under caps (`wow_kit.confined`). The cap is real: at 16 MB of address
+    space, ffmpeg cannot decode a small, sound m4a, and the upload is refused with nothing left behind."""
+    from wow_kit import confined
+
+    source = write_click_track(tmp_path / "click.wav", fmt="WAV", duration_s=4.0, stereo=False)
+    song = tmp_path / "song.m4a"
+    _ffmpeg("-i", str(source), "-c:a", "aac", "-b:a", "128k", str(song))
+    monkeypatch.setattr(confined, "MEMORY_BYTES", 16 << 20)
+    code, body = _upload(client, song)
+    assert code == 422 and str(body["type"]).endswith("not-audio"), body
+    tmp = Path(client.app.state.audio.tmp_dir)  # type: ignore[attr-defined]
+    assert not any(tmp.iterdir())

@@ -172,3 +172,14 @@ def test_bad_input_is_refused_with_the_reason(tmp_path: Path) -> None:
         mp3_of(junk)
     with pytest.raises(AudioAssetError, match="no such file"):
         mp3_of(tmp_path / "missing.wav")
+
+
+def test_the_music_is_encoded_under_the_codec_caps(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The MP3 encode runs ffmpeg on the show store's bytes under `wow_kit.confined`'s caps: at 16 MB of
+    address space it cannot run, and the refusal is the music's, not a crash."""
+    from wow_kit import confined
+
+    wav = write_click_track(tmp_path / "song.wav", fmt="WAV", duration_s=3.0, stereo=False)
+    monkeypatch.setattr(confined, "MEMORY_BYTES", 16 << 20)
+    with pytest.raises(AudioAssetError, match="cannot encode"):
+        mp3_of(wav)

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 import soundfile as sf
+from wow_kit.confined import run_confined
 
 from wow_audio.analysis.decode import SILENCE_PEAK, AudioRejectedError, probe, reason_of
 
@@ -192,13 +193,13 @@ def flac_from_mp4(path: Path, max_duration_s: float) -> None:
     cmd += ["-t", f"{max_duration_s + 1:.0f}", "-c:a", "flac", "-sample_fmt", "s16"]
     cmd += ["-f", "flac", "-y", str(out)]
     try:
-        done = subprocess.run(cmd, capture_output=True, check=False, timeout=FFMPEG_TIMEOUT_S)
+        ran = run_confined(cmd, FFMPEG_TIMEOUT_S)
     except subprocess.TimeoutExpired as exc:
         out.unlink(missing_ok=True)
         raise AudioRejectedError("not-audio", f"the m4a took over {FFMPEG_TIMEOUT_S} s to decode") from exc
-    if done.returncode != 0 or not out.exists() or out.stat().st_size == 0:
+    if ran.returncode != 0 or not out.exists() or out.stat().st_size == 0:
         out.unlink(missing_ok=True)
-        said = done.stderr.decode(errors="replace").strip().splitlines()
+        said = ran.stderr.decode(errors="replace").strip().splitlines()
         why = said[-1].rsplit(": ", 1)[-1] if said else "no audio stream"
         raise AudioRejectedError("not-audio", f"not a readable m4a file: {why}")
     os.replace(out, path)

@@ -9,9 +9,12 @@ from __future__ import annotations
 import subprocess
 from pathlib import Path
 
+from wow_kit.confined import run_confined
+
 MP3_MAGIC = (b"ID3", b"\xff\xfb", b"\xff\xf3", b"\xff\xf2")
 MAX_AUDIO_BYTES = 200 * 1024 * 1024
 """The largest music file taken in [bytes]."""
+ENCODE_TIMEOUT_S = 600
 
 
 class AudioAssetError(ValueError):
@@ -38,9 +41,14 @@ def mp3_from_bytes(raw: bytes) -> bytes:
         return raw
     import imageio_ffmpeg
 
-    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-hide_banner", "-loglevel", "error", "-i", "pipe:0"]
+    # Only the pipe: a playlist or concat list read from it cannot make ffmpeg open a file or a URL.
+    cmd = [imageio_ffmpeg.get_ffmpeg_exe(), "-nostdin", "-hide_banner", "-loglevel", "error"]
+    cmd += ["-protocol_whitelist", "pipe", "-i", "pipe:0"]
     cmd += ["-vn", "-codec:a", "libmp3lame", "-q:a", "2", "-f", "mp3", "pipe:1"]
-    done = subprocess.run(cmd, input=raw, capture_output=True, check=False, timeout=600)
+    try:
+        done = run_confined(cmd, ENCODE_TIMEOUT_S, stdin=raw)
+    except subprocess.TimeoutExpired as exc:
+        raise AudioAssetError(f"encoding took over {ENCODE_TIMEOUT_S} s") from exc
     if done.returncode != 0 or not done.stdout:
         why = done.stderr.decode(errors="replace").strip().splitlines()[-1:] or ["no audio"]
         raise AudioAssetError(f"cannot encode as MP3: {why[0]}")
