@@ -136,6 +136,34 @@ describe("merged copies", () => {
     expect(c.getX(0)).toBe(1); // copy 0 untouched: white
   });
 
+  it("upload a copy's colour only when it changed, or when more copies are drawn than were uploaded", () => {
+    const m = new MergedMesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshBasicMaterial(), 4);
+    const color = m.geometry.getAttribute("color") as THREE.BufferAttribute;
+    const position = m.geometry.getAttribute("position") as THREE.BufferAttribute;
+    const red = new THREE.Color(1, 0, 0);
+    const frame = (count: number, c: THREE.Color): void => {
+      for (let i = 0; i < count; i++) {
+        m.setMatrixAt(i, place);
+        m.setColorAt(i, c);
+      }
+      m.finish(count);
+    };
+    frame(2, red);
+    const [colors, positions] = [color.version, position.version];
+    frame(2, new THREE.Color(1, 0, 0)); // the same colours again: the copies moved, the lights did not
+    expect(color.version).toBe(colors);
+    expect(position.version).toBe(positions + 1);
+    m.setColorAt(2, new THREE.Color(1, 1, 1)); // a third copy, still the white it was made with
+    m.finish(3); // no colour changed, but copy 2's was never uploaded
+    expect(color.version).toBe(colors + 1);
+    m.finish(2);
+    m.finish(3); // uploaded since, and unchanged
+    expect(color.version).toBe(colors + 1);
+    frame(3, new THREE.Color(0, 0, 1));
+    expect(color.version).toBe(colors + 2);
+    expect(color.getZ(0)).toBe(1);
+  });
+
   it("ignore copies past their capacity", () => {
     const m = new MergedMesh(new THREE.PlaneGeometry(1, 1), new THREE.MeshBasicMaterial(), 1);
     m.setMatrixAt(3, place);

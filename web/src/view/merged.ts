@@ -58,6 +58,11 @@ export class MergedMesh extends THREE.Mesh implements Copies {
   private readonly verts: number;
   private readonly indices: number;
   private readonly matrices: Float64Array;
+  /** Each copy's last colour (r, g, b): a light that holds its colour is not rewritten or uploaded. */
+  private readonly colors: Float32Array;
+  private colorsChanged = true;
+  /** Copies whose colours the GPU holds as they are now. */
+  private uploadedColors = 0;
 
   constructor(template: THREE.BufferGeometry, material: THREE.Material, readonly capacity: number, options: MergedOptions = {}) {
     const tpl = template.index ? template : template.clone().setIndex([...Array(template.getAttribute("position").count).keys()]);
@@ -86,6 +91,7 @@ export class MergedMesh extends THREE.Mesh implements Copies {
     this.verts = verts;
     this.indices = index.count;
     this.matrices = new Float64Array(capacity * 16);
+    this.colors = new Float32Array(capacity * 3).fill(Number.NaN);
     for (let i = 0; i < capacity; i++) this.setColorAt(i, WHITE);
   }
 
@@ -133,6 +139,14 @@ export class MergedMesh extends THREE.Mesh implements Copies {
   /** Copy `i`'s colour: `c` times the template's own vertex colour (and its alpha, if it has one). */
   setColorAt(i: number, c: THREE.Color): void {
     if (i >= this.capacity) return;
+    const last = this.colors;
+    // Compared as stored (float32), so a colour set again compares equal to itself.
+    const r = Math.fround(c.r), g = Math.fround(c.g), b = Math.fround(c.b);
+    if (last[i * 3] === r && last[i * 3 + 1] === g && last[i * 3 + 2] === b) return;
+    last[i * 3] = r;
+    last[i * 3 + 1] = g;
+    last[i * 3 + 2] = b;
+    this.colorsChanged = true;
     const out = (this.geometry.getAttribute("color") as THREE.BufferAttribute).array as Float32Array;
     const t = this.tplColor;
     const n = this.colorSize;
@@ -158,13 +172,18 @@ export class MergedMesh extends THREE.Mesh implements Copies {
   finish(count: number): void {
     this.count = Math.min(count, this.capacity);
     this.geometry.setDrawRange(0, this.count * this.indices);
+    const colors = this.geometry.getAttribute("color");
     for (const attr of Object.values(this.geometry.attributes)) {
       const a = attr as THREE.BufferAttribute;
       if (a.usage !== THREE.DynamicDrawUsage) continue;
+      // Copies beyond the last count keep their colour, so a larger count later still needs the upload.
+      if (a === colors && !this.colorsChanged && this.count <= this.uploadedColors) continue;
+      if (a === colors) this.uploadedColors = this.count;
       a.clearUpdateRanges();
       a.addUpdateRange(0, Math.max(1, this.count * this.verts * a.itemSize));
       a.needsUpdate = true;
     }
+    this.colorsChanged = false;
   }
 }
 
