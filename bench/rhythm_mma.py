@@ -107,7 +107,8 @@ def song(style: Style) -> str:
     progression = rng.choice(PROGRESSIONS)
     key = KEYS[rng.choice(sorted(KEYS))]
     bars = int(MAX_SECONDS * bpm / 60.0 / style.beats) + 2
-    lines = [f"Tempo {bpm:g}", f"Groove {style.groove}"]
+    # MMA humanises each play (random velocity and timing); seeded, a split is the same at every build.
+    lines = [f"RndSeed {rng.randrange(1, 1 << 30)}", f"Tempo {bpm:g}", f"Groove {style.groove}"]
     lines += [f"{k + 1} {key[progression[k % len(progression)]]}" for k in range(bars)]
     return "\n".join(lines) + "\n"
 

@@ -53,7 +53,7 @@ def test_a_song_fills_the_excerpt_at_its_tempo_the_same_way_every_time() -> None
     assert text == song(style)
     bpm = float(re.search(r"^Tempo (\S+)$", text, re.MULTILINE).group(1))  # type: ignore[union-attr]
     assert DRAWN_BPM[0] <= bpm <= DRAWN_BPM[1]
-    assert "Groove PlainRock" in text
+    assert "Groove PlainRock" in text and re.search(r"^RndSeed \d+$", text, re.MULTILINE)
     bars = [line for line in text.splitlines() if re.match(r"^\d+ ", line)]
     assert len(bars) * style.beats * 60.0 / bpm >= MAX_SECONDS
 
