@@ -2,8 +2,8 @@
 
 `uv run python -m bench rhythm` (or `python -m bench.rhythm [--split NAME|all] [--only NAME]`, the splits
 in SPLITS, or one of the game music's GAME_SPLITS, bench/rhythm_game.py, LMMS's demo projects, "lmms",
-bench/rhythm_lmms.py, or MMA's accompaniment styles, "mma", bench/rhythm_mma.py; "all" leaves the last
-three out) renders
+bench/rhythm_lmms.py, or MMA's accompaniment styles, "mma" (its stdlib) and "mma2" (its other libraries),
+bench/rhythm_mma.py; "all" leaves these out) renders
 the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure
 (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes the tempo a metrical
 level off, ×2, ×3, ×½ or ×⅓), meter right, the mean signed beat offset on matched beats, and the analysis
@@ -29,6 +29,7 @@ from bench.rhythm_game import build as game_build
 from bench.rhythm_lmms import SPLIT as LMMS_SPLIT
 from bench.rhythm_lmms import build as lmms_build
 from bench.rhythm_mma import SPLIT as MMA_SPLIT
+from bench.rhythm_mma import SPLIT2 as MMA2_SPLIT
 from bench.rhythm_mma import build as mma_build
 from bench.rhythm_set import Track, build
 
@@ -241,13 +242,13 @@ def use_weights(paths: list[Path]) -> None:
 
 
 def split_tracks(split: str) -> list[Track]:
-    """The tracks of one split, an older split's, a game split's, lmms or mma (built on first use)."""
+    """The tracks of one split, an older split's, a game split's, lmms, mma or mma2 (built on first use)."""
     if split in GAME_SPLITS:
         return game_build(split)
     if split == LMMS_SPLIT:
         return lmms_build()
-    if split == MMA_SPLIT:
-        return mma_build()
+    if split in (MMA_SPLIT, MMA2_SPLIT):
+        return mma_build(split)
     return [t for t in build() if split in ("all", t.split)]
 
 
@@ -314,7 +315,9 @@ def timing(repeats: int = 5, n_tracks: int = 8) -> None:
 
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
-    p.add_argument("--split", default="all", choices=[*SPLITS, *GAME_SPLITS, LMMS_SPLIT, MMA_SPLIT, "all"])
+    p.add_argument(
+        "--split", default="all", choices=[*SPLITS, *GAME_SPLITS, LMMS_SPLIT, MMA_SPLIT, MMA2_SPLIT, "all"]
+    )
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")

@@ -17,6 +17,7 @@ rendered and scored as the game split's are (`bench.rhythm_game.build_one`): the
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import random
 import re
@@ -30,7 +31,12 @@ from bench.rhythm_game import build_one
 from bench.rhythm_set import CACHE, MAX_SECONDS, Track
 
 SPLIT = "mma"
-STDLIB = Path("/usr/share/mma/lib/stdlib")
+SPLIT2 = "mma2"
+LIB = Path("/usr/share/mma/lib")
+STDLIB = LIB / "stdlib"
+OTHER_LIBS = ("alexis", "casio", "kara", "pflib", "yamaha", "zoom")
+"""The libraries beside stdlib, by other arrangers: the mma2 split (its rules:
+bench/runs/rhythm-mma2-protocol-2026-12-25.txt)."""
 DRAWN_BPM = (80.0, 140.0)
 """A style whose documentation states no tempo is played at a tempo drawn in this range [1/min]."""
 STATED_BPM = (40.0, 208.0)
@@ -60,6 +66,8 @@ class Style:
     signature: tuple[int, int] | None
     """`TimeSig`, where it is set."""
     doc: str
+    use: str | None = None
+    """The file the song loads first (`Use LIB/STEM`), where its groove is not stdlib's."""
 
     @property
     def usable(self) -> bool:
@@ -109,6 +117,8 @@ def song(style: Style) -> str:
     bars = int(MAX_SECONDS * bpm / 60.0 / style.beats) + 2
     # MMA humanises each play (random velocity and timing); seeded, a split is the same at every build.
     lines = [f"RndSeed {rng.randrange(1, 1 << 30)}", f"Tempo {bpm:g}", f"Groove {style.groove}"]
+    if style.use is not None:  # a groove of another library may share a stdlib groove's name
+        lines.insert(0, f"Use {style.use}")
     lines += [f"{k + 1} {key[progression[k % len(progression)]]}" for k in range(bars)]
     return "\n".join(lines) + "\n"
 
@@ -123,8 +133,22 @@ def styles(root: Path = STDLIB) -> list[Style]:
     return out
 
 
+def other_styles(root: Path = LIB) -> list[Style]:
+    """Every usable style of the libraries beside stdlib, named LIB-STEM, less those whose stem is a stdlib
+    file's (case-blind): a copy of music the mma split already holds."""
+    taken = {path.stem.lower() for path in (root / "stdlib").glob("*.mma")}
+    out = []
+    for lib in OTHER_LIBS:
+        for style in styles(root / lib):
+            if style.name.lower() not in taken:
+                name = f"{lib}-{style.name}"
+                out.append(dataclasses.replace(style, name=name, use=f"{lib}/{style.name}"))
+    return out
+
+
 def midi_of(style: Style) -> bytes:
-    """The style's song as MIDI, written by mma (kept in the cache by the song's text)."""
+    """The style's song as MIDI, written by mma (kept in the cache by the song's text); raises
+    subprocess.CalledProcessError where mma cannot write it."""
     text = song(style)
     kept = CACHE / "mma" / f"{hashlib.sha256(text.encode()).hexdigest()[:16]}.mid"
     if kept.is_file():
@@ -142,16 +166,29 @@ def midi_of(style: Style) -> bytes:
         return out.read_bytes()
 
 
-def build() -> list[Track]:
-    """The mma split's tracks (rendered on first use, then read from the cache)."""
+def build(split: str = SPLIT) -> list[Track]:
+    """The mma or mma2 split's tracks (rendered on first use, then read from the cache). In mma2 a style
+    mma cannot write a song for is left out and counted, not mended (its protocol)."""
     out = []
-    for index, style in enumerate(styles()):
-        track = build_one(SPLIT, f"mma-{style.name}", midi_of(style), index)
+    failed = []
+    for index, style in enumerate(styles() if split == SPLIT else other_styles()):
+        try:
+            midi = midi_of(style)
+        except (subprocess.CalledProcessError, subprocess.TimeoutExpired):
+            if split == SPLIT:
+                raise
+            failed.append(style.name)
+            continue
+        track = build_one(split, f"{split}-{style.name}", midi, index)
         if track is not None:
             out.append(track)
+    if failed:
+        print(f"{split}: mma wrote no song for {len(failed)} styles: {', '.join(failed)}", flush=True)
     return out
 
 
 if __name__ == "__main__":
-    for t in build():
+    import sys
+
+    for t in build(sys.argv[1] if len(sys.argv) > 1 else SPLIT):
         print(t.split, t.meter, t.main_beats_per_bar, f"{t.tempo_bpm:6.1f}", t.tempo_kind, t.name)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from bench.rhythm_mma import DRAWN_BPM, parse_style, song, stated_bpm, styles
+from bench.rhythm_mma import DRAWN_BPM, other_styles, parse_style, song, stated_bpm, styles
 from bench.rhythm_set import MAX_SECONDS
 
 ROCK = """// rock
@@ -63,3 +63,16 @@ def test_the_library_is_read_by_file_name(tmp_path: Path) -> None:
     (tmp_path / "a.mma").write_text(ROCK.replace("PlainRock ", "Other "))
     (tmp_path / "c.mma").write_text(ROCK.replace("TimeSig 4 4", "TimeSig 6 8"))
     assert [s.name for s in styles(tmp_path)] == ["a", "b"]
+
+
+def test_the_other_libraries_leave_out_copies_of_stdlib_and_load_their_own_file(tmp_path: Path) -> None:
+    (tmp_path / "stdlib").mkdir()
+    (tmp_path / "stdlib" / "rock.mma").write_text(ROCK)
+    (tmp_path / "casio").mkdir()
+    (tmp_path / "casio" / "Rock.mma").write_text(ROCK)  # a copy, whatever its case
+    (tmp_path / "casio" / "disco.mma").write_text(ROCK.replace("PlainRock ", "Disco "))
+    found = other_styles(tmp_path)
+    assert [(s.name, s.use) for s in found] == [("casio-disco", "casio/disco")]
+    text = song(found[0])
+    assert text.splitlines()[0] == "Use casio/disco" and "Groove Disco" in text
+    assert "Use " not in song(styles(tmp_path / "stdlib")[0])  # the mma split's songs are as they were
