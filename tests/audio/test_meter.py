@@ -10,11 +10,13 @@ from wow_audio.rhythm.meter import (
     BAR_CENTRE_S,
     METERS,
     MeterTrack,
+    alternation,
     bar_contrast,
     bar_length_prior,
     decode_meter,
     every_other,
     fixed_bars,
+    merge_bars,
     split_bars,
 )
 
@@ -120,3 +122,68 @@ def test_every_other_keeps_the_stronger_phase_and_fixed_bars_start_on_the_eviden
     assert list(np.flatnonzero(bars.positions == 1)[:3]) == [1, 5, 9]
     assert bars.positions[0] == 4 and np.all(bars.beats_per_bar == 4)
     assert np.all((bars.confidence >= 0) & (bars.confidence <= 1))
+
+
+def _alternating_twos(
+    n_beats: int, strong: float, weak: float, seed: int = 0
+) -> tuple[np.ndarray, MeterTrack]:
+    """Decoded bars of 2 from beat 1 whose downbeats alternate `strong`, `weak` (a 4/4 with a kick on 1
+    and 3), with a little noise on every beat [z units]."""
+    ev = np.random.default_rng(seed).normal(0.0, 0.3, n_beats) - 0.8
+    down = np.arange(1, n_beats, 2)
+    ev[down[0::2]] += strong + 0.8
+    ev[down[1::2]] += weak + 0.8
+    positions = ((np.arange(n_beats) - 1) % 2 + 1).astype(np.int64)
+    return ev, MeterTrack(positions, np.full(n_beats, 2, dtype=np.int64), np.ones(n_beats))
+
+
+def test_bars_of_2_that_alternate_become_bars_of_4_from_the_stronger_downbeats() -> None:
+    ev, track = _alternating_twos(64, 1.5, 0.2)
+    merged = merge_bars(ev, track)
+    assert merged is not None and np.all(merged.beats_per_bar == 4)
+    assert list(np.flatnonzero(merged.positions == 1)[:3]) == [1, 5, 9]
+    assert merged.positions[0] == 4
+    # The stronger downbeats are the odd ones: the bars start on them.
+    ev, track = _alternating_twos(64, 0.2, 1.5)
+    merged = merge_bars(ev, track)
+    assert merged is not None and list(np.flatnonzero(merged.positions == 1)[:2]) == [3, 7]
+
+
+@pytest.mark.parametrize(
+    ("n_beats", "strong", "weak"),
+    [
+        (64, 1.0, 1.0),  # every bar as strong: a 2/4
+        (64, 0.9, 0.5),  # a steady small difference (a chord louder every other bar) is no bar line lost
+        (14, 3.0, 0.0),  # 7 downbeats: too few to tell
+    ],
+)
+def test_bars_of_2_stay_unless_they_alternate_clearly(n_beats: int, strong: float, weak: float) -> None:
+    ev, track = _alternating_twos(n_beats, strong, weak)
+    assert merge_bars(ev, track) is None
+
+
+def test_only_bars_of_2_throughout_are_merged() -> None:
+    ev = np.tile([2.0, -1.0, 0.2], 30)  # bars of 3 whose downbeats do not alternate at all
+    threes = MeterTrack((np.arange(90) % 3 + 1).astype(np.int64), np.full(90, 3, dtype=np.int64), np.ones(90))
+    assert merge_bars(ev, threes) is None
+    ev, track = _alternating_twos(64, 1.5, 0.2)
+    mixed = MeterTrack(
+        track.positions, np.r_[np.full(60, 2), np.full(4, 4)].astype(np.int64), track.confidence
+    )
+    assert merge_bars(ev, mixed) is None
+    assert (
+        merge_bars(np.zeros(0), MeterTrack(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))) is None
+    )
+
+
+@given(st.lists(st.floats(min_value=-3.0, max_value=3.0), min_size=8, max_size=40), st.floats(-2.0, 2.0))
+def test_alternation_swaps_sign_with_the_sets_and_ignores_a_shift(values: list[float], shift: float) -> None:
+    x = np.asarray(values)
+    gap, t = alternation(x)
+    gap_shifted, t_shifted = alternation(x + shift)
+    assert gap_shifted == pytest.approx(gap, abs=1e-9) and t_shifted == pytest.approx(t, rel=1e-6, abs=1e-6)
+    even = x[: len(x) // 2 * 2]
+    swapped = np.empty_like(even)
+    swapped[0::2], swapped[1::2] = even[1::2], even[0::2]
+    assert alternation(swapped)[0] == pytest.approx(-alternation(even)[0], abs=1e-9)
+    assert np.sign(gap) == np.sign(t) or gap == 0.0

@@ -306,3 +306,56 @@ def test_half_bars_of_a_kits_eighths_become_bars_of_its_quarters(
     else:
         assert r.tempo_bpm == pytest.approx(200.0, rel=0.02)
         assert np.median(bar_s) == pytest.approx(4 * eighth_s, rel=0.02)
+
+
+def _rock_groove(bpm: float, sr: int, seconds: float = 30.0) -> np.ndarray:
+    """A four-beat groove as an accompaniment style plays it: kick on 1 and 3, snare on 2 and 4, hi-hat
+    eighths, and a chord with its bass note struck once a bar (C, Am, F, G)."""
+    rng = np.random.default_rng(0)
+    q = 60.0 / bpm
+    y = np.zeros(int(seconds * sr), dtype=np.float32)
+    t = np.arange(int(0.3 * sr)) / sr
+    kick = np.sin(2 * np.pi * (50 + 60 * np.exp(-t * 30)) * t) * np.exp(-t * 12)
+    snare = 0.6 * rng.uniform(-1, 1, len(t)) * np.exp(-t * 25)
+    hat = 0.3 * rng.uniform(-1, 1, len(t)) * np.exp(-t * 120)
+    chords = [(261.6, 329.6, 392.0, 65.4), (220.0, 261.6, 329.6, 55.0), (174.6, 220.0, 261.6, 87.3)]
+    chords.append((196.0, 246.9, 293.7, 98.0))
+    bar_t = np.arange(int(4 * q * sr)) / sr
+
+    def add(at_s: float, x: np.ndarray) -> None:
+        i = int(at_s * sr)
+        n = min(len(x), len(y) - i)
+        if n > 0:
+            y[i : i + n] += x[:n].astype(np.float32)
+
+    for k in range(int(seconds / q) + 1):
+        add(k * q, (kick if k % 2 == 0 else snare) + hat)
+        add(k * q + q / 2, hat)
+        if k % 4 == 0:
+            *upper, root = chords[(k // 4) % 4]
+            tones = 0.08 * sum(np.sin(2 * np.pi * f * bar_t) for f in upper) + 0.25 * np.sin(
+                2 * np.pi * root * bar_t
+            )
+            add(k * q, tones * np.exp(-bar_t * 0.7))
+    return np.asarray(y / np.max(np.abs(y)), dtype=np.float32)
+
+
+@pytest.mark.parametrize("with_merge", [True, False])
+def test_a_groove_with_a_kick_on_1_and_3_is_counted_in_bars_of_4(
+    monkeypatch: pytest.MonkeyPatch, with_merge: bool
+) -> None:
+    """The kick on the third beat puts downbeat evidence there, and the bar decoder counts bars of 2
+    (run without the merge to see it); their downbeats alternate, the chord's bar line against the third
+    beat, and the bars become the groove's bars of 4, on the chord changes every 2 s."""
+    from wow_audio import rhythm
+    from wow_audio.rhythm import analyse_rhythm
+
+    if not with_merge:
+        monkeypatch.setattr(rhythm, "merge_bars", lambda evidence, track: None)
+    r = analyse_rhythm(_rock_groove(120.0, 22050), 22050)
+    assert r.tempo_bpm == pytest.approx(120.0, rel=0.01)
+    if with_merge:
+        assert r.main_beats_per_bar == 4
+        assert np.max(np.abs(((r.downbeats_s + 0.5) % 2.0) - 0.5)) < 0.03
+    else:
+        assert r.main_beats_per_bar == 2

@@ -29,6 +29,7 @@ from wow_audio.rhythm.meter import (
     downbeat_evidence,
     every_other,
     fixed_bars,
+    merge_bars,
     split_bars,
 )
 from wow_audio.rhythm.tatum import subdivisions
@@ -205,6 +206,9 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
     evidence = _bar_evidence(feats, times, down_act if net else None)
     meter = decode_meter(evidence, beat_periods_s(times))
     if net:
+        # Two corrections of the decoded bars' level, on different bars: merging takes bars of 2, the
+        # half-bar split bars of 4 or more.
+        meter = merge_bars(evidence, meter) or meter
         times, salience, meter = _unsplit_bars(feats, times, salience, meter, down_act)
     tempo = 60.0 / float(np.median(np.diff(times)))
     # As the beat tracker sees it, for each section's own periodicity.

@@ -205,3 +205,45 @@ def fixed_bars(evidence: F64, beats_per_bar: int) -> MeterTrack:
     positions = ((np.arange(n) - first) % beats_per_bar + 1).astype(np.int64)
     bars = np.full(n, beats_per_bar, dtype=np.int64)
     return MeterTrack(positions, bars, bar_confidence(evidence, positions))
+
+
+MIN_MERGE_T = 3.0
+"""Decoded bars of 2 whose downbeat evidence alternates with at least this t (the gap between even and odd
+downbeats' means over its standard error) are half-bars of a 4 [1]. On the tuning splits' true 2-beat
+bars it stays under 3 for 60 of 65 tracks; on four-beat grooves decoded as 2 it reaches 3 for 19 of 32
+(bench/runs/rhythm-merge-protocol-2026-12-25.txt)."""
+MIN_MERGE_GAP = 0.9
+"""And the gap itself must reach this [z units of the bar evidence]: with many bars a small but steady
+difference (a chord that lands a little louder every other bar) reaches the t on its own."""
+
+
+def alternation(downbeat_evidence: F64) -> tuple[float, float]:
+    """How the evidence at successive downbeats alternates: the gap between the means at even and odd
+    downbeats [evidence units] and its t (the gap over its standard error) [1]; positive where the even
+    ones are stronger. (0, 0) with fewer than 4 of each."""
+    even, odd = downbeat_evidence[0::2], downbeat_evidence[1::2]
+    if len(even) < 4 or len(odd) < 4:
+        return 0.0, 0.0
+    gap = float(np.mean(even) - np.mean(odd))
+    spread = float(np.sqrt((np.var(even, ddof=1) + np.var(odd, ddof=1)) / 2.0)) + 1e-9
+    return gap, gap / (spread * float(np.sqrt(1.0 / len(even) + 1.0 / len(odd))))
+
+
+def merge_bars(evidence: F64, track: MeterTrack) -> MeterTrack | None:
+    """Bars of 4 where the decoded bars of 2 are half-bars, else None.
+
+    The decoder adds each downbeat's evidence, centred on the track's median, so a third beat above the
+    median (a kick on 1 and 3) pays for a bar line of its own even where the first beat is far stronger.
+    Where the evidence then alternates clearly from one decoded bar to the next, every second bar line is
+    dropped: the bars start on the stronger downbeats. Beats are not moved."""
+    if len(track.beats_per_bar) == 0 or np.any(track.beats_per_bar != 2):
+        return None
+    down = np.flatnonzero(track.positions == 1)
+    gap, t = alternation(evidence[down])
+    if abs(t) < MIN_MERGE_T or abs(gap) < MIN_MERGE_GAP:
+        return None
+    first = int(down[0] if gap > 0 else down[1])
+    positions = ((np.arange(len(evidence)) - first) % 4 + 1).astype(np.int64)
+    return MeterTrack(
+        positions, np.full(len(evidence), 4, dtype=np.int64), bar_confidence(evidence, positions)
+    )
