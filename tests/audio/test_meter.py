@@ -77,6 +77,8 @@ def _bars(n_beats: int, m: int) -> MeterTrack:
     [
         (4, 0.3, 0.2, 4),  # 200 BPM, bars of 4 alternating: half-bars of a kit's eighths
         (4, 0.3, 0.8, 0),  # the same bars, all as strong: bars
+        (4, 0.3, 0.45, 4),  # a contrast of 0.33: a kit's half-bars too
+        (4, 0.3, 0.6, 0),  # 0.2: as much as bars of a band at its beat alternate
         (4, 0.42, 0.2, 0),  # 143 BPM: halved to 71, slower than a kit's eighths are tracked
         (3, 0.3, 0.2, 0),  # bars of 3 alternating could be bars of 6: the notation's call
         (2, 0.3, 0.2, 0),

@@ -151,12 +151,13 @@ def bar_confidence(evidence: F64, positions: I64) -> F64:
     return np.asarray(1.0 / (1.0 + np.exp(-(on - off) + 1.0)), dtype=np.float64)
 
 
-MIN_BAR_CONTRAST = 0.4
+MIN_BAR_CONTRAST = 0.25
 """Where the downbeat strength alternates this much from one decoded bar to the next, the decoded bars may
 be half-bars [1; (strong − weak) / (strong + weak)]. On bars of 4 or more beats of the tuning splits'
-right-tempo tracks it measures at most 0.23, but for one game track at 0.56 (tracked at 140 BPM, under the
-floor below); on half-bars of a kit tracked on its eighths, 0.05–0.94
-(bench/runs/rhythm-halfbar-protocol-2026-12-25.txt)."""
+right-tempo tracks it measures at most 0.23 above the halved-beat floor below (a game track at 170 BPM);
+at 0.56 for one under it (140 BPM); on half-bars of a kit tracked on its eighths, 0.05–0.94. It was 0.4
+until four kit tracks at 0.27–0.32 were seen on the tuning splits (bench/runs/rhythm-halfbar-protocol- and
+rhythm-halfbar-floor-protocol-2026-12-25.txt)."""
 MIN_HALVED_BPM = 75.0
 """The halved beat must be at least this fast [1/min]: a kit tracked at 140 BPM whose bars alternate is as
 often right as not; at 150 and more it is mostly on the hi-hat's eighths. Not always: on the lmms split a
