@@ -321,14 +321,15 @@ if __name__ == "__main__":
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")
     p.add_argument("--timing", action="store_true", help="only the warmed, repeated time comparison")
+    p.add_argument("--repeats", type=int, default=5, help="rounds of the time comparison")
     p.add_argument("--weights", type=Path, action="append", help="score these weights (several: averaged)")
     p.add_argument("--no-timing", action="store_true", help="the table only")
     a = p.parse_args()
     if a.weights:
         use_weights(a.weights)
     if a.timing:
-        timing()
+        timing(a.repeats)
     else:
         run(a.split, a.only, a.verbose)
         if not a.no_timing:
-            timing()
+            timing(a.repeats)
