@@ -79,6 +79,24 @@ def test_random_clicks_get_no_invented_grid(rate_hz: float) -> None:
     assert r.pulse.level >= NET_MIN_BEAT_LEVEL, "the level test alone would have invented a grid"
 
 
+@pytest.mark.parametrize(
+    ("level", "periodicity", "heard"),
+    [
+        (0.40, 0.11, True),  # strong on the beats and periodic at them
+        (0.30, 0.13, True),  # a quiet lead sheet: weaker, and clearly periodic
+        (0.30, 0.11, False),  # weaker and only a little periodic: as some gusts of noise are
+        (0.24, 0.30, False),  # as weak on its beats as 20 s of noise, however periodic
+        (0.50, 0.05, False),  # random clicks: strong wherever the tracker puts a beat, periodic nowhere
+    ],
+)
+def test_a_pulse_is_strong_and_periodic_or_clearly_periodic(
+    level: float, periodicity: float, heard: bool
+) -> None:
+    from wow_audio.rhythm import PulseEvidence
+
+    assert PulseEvidence(level, periodicity).heard is heard
+
+
 def test_a_stretch_of_random_clicks_inside_a_song_is_a_section_of_low_confidence(tmp_path: Path) -> None:
     """Clicks where the middle eight bars were: the clicks are strong and sharp on the beats a decoder
     lines up on them, so only their lack of periodicity tells that section's listener there is no beat."""

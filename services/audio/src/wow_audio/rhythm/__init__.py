@@ -49,6 +49,13 @@ MIN_PERIODICITY = 0.10
 one track under this (0.083) was tracked at the wrong tempo. Of 54 noises and random clicks (8–150 s) that
 the level test alone took for music, 6 reach it, five of them 8 s long (`bench/rhythm_pulse.py`; the
 choice: bench/runs/rhythm-pulse-protocol-2026-12-24.txt)."""
+CLEAR_PERIODICITY = 0.12
+"""An activation at least this periodic at its beat needs only NET_MIN_PERIODIC_LEVEL: of 128 noises and
+click signals none longer than 8 s reaches it, and quiet music (a sparse ragtime lead sheet at 0.29, a
+game track at 0.30) does (bench/runs/rhythm-pulse2-protocol-2026-12-25.txt) [1]."""
+NET_MIN_PERIODIC_LEVEL = 0.25
+"""The beat level a clearly periodic activation needs [1]. Noises of 20 s and more measure 0.18–0.29, random
+clicks up to 0.53: level alone does not tell them from music, periodicity does."""
 NET_WEIGHT = 0.5
 """Share of the network's downbeat log-odds in the bar evidence; the rest is the harmony and bass evidence."""
 SECTION_BARS = 8
@@ -79,8 +86,10 @@ class PulseEvidence:
     @property
     def heard(self) -> bool:
         """A steady pulse: strong on the tracked beats (noise and pads are weak on them) and periodic at
-        their period (random clicks are strong wherever a tracker puts its beats)."""
-        return self.level >= NET_MIN_BEAT_LEVEL and self.periodicity >= MIN_PERIODICITY
+        their period (random clicks are strong wherever a tracker puts its beats); or clearly periodic at
+        it, and not as weak as noise."""
+        plain = self.level >= NET_MIN_BEAT_LEVEL and self.periodicity >= MIN_PERIODICITY
+        return plain or (self.level >= NET_MIN_PERIODIC_LEVEL and self.periodicity >= CLEAR_PERIODICITY)
 
 
 @dataclass(frozen=True)
