@@ -8,6 +8,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from wow_audio.rhythm.meter import (
     BAR_CENTRE_S,
+    CHANGE_COST,
+    METER_PRIOR,
     METERS,
     MeterTrack,
     alternation,
@@ -189,3 +191,46 @@ def test_alternation_swaps_sign_with_the_sets_and_ignores_a_shift(values: list[f
     swapped[0::2], swapped[1::2] = even[1::2], even[0::2]
     assert alternation(swapped)[0] == pytest.approx(-alternation(even)[0], abs=1e-9)
     assert np.sign(gap) == np.sign(t) or gap == 0.0
+
+
+def _path_score(
+    states: list[tuple[int, int]], evidence: np.ndarray, bar_prior: dict[int, np.ndarray]
+) -> float:
+    """The decoder's model, written out: a meter prior at the start, the evidence on every downbeat, and at
+    each bar line the change cost, an eighth of the meter prior and the bar-length prior."""
+    total = sum(METER_PRIOR.values())
+    m0, k0 = states[0]
+    score = float(np.log(METER_PRIOR[m0] / total)) + (float(evidence[0]) if k0 == 0 else 0.0)
+    for t in range(1, len(states)):
+        (m_prev, _), (m, k) = states[t - 1], states[t]
+        if k == 0:
+            score += -(CHANGE_COST if m != m_prev else 0.0) + float(np.log(METER_PRIOR[m] / total)) / 8
+            score += float(bar_prior[m][t]) + float(evidence[t])
+    return score
+
+
+def _every_path(n: int) -> list[list[tuple[int, int]]]:
+    paths = [[(m, k)] for m in METERS for k in range(m)]
+    for _ in range(n - 1):
+        paths = [
+            [*p, nxt]
+            for p in paths
+            for nxt in ([(p[-1][0], p[-1][1] + 1)] if p[-1][1] + 1 < p[-1][0] else [(m, 0) for m in METERS])
+        ]
+    return paths
+
+
+@given(
+    st.lists(st.floats(min_value=-3.0, max_value=3.0), min_size=1, max_size=6),
+    st.floats(min_value=0.2, max_value=1.2),
+)
+def test_the_decoded_bars_are_the_best_scoring_bar_structure(values: list[float], period_s: float) -> None:
+    evidence = np.asarray(values)
+    periods = np.full(len(evidence), period_s)
+    track = decode_meter(evidence, periods)
+    decoded = [(int(m), int(k) - 1) for m, k in zip(track.beats_per_bar, track.positions, strict=True)]
+    paths = _every_path(len(evidence))
+    assert decoded in paths
+    prior = bar_length_prior(periods)
+    best = max(_path_score(p, evidence, prior) for p in paths)
+    assert _path_score(decoded, evidence, prior) == pytest.approx(best, abs=1e-9)

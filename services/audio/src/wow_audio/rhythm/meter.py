@@ -11,6 +11,7 @@ from __future__ import annotations
 import itertools
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 import numpy.typing as npt
 import scipy.ndimage
@@ -99,43 +100,66 @@ def decode_meter(evidence: F64, beat_period_s: F64 | None = None) -> MeterTrack:
     n = len(evidence)
     if n == 0:
         return MeterTrack(np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
-    zero = np.zeros(n)
-    bar_prior = bar_length_prior(beat_period_s) if beat_period_s is not None else dict.fromkeys(METERS, zero)
-    states = [(m, k) for m in METERS for k in range(m)]
-    index = {s: i for i, s in enumerate(states)}
-    n_s = len(states)
-    obs = np.zeros((n, n_s))
-    for i, (_m, k) in enumerate(states):
-        if k == 0:
-            obs[:, i] = evidence  # log-odds of a downbeat: 0 is as likely as not
-    delta = np.full(n_s, -1e9)
-    for m in METERS:
-        for k in range(m):  # the track may start anywhere in a bar
-            delta[index[(m, k)]] = np.log(METER_PRIOR[m] / sum(METER_PRIOR.values())) + obs[0, index[(m, k)]]
-    back = np.zeros((n, n_s), dtype=np.int64)
-    for t in range(1, n):
-        new = np.full(n_s, -1e18)
-        for i, (m, k) in enumerate(states):
-            if k > 0:
-                prev = index[(m, k - 1)]
-                new[i] = delta[prev]
-                back[t, i] = prev
-            else:
-                cands = [
-                    (delta[index[(mm, mm - 1)]] - (0.0 if mm == m else CHANGE_COST), index[(mm, mm - 1)])
-                    for mm in METERS
-                ]
-                best, arg = max(cands)
-                new[i] = best + np.log(METER_PRIOR[m] / sum(METER_PRIOR.values())) / 8 + bar_prior[m][t]
-                back[t, i] = arg
-        delta = new + obs[t]
-    path = np.zeros(n, dtype=np.int64)
-    path[-1] = int(np.argmax(delta))
-    for t in range(n - 1, 0, -1):
-        path[t - 1] = back[t, path[t]]
-    positions = np.array([states[s][1] + 1 for s in path], dtype=np.int64)
-    lengths = np.array([states[s][0] for s in path], dtype=np.int64)
+    meters = np.asarray(METERS, dtype=np.int64)
+    if beat_period_s is not None:
+        prior = bar_length_prior(beat_period_s)
+        bar_prior = np.stack([np.broadcast_to(prior[m], (n,)) for m in METERS]).astype(np.float64)
+    else:
+        bar_prior = np.zeros((len(METERS), n))
+    total = sum(METER_PRIOR.values())
+    log_prior = np.array([np.log(METER_PRIOR[m] / total) for m in METERS])
+    ev = np.asarray(evidence, dtype=np.float64)
+    lengths, positions = _meter_viterbi(ev, bar_prior, log_prior, meters, CHANGE_COST)
     return MeterTrack(positions, lengths, bar_confidence(evidence, positions))
+
+
+@numba.njit(cache=True)
+def _meter_viterbi(
+    evidence: F64, bar_prior: F64, log_prior: F64, meters: I64, change_cost: float
+) -> tuple[I64, I64]:  # pragma: no cover - compiled
+    """Viterbi over the states (m, k) for m in `meters`, k < m, listed m by m: a state moves to (m, k + 1)
+    and from (m, m − 1) to any (m', 0), at `change_cost` where m' ≠ m, paying the bar prior of m' at each
+    bar line (`bar_prior`: per meter and beat [nats]) and an eighth of its meter prior. A downbeat (k = 0)
+    earns the beat's evidence. Returns each beat's bar length and position (1 = downbeat). Ties go to the
+    later state, as Python's max over (score, state) does."""
+    n, n_m = len(evidence), len(meters)
+    first = np.zeros(n_m, dtype=np.int64)
+    n_s = 0
+    for j in range(n_m):
+        first[j] = n_s
+        n_s += meters[j]
+    delta = np.empty(n_s)
+    for j in range(n_m):
+        for k in range(meters[j]):
+            delta[first[j] + k] = log_prior[j] + (evidence[0] if k == 0 else 0.0)
+    back = np.zeros((n, n_s), dtype=np.int64)
+    new = np.empty(n_s)
+    for t in range(1, n):
+        for j in range(n_m):
+            best, arg = -np.inf, -1
+            for jj in range(n_m):
+                last = first[jj] + meters[jj] - 1
+                value = delta[last] - (0.0 if jj == j else change_cost)
+                if arg < 0 or value >= best:
+                    best, arg = value, last
+            new[first[j]] = best + log_prior[j] / 8 + bar_prior[j, t] + evidence[t]
+            back[t, first[j]] = arg
+            for k in range(1, meters[j]):
+                new[first[j] + k] = delta[first[j] + k - 1] + 0.0
+                back[t, first[j] + k] = first[j] + k - 1
+        delta[:] = new
+    state = int(np.argmax(delta))
+    lengths = np.empty(n, dtype=np.int64)
+    positions = np.empty(n, dtype=np.int64)
+    for t in range(n - 1, -1, -1):
+        j = n_m - 1
+        while first[j] > state:
+            j -= 1
+        lengths[t] = meters[j]
+        positions[t] = state - first[j] + 1
+        if t > 0:
+            state = back[t, state]
+    return lengths, positions
 
 
 def bar_confidence(evidence: F64, positions: I64) -> F64:
