@@ -129,6 +129,24 @@ def test_periodicity_is_high_at_a_pulse_trains_period_and_low_on_random_spikes()
     assert periodicity(global_acf(train), 0.0) == 0.0
 
 
+def test_a_stretch_is_judged_from_the_tracks_own_windows() -> None:
+    """Half a track at one beat period and half at another: the windows centred in each half are periodic
+    at that half's beat, and all of them together are what the whole-track ACF is."""
+    from wow_audio.rhythm.beats import global_acf, periodicity, windowed_acf
+
+    n, half = 6000, 3000  # 60 s: a beat every 0.5 s, then every 0.7 s
+    train = np.zeros(n)
+    train[0:half:50] = 1.0
+    train[half:n:70] = 1.0
+    windows = windowed_acf(train)
+    assert windows.n_frames == n
+    np.testing.assert_array_equal(windows.mean(), global_acf(train))
+    first, second = windows.mean(0, half - 400), windows.mean(half + 400, n)
+    assert periodicity(first, 50) > 0.8 and periodicity(second, 70) > 0.8
+    assert periodicity(first, 70) < 0.2 and periodicity(second, 50) < 0.2
+    assert windows.mean(n, n + 100).shape == first.shape  # past the end: no windows, no error
+
+
 def test_very_short_audio_is_handled() -> None:
     r = analyse_rhythm(np.zeros(1000, np.float32), 22_050)
     assert not r.steady and len(r.beats_s) == 0

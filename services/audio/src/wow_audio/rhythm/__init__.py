@@ -17,9 +17,8 @@ from wow_audio.rhythm import model
 from wow_audio.rhythm.beats import (
     MAX_BPM,
     NETWORK_PRIOR_OCTAVES,
-    global_acf,
+    WindowedACF,
     periodicity,
-    smooth,
     track_beats,
 )
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
@@ -144,11 +143,12 @@ def beat_salience(activation: F64, beats_s: F64) -> F64:
 
 
 def _sections(
-    beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64, beat_act: F64 | None = None
+    beats_s: F64, bpb: I64, conf: F64, duration_s: float, onsets: F64, windows: WindowedACF | None = None
 ) -> list[Section]:
-    """Sections of about SECTION_BARS bars. With the network's beat activation, a section is only as sure
-    as its own stretch of activation is periodic at its beat (`section_periodicity`): a stretch of noise
-    or clicks inside a song keeps the grid that carries across it, at a low confidence."""
+    """Sections of about SECTION_BARS bars. With the windowed autocorrelation of the network's beat
+    activation, a section is only as sure as its own stretch of activation is periodic at its beat
+    (`section_periodicity`): a stretch of noise or clicks inside a song keeps the grid that carries across
+    it, at a low confidence."""
     out: list[Section] = []
     step = SECTION_BARS * max(int(np.median(bpb)) if len(bpb) else 4, 1)
     starts = range(0, len(beats_s), step)
@@ -159,9 +159,9 @@ def _sections(
         ibi = np.diff(beats_s[lo : min(hi + 1, len(beats_s))])
         values, counts = np.unique(bpb[lo:hi], return_counts=True)
         sure = float(np.mean(conf[lo:hi]))
-        if beat_act is not None and len(ibi):
+        if windows is not None and len(ibi):
             sure *= section_periodicity(
-                beat_act, float(seg[0]), float(seg[-1] + ibi[-1]), float(np.median(ibi))
+                windows, float(seg[0]), float(seg[-1] + ibi[-1]), float(np.median(ibi))
             )
         out.append(
             Section(
@@ -181,13 +181,14 @@ FULL_PERIODICITY = 0.3
 is fully sure of its pulse; less, and its confidence falls in proportion [1]."""
 
 
-def section_periodicity(beat_act: F64, start_s: float, end_s: float, period_s: float) -> float:
+def section_periodicity(windows: WindowedACF, start_s: float, end_s: float, period_s: float) -> float:
     """How periodic the activation between two instants is at a beat period, as a share of
-    FULL_PERIODICITY [1; 0–1]."""
-    lo, hi = max(0, int(start_s * FPS)), min(len(beat_act), int(end_s * FPS))
+    FULL_PERIODICITY [1; 0–1]: from the track's own autocorrelation windows centred between them (those
+    near its edges also hear a little of the music either side)."""
+    lo, hi = max(0, int(start_s * FPS)), min(windows.n_frames, int(end_s * FPS))
     if hi - lo < 4 * period_s * FPS:
         return 1.0  # too short to judge on its own: the whole track's verdict stands
-    value = periodicity(global_acf(beat_act[lo:hi]), period_s * FPS)
+    value = periodicity(windows.mean(lo, hi), period_s * FPS)
     return float(np.clip(value / FULL_PERIODICITY, 0.0, 1.0))
 
 
@@ -220,8 +221,6 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         meter = merge_bars(evidence, meter) or meter
         times, salience, meter = _unsplit_bars(feats, times, salience, meter, down_act)
     tempo = 60.0 / float(np.median(np.diff(times)))
-    # As the beat tracker sees it, for each section's own periodicity.
-    tracked_act = smooth(np.clip(feats.activation, 0.0, 1.0))
     # A beat is as sure as the pulse under it and the bar structure around it.
     conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
     return RhythmResult(
@@ -232,7 +231,7 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         confidence=conf,
         steady=True,
         sections=_sections(
-            times, meter.beats_per_bar, conf, feats.duration_s, onsets, tracked_act if net else None
+            times, meter.beats_per_bar, conf, feats.duration_s, onsets, beats.acf if net else None
         ),
         pulse=pulse,
     )

@@ -14,15 +14,17 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import librosa
 import numba
 import numpy as np
 import numpy.typing as npt
 
-from wow_audio.analysis.tempo import mean_tempogram
+from wow_audio.analysis.tempo import AC_SIZE_S, COLUMNS_PER_CHUNK, column_mean, tempogram_columns
 from wow_audio.rhythm.features import FPS, HOP, SR_HZ, RhythmFeatures
 
 F64 = npt.NDArray[np.float64]
 I64 = npt.NDArray[np.int64]
+F32 = npt.NDArray[np.float32]
 MIN_BPM = 40.0
 MAX_BPM = 240.0
 PRIOR_BPM = 115.0
@@ -58,13 +60,46 @@ class BeatTrack:
     periodicity: float = 0.0
     """How far the activation's autocorrelation at the tracked beat period stands above its median over
     a quarter to four periods (`periodicity`) [1]."""
+    acf: WindowedACF | None = None
+    """The windowed autocorrelations the tempo was read from, for judging stretches of the track."""
+
+
+@dataclass(frozen=True)
+class WindowedACF:
+    """The activation's windowed autocorrelations (8 s windows, lags 0 … 8 s), one every ACF_STRIDE
+    frames, each unit at its peak: kept, so a stretch of the track is judged from the same windows as the
+    whole (a section's periodicity) without computing them again."""
+
+    columns: F32
+    """Column j, centred on frame j·ACF_STRIDE, × lag [1]."""
+    n_frames: int
+    """Frames of the activation they were taken from."""
+
+    def mean(self, lo_frame: int = 0, hi_frame: int | None = None) -> F64:
+        """The mean autocorrelation of the windows centred in [lo_frame, hi_frame), unit at lag 0 [1]."""
+        first = -(-max(lo_frame, 0) // ACF_STRIDE)
+        last = len(self.columns) if hi_frame is None else -(-max(hi_frame, 0) // ACF_STRIDE)
+        chosen = self.columns[first:last]
+        chunks = (chosen[i : i + COLUMNS_PER_CHUNK] for i in range(0, len(chosen), COLUMNS_PER_CHUNK))
+        acf = column_mean(chunks, self.columns.shape[1])
+        return acf / acf[0] if acf[0] > 0 else acf
+
+
+def windowed_acf(activation: F64) -> WindowedACF:
+    """The activation's `WindowedACF` (librosa's tempogram columns at the rhythm frame rate)."""
+    chunks = list(tempogram_columns(activation.astype(np.float32), SR_HZ, HOP, stride=ACF_STRIDE))
+    columns = np.concatenate(chunks) if chunks else np.zeros((0, _acf_lags()), dtype=np.float32)
+    return WindowedACF(columns, len(activation))
+
+
+def _acf_lags() -> int:
+    return int(librosa.time_to_frames(AC_SIZE_S, sr=SR_HZ, hop_length=HOP))
 
 
 def global_acf(activation: F64) -> F64:
     """Mean windowed autocorrelation (8 s windows, every ACF_STRIDE-th frame) of the activation, lags
     0 … 8 s, unit at lag 0: local windows follow tempo changes that one whole-track autocorrelation smears."""
-    acf = mean_tempogram(activation.astype(np.float32), SR_HZ, HOP, stride=ACF_STRIDE)[:, 0]
-    return acf / acf[0] if acf[0] > 0 else acf
+    return windowed_acf(activation).mean()
 
 
 def tempo_candidates(acf: F64, prior_octaves: float = PRIOR_OCTAVES) -> tuple[F64, F64]:
@@ -241,7 +276,8 @@ def track_beats(
     act = smooth(np.clip(feats.activation, 0.0, 1.0))
     if feats.n_frames < 4 * FPS or float(act.max(initial=0.0)) <= 0:
         return BeatTrack(0.0, np.zeros(0), np.zeros(0), 0.0)
-    acf = global_acf(act)
+    windows = windowed_acf(act)
+    acf = windows.mean()
     period, clarity = period_from_acf(acf, prior_octaves)
     frames = decode_beats(act, period)
     times = refine(act, frames) / FPS - calibration_s
@@ -249,7 +285,7 @@ def track_beats(
     times, frames = times[keep], frames[keep]
     ibi = np.diff(times)
     tempo = 60.0 / float(np.median(ibi)) if len(ibi) else 60.0 * FPS / period
-    return BeatTrack(tempo, times, act[frames], clarity, periodicity(acf, 60.0 * FPS / tempo))
+    return BeatTrack(tempo, times, act[frames], clarity, periodicity(acf, 60.0 * FPS / tempo), windows)
 
 
 def smooth(x: F64, width: int = 3) -> F64:

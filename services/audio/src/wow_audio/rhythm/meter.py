@@ -103,7 +103,7 @@ def decode_meter(evidence: F64, beat_period_s: F64 | None = None) -> MeterTrack:
     meters = np.asarray(METERS, dtype=np.int64)
     if beat_period_s is not None:
         prior = bar_length_prior(beat_period_s)
-        bar_prior = np.stack([np.broadcast_to(prior[m], (n,)) for m in METERS]).astype(np.float64)
+        bar_prior = np.stack([prior[m] for m in METERS]).astype(np.float64)
     else:
         bar_prior = np.zeros((len(METERS), n))
     total = sum(METER_PRIOR.values())
@@ -145,7 +145,7 @@ def _meter_viterbi(
             new[first[j]] = best + log_prior[j] / 8 + bar_prior[j, t] + evidence[t]
             back[t, first[j]] = arg
             for k in range(1, meters[j]):
-                new[first[j] + k] = delta[first[j] + k - 1] + 0.0
+                new[first[j] + k] = delta[first[j] + k - 1]
                 back[t, first[j] + k] = first[j] + k - 1
         delta[:] = new
     state = int(np.argmax(delta))
