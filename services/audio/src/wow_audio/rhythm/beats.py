@@ -86,14 +86,15 @@ class WindowedACF:
 
 
 def windowed_acf(activation: F64) -> WindowedACF:
-    """The activation's `WindowedACF` (librosa's tempogram columns at the rhythm frame rate)."""
-    chunks = list(tempogram_columns(activation.astype(np.float32), SR_HZ, HOP, stride=ACF_STRIDE))
-    columns = np.concatenate(chunks) if chunks else np.zeros((0, _acf_lags()), dtype=np.float32)
+    """The activation's `WindowedACF` (librosa's tempogram columns at the rhythm frame rate), filled a
+    chunk at a time into one array (float32: about 72 MB for a 30-minute track)."""
+    lags = int(librosa.time_to_frames(AC_SIZE_S, sr=SR_HZ, hop_length=HOP))
+    columns = np.empty((-(-len(activation) // ACF_STRIDE), lags), dtype=np.float32)
+    at = 0
+    for chunk in tempogram_columns(activation.astype(np.float32), SR_HZ, HOP, stride=ACF_STRIDE):
+        columns[at : at + len(chunk)] = chunk
+        at += len(chunk)
     return WindowedACF(columns, len(activation))
-
-
-def _acf_lags() -> int:
-    return int(librosa.time_to_frames(AC_SIZE_S, sr=SR_HZ, hop_length=HOP))
 
 
 def global_acf(activation: F64) -> F64:
