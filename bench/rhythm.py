@@ -2,7 +2,8 @@
 
 `uv run python -m bench rhythm` (or `python -m bench.rhythm [--split NAME|all] [--only NAME]`, the splits
 in SPLITS, or one of the game music's GAME_SPLITS, bench/rhythm_game.py, LMMS's demo projects, "lmms",
-bench/rhythm_lmms.py, or MMA's accompaniment styles, "mma" (its stdlib) and "mma2" (its other libraries),
+bench/rhythm_lmms.py, or MMA's accompaniment styles, "mma" (its stdlib), "mma2" (its other libraries) and
+"mma3" (casio and zoom grooves that set no time signature),
 bench/rhythm_mma.py; "all" leaves these out) renders
 the evaluation set (bench/rhythm_set.py) on first use and prints one row per backend: beat F-measure
 (70 ms), CMLt, AMLt, downbeat F, tempo within 4 % (`tempo_ok`; `tempo_x2` also takes the tempo a metrical
@@ -30,6 +31,7 @@ from bench.rhythm_lmms import SPLIT as LMMS_SPLIT
 from bench.rhythm_lmms import build as lmms_build
 from bench.rhythm_mma import SPLIT as MMA_SPLIT
 from bench.rhythm_mma import SPLIT2 as MMA2_SPLIT
+from bench.rhythm_mma import SPLIT3 as MMA3_SPLIT
 from bench.rhythm_mma import build as mma_build
 from bench.rhythm_set import Track, build
 
@@ -242,12 +244,12 @@ def use_weights(paths: list[Path]) -> None:
 
 
 def split_tracks(split: str) -> list[Track]:
-    """The tracks of one split, an older split's, a game split's, lmms, mma or mma2 (built on first use)."""
+    """The tracks of one split (an older one, a game split, lmms or an mma split), built on first use."""
     if split in GAME_SPLITS:
         return game_build(split)
     if split == LMMS_SPLIT:
         return lmms_build()
-    if split in (MMA_SPLIT, MMA2_SPLIT):
+    if split in (MMA_SPLIT, MMA2_SPLIT, MMA3_SPLIT):
         return mma_build(split)
     return [t for t in build() if split in ("all", t.split)]
 
@@ -316,7 +318,9 @@ def timing(repeats: int = 5, n_tracks: int = 8) -> None:
 if __name__ == "__main__":
     p = argparse.ArgumentParser()
     p.add_argument(
-        "--split", default="all", choices=[*SPLITS, *GAME_SPLITS, LMMS_SPLIT, MMA_SPLIT, MMA2_SPLIT, "all"]
+        "--split",
+        default="all",
+        choices=[*SPLITS, *GAME_SPLITS, LMMS_SPLIT, MMA_SPLIT, MMA2_SPLIT, MMA3_SPLIT, "all"],
     )
     p.add_argument("--only", action="append")
     p.add_argument("-v", "--verbose", action="store_true")

@@ -34,9 +34,13 @@ SPLIT = "mma"
 SPLIT2 = "mma2"
 LIB = Path("/usr/share/mma/lib")
 STDLIB = LIB / "stdlib"
+SPLIT3 = "mma3"
 OTHER_LIBS = ("alexis", "casio", "kara", "pflib", "yamaha", "zoom")
 """The libraries beside stdlib, by other arrangers: the mma2 split (its rules:
 bench/runs/rhythm-mma2-protocol-2026-12-25.txt)."""
+UNSIGNED_LIBS = ("casio", "zoom")
+"""Libraries whose styles mostly set no `TimeSig`: their 4-beat grooves are the mma3 split (its rules:
+bench/runs/rhythm-mma3-protocol-2026-12-25.txt)."""
 DRAWN_BPM = (80.0, 140.0)
 """A style whose documentation states no tempo is played at a tempo drawn in this range [1/min]."""
 STATED_BPM = (40.0, 208.0)
@@ -74,8 +78,18 @@ class Style:
         """Its beat is the file's quarter note: Time and TimeSig agree, and the documentation does not say
         it is written at a multiple of its tempo."""
         agree = self.signature == (self.beats, 4) and 2 <= self.beats <= 7
+        return agree and self.at_its_quarter
+
+    @property
+    def usable_unsigned(self) -> bool:
+        """Four beats a bar and no TimeSig: MMA writes no time signature, and MIDI's default, 4/4 from the
+        start, is the style's bar; the documentation does not say it is written at a multiple of its tempo."""
+        return self.beats == 4 and self.signature is None and self.at_its_quarter
+
+    @property
+    def at_its_quarter(self) -> bool:
         doc = self.doc.lower()
-        return agree and not any(word in doc for word in NOT_AT_ITS_QUARTER)
+        return not any(word in doc for word in NOT_AT_ITS_QUARTER)
 
 
 def parse_style(name: str, text: str) -> Style | None:
@@ -123,27 +137,36 @@ def song(style: Style) -> str:
     return "\n".join(lines) + "\n"
 
 
-def styles(root: Path = STDLIB) -> list[Style]:
-    """Every usable style of the library, by file name."""
+def styles(root: Path = STDLIB, unsigned: bool = False) -> list[Style]:
+    """Every usable style of the library, by file name (`unsigned`: the 4-beat ones that set no TimeSig)."""
     out = []
     for path in sorted(root.glob("*.mma")):
         style = parse_style(path.stem, path.read_text(errors="replace"))
-        if style is not None and style.usable:
+        if style is not None and (style.usable_unsigned if unsigned else style.usable):
             out.append(style)
     return out
 
 
-def other_styles(root: Path = LIB) -> list[Style]:
+def other_styles(root: Path = LIB, libs: tuple[str, ...] = OTHER_LIBS, unsigned: bool = False) -> list[Style]:
     """Every usable style of the libraries beside stdlib, named LIB-STEM, less those whose stem is a stdlib
     file's (case-blind): a copy of music the mma split already holds."""
     taken = {path.stem.lower() for path in (root / "stdlib").glob("*.mma")}
     out = []
-    for lib in OTHER_LIBS:
-        for style in styles(root / lib):
+    for lib in libs:
+        for style in styles(root / lib, unsigned):
             if style.name.lower() not in taken:
                 name = f"{lib}-{style.name}"
                 out.append(dataclasses.replace(style, name=name, use=f"{lib}/{style.name}"))
     return out
+
+
+def split_styles(split: str) -> list[Style]:
+    """The styles of the mma, mma2 or mma3 split."""
+    if split == SPLIT:
+        return styles()
+    if split == SPLIT2:
+        return other_styles()
+    return other_styles(libs=UNSIGNED_LIBS, unsigned=True)
 
 
 def midi_of(style: Style) -> bytes:
@@ -167,11 +190,11 @@ def midi_of(style: Style) -> bytes:
 
 
 def build(split: str = SPLIT) -> list[Track]:
-    """The mma or mma2 split's tracks (rendered on first use, then read from the cache). In mma2 a style
-    mma cannot write a song for is left out and counted, not mended (its protocol)."""
+    """The mma, mma2 or mma3 split's tracks (rendered on first use, then read from the cache). In mma2 and
+    mma3 a style mma cannot write a song for is left out and counted, not mended (their protocols)."""
     out = []
     failed = []
-    for index, style in enumerate(styles() if split == SPLIT else other_styles()):
+    for index, style in enumerate(split_styles(split)):
         try:
             midi = midi_of(style)
         except (subprocess.CalledProcessError, subprocess.TimeoutExpired):

@@ -76,3 +76,20 @@ def test_the_other_libraries_leave_out_copies_of_stdlib_and_load_their_own_file(
     text = song(found[0])
     assert text.splitlines()[0] == "Use casio/disco" and "Groove Disco" in text
     assert "Use " not in song(styles(tmp_path / "stdlib")[0])  # the mma split's songs are as they were
+
+
+def test_the_unsigned_split_takes_four_beat_grooves_that_set_no_time_signature(tmp_path: Path) -> None:
+    """MMA writes no time-signature event without `TimeSig`, and MIDI's default 4/4 from the start is a
+    4-beat style's bar; a 3-beat one would be read as 4/4, so it is left out."""
+    (tmp_path / "stdlib").mkdir()
+    (tmp_path / "stdlib" / "rock.mma").write_text(ROCK)
+    casio = tmp_path / "casio"
+    casio.mkdir()
+    unsigned = ROCK.replace("TimeSig 4 4\n", "")
+    (casio / "pop.mma").write_text(unsigned.replace("PlainRock ", "Pop "))
+    (casio / "waltz.mma").write_text(unsigned.replace("Time 4", "Time 3").replace("PlainRock ", "Waltz "))
+    (casio / "signed.mma").write_text(ROCK.replace("PlainRock ", "Signed "))
+    (casio / "rock.mma").write_text(unsigned)  # a stdlib stem
+    found = other_styles(tmp_path, libs=("casio",), unsigned=True)
+    assert [(s.name, s.groove, s.use) for s in found] == [("casio-pop", "Pop", "casio/pop")]
+    assert [s.name for s in other_styles(tmp_path, libs=("casio",))] == ["casio-signed"]
