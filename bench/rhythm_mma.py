@@ -13,6 +13,12 @@ from a progression drawn from the file's name, at the tempo its documentation st
 80–140 (where the quarter is the beat listeners take). A style documented as written at twice or three
 times its notated tempo is left out: there the beat a listener taps is not the file's quarter. The MIDI is
 rendered and scored as the game split's are (`bench.rhythm_game.build_one`): the truth is the file's grid.
+
+Three splits, each under rules written before it was built (`bench/runs/rhythm-mma*-protocol-*.txt`):
+`mma`, the stdlib files; `mma2`, the same rule on the six other libraries (alexis, casio, kara, pflib,
+yamaha, zoom), less stdlib's stems; `mma3`, the casio and zoom files with four beats and no `TimeSig`
+(MIDI's default 4/4 from the start is then their bar), less stdlib's stems. A groove of another library
+is loaded by its file (`Use LIB/STEM`), as its name may be a stdlib groove's.
 """
 
 from __future__ import annotations
