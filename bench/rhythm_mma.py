@@ -178,7 +178,12 @@ def split_styles(split: str) -> list[Style]:
 def midi_of(style: Style) -> bytes:
     """The style's song as MIDI, written by mma (kept in the cache by the song's text); raises
     subprocess.CalledProcessError where mma cannot write it."""
-    text = song(style)
+    return mma_midi(song(style))
+
+
+def mma_midi(text: str) -> bytes:
+    """An MMA song's MIDI, written by mma and kept in the cache by the song's text; raises
+    subprocess.CalledProcessError where mma cannot write it."""
     kept = CACHE / "mma" / f"{hashlib.sha256(text.encode()).hexdigest()[:16]}.mid"
     if kept.is_file():
         return kept.read_bytes()

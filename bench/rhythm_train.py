@@ -19,6 +19,7 @@ import functools
 import hashlib
 import json
 import random
+import re
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -378,6 +379,116 @@ def build_game(count: int, workers: int = 2) -> list[str]:
     return [p for p in paths if p]
 
 
+MMA_BPM = (75.0, 150.0)
+"""Where a style states no tempo, its training songs are played at one drawn here [1/min]."""
+MMA_TEMPO_SCALE = (0.85, 1.15)
+"""Where it states one, at that tempo scaled by a factor drawn here [1]."""
+NOT_A_MAIN_GROOVE = re.compile(r"intro|end|fill|break", re.IGNORECASE)
+
+
+def mma_grooves() -> list[tuple[str, str]]:
+    """(style, groove) for every main groove of every usable style of MMA's stdlib (the `mma` split's
+    source, bench/rhythm_mma.py): its variations (Sus, Plus, bridge versions), not its intros, endings or
+    fills. Never MMA's other libraries, which the mma2 and mma3 splits are drawn from."""
+    from bench.rhythm_mma import STDLIB, styles
+
+    out = []
+    for style in styles():
+        text = (STDLIB / f"{style.name}.mma").read_text(errors="replace")
+        grooves = re.findall(r"^\s*DefGroove\s+(\S+)", text, re.MULTILINE | re.IGNORECASE)
+        out += [(style.name, g) for g in dict.fromkeys(grooves) if not NOT_A_MAIN_GROOVE.search(g)]
+    return out
+
+
+def mma_training_song(style_name: str, groove: str, rng: random.Random) -> str:
+    """An MMA song in one groove: a tempo near the style's own, and a chord progression drawn bar by bar
+    in which a chord lasts one bar, two bars or half a bar, so that a chord change is no sure bar line."""
+    from bench.rhythm_mma import KEYS, STDLIB, parse_style, stated_bpm
+
+    style = parse_style(style_name, (STDLIB / f"{style_name}.mma").read_text(errors="replace"))
+    assert style is not None
+    stated = stated_bpm(style.doc)
+    bpm = stated * rng.uniform(*MMA_TEMPO_SCALE) if stated else rng.uniform(*MMA_BPM)
+    key = KEYS[rng.choice(sorted(KEYS))]
+    chords = list(key.values())
+    bars = int((MAX_SECONDS + 10.0) * bpm / 60.0 / style.beats) + 2
+    lines = [f"RndSeed {rng.randrange(1, 1 << 30)}", f"Tempo {bpm:.1f}", f"Groove {groove}"]
+    chord = key["I"]
+    for k in range(bars):
+        roll = rng.random()
+        if roll < 0.1 and style.beats % 2 == 0:
+            half = style.beats // 2
+            other = rng.choice(chords)
+            lines.append(f"{k + 1} {chord} " + " / " * (half - 1) + other + " /" * (half - 1))
+            chord = other
+            continue
+        if k == 0 or roll > 0.4:
+            chord = rng.choice(chords)
+        lines.append(f"{k + 1} {chord}")
+    return "\n".join(lines) + "\n"
+
+
+def build_mma_example(style_name: str, groove: str, index: int) -> str | None:
+    """One excerpt of an MMA groove (`mma_training_song`), from a downbeat in the first quarter of its song,
+    rendered as the game excerpts are; the targets are the MIDI's own grid."""
+    import io
+    import subprocess
+
+    import mido
+    import pretty_midi
+    import soundfile as sf
+    from wow_audio.rhythm.features import FPS, log_bands, resample
+
+    from bench.rhythm_game import normalise
+    from bench.rhythm_mma import mma_midi
+
+    key = hashlib.sha256(f"mma1:{style_name}:{groove}:{index}".encode()).hexdigest()[:12]
+    out = TRAIN_CACHE / f"{key}.npz"
+    if out.exists():
+        return str(out)
+    rng = random.Random(key)
+    try:
+        body = normalise(mma_midi(mma_training_song(style_name, groove, rng)))
+    except (subprocess.CalledProcessError, subprocess.TimeoutExpired):
+        return None
+    TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
+    midi, wav = TRAIN_CACHE / f"{key}.mid", TRAIN_CACHE / f"{key}.wav"
+    mido.MidiFile(file=io.BytesIO(body)).save(str(midi))
+    pm = pretty_midi.PrettyMIDI(str(midi))
+    downs = np.asarray(pm.get_downbeats())
+    starts = downs[downs < 0.25 * pm.get_end_time()]
+    start_s = float(rng.choice(list(starts))) if len(starts) else 0.0
+    render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
+    y, sr = sf.read(str(wav), dtype="float32", always_2d=True)
+    wav.unlink()
+    midi.unlink()
+    y = y[int(start_s * sr) : int((start_s + MAX_SECONDS) * sr)]
+    if len(y) < 10 * sr:
+        return None
+    spec = log_bands(resample(y.mean(axis=1), int(sr)))
+    n = spec.shape[1]
+    target = np.zeros((2, n), np.float32)
+    for row, times in ((0, np.asarray(pm.get_beats())), (1, downs)):
+        f = np.round((times - start_s) * FPS).astype(int)
+        f = f[(f >= 0) & (f < n)]
+        target[row, f] = 1.0
+    np.savez_compressed(out, spec=spec.astype(np.float16), target=target)
+    return str(out)
+
+
+def build_mma(count: int, workers: int = 2) -> list[str]:
+    """Excerpts of MMA's stdlib grooves, round-robin over them in a seeded order."""
+    grooves = mma_grooves()
+    random.Random(11).shuffle(grooves)
+    jobs = [grooves[i % len(grooves)] for i in range(count)] if grooves else []
+    if not jobs:
+        return []
+    names, kinds = zip(*jobs, strict=True)
+    with ProcessPoolExecutor(workers) as ex:
+        paths = list(ex.map(build_mma_example, names, kinds, range(400_000, 400_000 + count), chunksize=4))
+    return [p for p in paths if p]
+
+
 def build_set(count: int, workers: int = 2) -> list[str]:
     pool = _pool()
     rng = random.Random(7)
@@ -502,13 +613,14 @@ def main() -> None:
     # networks' activations 0.832 / 0.909 with dev's meter 0.875 -> 0.812: seed-to-seed spread is as large as
     # these changes, and neither is shipped.
     ap.add_argument("--game", type=int, default=0, help="excerpts of the game split's tracks to add")
+    ap.add_argument("--mma", type=int, default=0, help="excerpts of MMA's stdlib grooves to add")
     ap.add_argument("--crop-s", type=float, default=15.0, help="training window [s]")
     ap.add_argument("--seed", type=int, default=0)
     a = ap.parse_args()
     if a.train_only:
         paths = sorted(str(p) for p in a.cache.glob("*.npz"))
     else:
-        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs) + build_game(a.game)
+        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs) + build_game(a.game) + build_mma(a.mma)
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
     if a.build_only:
         return
@@ -521,7 +633,8 @@ def main() -> None:
         "source": f"the excerpts built in {a.cache}"
         if a.train_only
         else "music21 corpus: ryansMammoth, bach chorales, classical scores outside the evaluation set"
-        + (f"; {a.game} excerpts of Freedoom's soundtrack, the game split" if a.game else ""),
+        + (f"; {a.game} excerpts of Freedoom's soundtrack, the game split" if a.game else "")
+        + (f"; {a.mma} excerpts of MMA's stdlib grooves" if a.mma else ""),
     }
     np.savez(a.out, meta=np.array(json.dumps(meta)), **weights)
     print(f"saved {a.out} ({a.out.stat().st_size} bytes)")
