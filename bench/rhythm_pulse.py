@@ -22,7 +22,7 @@ from wow_audio.analysis.pipeline import mono_from_file
 from wow_audio.rhythm import NET_MIN_BEAT_LEVEL, analyse_rhythm
 
 from bench.common import machine
-from bench.rhythm import split_tracks
+from bench.rhythm import split_tracks, use_weights
 from bench.rhythm_set import Track
 
 SR_HZ = 22_050
@@ -119,7 +119,10 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     p.add_argument("--seeds", type=int, default=4)
     p.add_argument("--crops", nargs="+", metavar="SPLIT")
+    p.add_argument("--weights", type=Path, action="append", help="score these weights (several: averaged)")
     a = p.parse_args()
+    if a.weights:
+        use_weights(a.weights)
     if a.crops:
         crops(a.crops)
     else:

@@ -620,7 +620,8 @@ def main() -> None:
     if a.train_only:
         paths = sorted(str(p) for p in a.cache.glob("*.npz"))
     else:
-        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs) + build_game(a.game) + build_mma(a.mma)
+        paths = build_set(a.pieces) + build_classical(a.classical) + build_songs(a.songs)
+        paths += build_game(a.game) + build_mma(a.mma)
     print(f"{len(paths)} training excerpts in {TRAIN_CACHE}", flush=True)
     if a.build_only:
         return
