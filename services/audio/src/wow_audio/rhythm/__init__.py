@@ -23,17 +23,13 @@ from wow_audio.rhythm.beats import (
 )
 from wow_audio.rhythm.features import FPS, RhythmFeatures, rhythm_features
 from wow_audio.rhythm.meter import (
-    PHASE_WEIGHTS,
-    WEIGHTS,
     MeterTrack,
     decode_meter,
+    downbeat_evidence,
     every_other,
-    evidence_parts,
     fixed_bars,
     merge_bars,
-    rephased,
     split_bars,
-    weighed,
 )
 from wow_audio.rhythm.tatum import subdivisions
 
@@ -224,7 +220,6 @@ def analyse_features(feats: RhythmFeatures) -> RhythmResult:
         # half-bar split bars of 4 or more.
         meter = merge_bars(evidence, meter) or meter
         times, salience, meter = _unsplit_bars(feats, times, salience, meter, down_act)
-        meter = _on_phase(feats, times, meter, down_act)
     tempo = 60.0 / float(np.median(np.diff(times)))
     # A beat is as sure as the pulse under it and the bar structure around it.
     conf = np.sqrt(np.clip(salience / 0.5, 0.0, 1.0) * meter.confidence)
@@ -317,21 +312,10 @@ def _unsplit_bars(
 def _bar_evidence(feats: RhythmFeatures, beats_s: F64, down_act: F32 | None) -> F64:
     """Per beat, the log-odds that a bar starts there: the harmony and bass evidence, and with the network
     its downbeat activation."""
-    return _with_network(weighed(evidence_parts(feats, beats_s), WEIGHTS), down_act, beats_s)
-
-
-def _with_network(evidence: F64, down_act: F32 | None, beats_s: F64) -> F64:
+    evidence = downbeat_evidence(feats, beats_s)
     if down_act is None:
         return evidence
     return NET_WEIGHT * _network_evidence(down_act, beats_s) + (1 - NET_WEIGHT) * evidence
-
-
-def _on_phase(feats: RhythmFeatures, times: F64, meter: MeterTrack, down_act: F32) -> MeterTrack:
-    """The decoded bars at the phase the network's downbeats and the harmony choose (`meter.rephased`):
-    the decoder weighs the bass too, which marks bar lines and half-bars alike."""
-    parts = evidence_parts(feats, times)
-    phase = _with_network(weighed(parts, PHASE_WEIGHTS), down_act, times)
-    return rephased(phase, _with_network(weighed(parts, WEIGHTS), down_act, times), meter)
 
 
 def _network_evidence(down_act: F32, beats_s: F64) -> F64:

@@ -75,8 +75,8 @@ def _z(x: F64) -> F64:
     return (x - float(np.mean(x))) / (float(np.std(x)) + SPREAD_FLOOR)
 
 
-def evidence_parts(feats: RhythmFeatures, beats_s: F64) -> dict[str, F64]:
-    """Per beat, each cue of a bar line (the keys of WEIGHTS), centred and scaled [z units]."""
+def downbeat_evidence(feats: RhythmFeatures, beats_s: F64) -> F64:
+    """A score per beat: higher where a bar more likely starts [z units]."""
     frames = np.clip(np.round(beats_s * FPS).astype(np.int64), 0, feats.n_frames - 1)
     spans = _spans(frames, feats.n_frames)
     parts = {
@@ -85,17 +85,7 @@ def evidence_parts(feats: RhythmFeatures, beats_s: F64) -> dict[str, F64]:
         "bass_onset": _peak_at(feats.bass, frames),
         "accent": _peak_at(feats.activation, frames),
     }
-    return {k: _z(v) for k, v in parts.items()}
-
-
-def weighed(parts: dict[str, F64], weights: dict[str, float]) -> F64:
-    """The cues' weighted sum [z units]; a cue the weights leave out counts nothing."""
-    return np.asarray(sum(w * parts[k] for k, w in weights.items()), dtype=np.float64)
-
-
-def downbeat_evidence(feats: RhythmFeatures, beats_s: F64) -> F64:
-    """A score per beat: higher where a bar more likely starts [z units]."""
-    return weighed(evidence_parts(feats, beats_s), WEIGHTS)
+    return np.asarray(sum(WEIGHTS[k] * _z(v) for k, v in parts.items()), dtype=np.float64)
 
 
 def bar_length_prior(beat_period_s: F64) -> dict[int, F64]:
@@ -282,24 +272,3 @@ def merge_bars(evidence: F64, track: MeterTrack) -> MeterTrack | None:
     return MeterTrack(
         positions, np.full(len(evidence), 4, dtype=np.int64), bar_confidence(evidence, positions)
     )
-
-
-PHASE_WEIGHTS = {"harmony": 1.0, "accent": 0.2}
-"""Which of the cues say where in a bar of known length the bar line falls, as WEIGHTS does: the bass
-counts for the bar's length and not for its phase. A bass on 1 and 3 (root and fifth), a walking bass on
-every beat or a latin bass that anticipates the chord stands out as much on other beats as on the first.
-Without the bass, the phase of constant bars is right on more tracks of every tuning split, and on none
-fewer (bench/runs/rhythm-phase-protocol-2026-12-25.txt)."""
-MIN_PHASE_BARS = 4
-"""A track re-phased has at least this many bars [1]."""
-
-
-def rephased(phase_evidence: F64, evidence: F64, track: MeterTrack) -> MeterTrack:
-    """Constant bars moved to the phase that puts the most `phase_evidence` on their first beats, with
-    their confidence from the decoder's `evidence`; bars that change length, or too few bars, as they are.
-    The bar length stays the decoder's."""
-    m = int(track.beats_per_bar[0]) if len(track.beats_per_bar) else 0
-    if m == 0 or np.any(track.beats_per_bar != m) or len(evidence) < MIN_PHASE_BARS * m:
-        return track
-    positions = fixed_bars(phase_evidence, m).positions
-    return MeterTrack(positions, track.beats_per_bar, bar_confidence(evidence, positions))
