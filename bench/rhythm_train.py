@@ -9,7 +9,8 @@ downbeats; `--train-only --epochs 40`, run where torch is (docs/rhythm.md), trai
 weights are saved as plain numpy arrays; the service runs them with numpy (no torch). The shipped
 ensemble: model.npz, 1,100 excerpts, 40 epochs; model_game.npz, those 1,100 (set version 10's walker)
 and `--game 300` (296 excerpts of the game split's tracks, bench/rhythm_game.py), 40 epochs, seed 0.
-Reproducible: every random choice is seeded.
+`--mma N` adds N excerpts of MMA's stdlib grooves (the mma split's source; tried 2026-12-25 and not
+shipped: docs/rhythm.md). Reproducible: every random choice is seeded.
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
+from bench.rhythm_mma import Style
 from bench.rhythm_set import (
     CACHE,
     SOUNDFONTS,
@@ -400,13 +402,12 @@ def mma_grooves() -> list[tuple[str, str]]:
     return out
 
 
-def mma_training_song(style_name: str, groove: str, rng: random.Random) -> str:
-    """An MMA song in one groove: a tempo near the style's own, and a chord progression drawn bar by bar
-    in which a chord lasts one bar, two bars or half a bar, so that a chord change is no sure bar line."""
-    from bench.rhythm_mma import KEYS, STDLIB, parse_style, stated_bpm
+def mma_training_song(style: Style, groove: str, rng: random.Random) -> str:
+    """An MMA song in one groove of `style`: a tempo near the style's own, and a chord progression drawn
+    bar by bar in which a chord lasts one bar, two bars or half a bar, so that a chord change is no sure
+    bar line."""
+    from bench.rhythm_mma import KEYS, stated_bpm
 
-    style = parse_style(style_name, (STDLIB / f"{style_name}.mma").read_text(errors="replace"))
-    assert style is not None
     stated = stated_bpm(style.doc)
     bpm = stated * rng.uniform(*MMA_TEMPO_SCALE) if stated else rng.uniform(*MMA_BPM)
     key = KEYS[rng.choice(sorted(KEYS))]
@@ -440,15 +441,18 @@ def build_mma_example(style_name: str, groove: str, index: int) -> str | None:
     from wow_audio.rhythm.features import FPS, log_bands, resample
 
     from bench.rhythm_game import normalise
-    from bench.rhythm_mma import mma_midi
+    from bench.rhythm_mma import STDLIB, mma_midi, parse_style
 
     key = hashlib.sha256(f"mma1:{style_name}:{groove}:{index}".encode()).hexdigest()[:12]
     out = TRAIN_CACHE / f"{key}.npz"
     if out.exists():
         return str(out)
     rng = random.Random(key)
+    style = parse_style(style_name, (STDLIB / f"{style_name}.mma").read_text(errors="replace"))
+    if style is None:
+        return None
     try:
-        body = normalise(mma_midi(mma_training_song(style_name, groove, rng)))
+        body = normalise(mma_midi(mma_training_song(style, groove, rng)))
     except (subprocess.CalledProcessError, subprocess.TimeoutExpired):
         return None
     TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
