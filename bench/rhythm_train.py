@@ -321,9 +321,6 @@ def build_game_example(split: str, name: str, midi_bytes: bytes, index: int) -> 
     import io
 
     import mido
-    import pretty_midi
-    import soundfile as sf
-    from wow_audio.rhythm.features import FPS, log_bands, resample
 
     from bench.rhythm_game import normalise
 
@@ -337,12 +334,23 @@ def build_game_example(split: str, name: str, midi_bytes: bytes, index: int) -> 
     for msg in song.tracks[0]:
         if msg.type == "set_tempo":
             msg.tempo = max(1, round(msg.tempo / scale))
+    return render_excerpt(song, key, index, rng, 0.7)
+
+
+def render_excerpt(song, key: str, index: int, rng: random.Random, start_share: float) -> str | None:  # type: ignore[no-untyped-def]
+    """The training excerpt of a MIDI song (a mido.MidiFile): MAX_SECONDS from a downbeat drawn in its first
+    `start_share`, rendered with one of the soundfonts, its targets the file's own beats and downbeats;
+    saved as TRAIN_CACHE/key.npz. None where less than 10 s of it sounds."""
+    import pretty_midi
+    import soundfile as sf
+    from wow_audio.rhythm.features import FPS, log_bands, resample
+
     TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
     midi, wav = TRAIN_CACHE / f"{key}.mid", TRAIN_CACHE / f"{key}.wav"
     song.save(str(midi))
     pm = pretty_midi.PrettyMIDI(str(midi))
     downs = np.asarray(pm.get_downbeats())
-    starts = downs[downs < 0.7 * pm.get_end_time()]
+    starts = downs[downs < start_share * pm.get_end_time()]
     start_s = float(rng.choice(list(starts))) if len(starts) else 0.0
     render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
     y, sr = sf.read(str(wav), dtype="float32", always_2d=True)
@@ -358,6 +366,7 @@ def build_game_example(split: str, name: str, midi_bytes: bytes, index: int) -> 
         f = np.round((times - start_s) * FPS).astype(int)
         f = f[(f >= 0) & (f < n)]
         target[row, f] = 1.0
+    out = TRAIN_CACHE / f"{key}.npz"
     np.savez_compressed(out, spec=spec.astype(np.float16), target=target)
     return str(out)
 
@@ -436,9 +445,6 @@ def build_mma_example(style_name: str, groove: str, index: int) -> str | None:
     import subprocess
 
     import mido
-    import pretty_midi
-    import soundfile as sf
-    from wow_audio.rhythm.features import FPS, log_bands, resample
 
     from bench.rhythm_game import normalise
     from bench.rhythm_mma import STDLIB, mma_midi, parse_style
@@ -455,29 +461,7 @@ def build_mma_example(style_name: str, groove: str, index: int) -> str | None:
         body = normalise(mma_midi(mma_training_song(style, groove, rng)))
     except (subprocess.CalledProcessError, subprocess.TimeoutExpired):
         return None
-    TRAIN_CACHE.mkdir(parents=True, exist_ok=True)
-    midi, wav = TRAIN_CACHE / f"{key}.mid", TRAIN_CACHE / f"{key}.wav"
-    mido.MidiFile(file=io.BytesIO(body)).save(str(midi))
-    pm = pretty_midi.PrettyMIDI(str(midi))
-    downs = np.asarray(pm.get_downbeats())
-    starts = downs[downs < 0.25 * pm.get_end_time()]
-    start_s = float(rng.choice(list(starts))) if len(starts) else 0.0
-    render(midi, wav, SOUNDFONTS[index % len(SOUNDFONTS)])
-    y, sr = sf.read(str(wav), dtype="float32", always_2d=True)
-    wav.unlink()
-    midi.unlink()
-    y = y[int(start_s * sr) : int((start_s + MAX_SECONDS) * sr)]
-    if len(y) < 10 * sr:
-        return None
-    spec = log_bands(resample(y.mean(axis=1), int(sr)))
-    n = spec.shape[1]
-    target = np.zeros((2, n), np.float32)
-    for row, times in ((0, np.asarray(pm.get_beats())), (1, downs)):
-        f = np.round((times - start_s) * FPS).astype(int)
-        f = f[(f >= 0) & (f < n)]
-        target[row, f] = 1.0
-    np.savez_compressed(out, spec=spec.astype(np.float16), target=target)
-    return str(out)
+    return render_excerpt(mido.MidiFile(file=io.BytesIO(body)), key, index, rng, 0.25)
 
 
 def build_mma(count: int, workers: int = 2) -> list[str]:
