@@ -413,8 +413,8 @@ def mma_grooves() -> list[tuple[str, str]]:
 
 def mma_training_song(style: Style, groove: str, rng: random.Random) -> str:
     """An MMA song in one groove of `style`: a tempo near the style's own, and a chord progression drawn
-    bar by bar in which a chord lasts one bar, two bars or half a bar, so that a chord change is no sure
-    bar line."""
+    bar by bar, so that a chord change is no sure bar line: a bar takes a new chord (60 %), holds the one
+    before (30 %) or, with an even number of beats, changes chord half-way (10 %)."""
     from bench.rhythm_mma import KEYS, stated_bpm
 
     stated = stated_bpm(style.doc)
