@@ -18,6 +18,8 @@ from wow_proto.examples import telemetry
 from wow_proto.fleet import Deviation, FleetView, ShowScore, VesselView
 from wow_proto.operator import CommandReport, CommandRequest
 
+from tests.support.serving import wait_until_ready
+
 CONSOLE_TIMEOUT_S = 180
 """One `wow console --send` run [s]: a few seconds on a quiet machine, past a minute on a loaded CI one."""
 
@@ -119,13 +121,7 @@ def test_scripted_send_goes_through_the_operator(
     with open(tmp_path / "operator.log", "wb") as log:
         proc = subprocess.Popen([sys.executable, "-m", "wow_operator"], env=env, stdout=log, stderr=log)
     try:
-        deadline = time.monotonic() + 30
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(f"http://127.0.0.1:{port}/readyz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                time.sleep(0.1)
+        wait_until_ready(f"http://127.0.0.1:{port}", proc, tmp_path / "operator.log")
         time.sleep(0.5)  # the broker connection comes up in the background
         args = [
             sys.executable,

@@ -30,6 +30,7 @@ from tests.support.brokers import PASSWORD, PrivateMosquitto
 from tests.support.campaign import figure
 from tests.support.mqtt import TestClient
 from tests.support.redis_server import PrivateRedis, start_private_redis
+from tests.support.serving import wait_until_ready
 
 pytestmark = [pytest.mark.integration, pytest.mark.slow, pytest.mark.realtime, pytest.mark.timeout(600)]
 KEY = "operator-faults-fleet-key-0123456789abcdef"
@@ -65,14 +66,7 @@ def shore(tmp_path: Path, private_mosquitto: PrivateMosquitto, unique: str) -> I
         proc = subprocess.Popen([sys.executable, "-m", "wow_operator"], env=env, stdout=log, stderr=log)
     url = f"http://127.0.0.1:{port}"
     try:
-        deadline = time.monotonic() + 60
-        while time.monotonic() < deadline:
-            try:
-                if httpx.get(f"{url}/readyz", timeout=1).status_code == 200:
-                    break
-            except httpx.HTTPError:
-                pass
-            time.sleep(0.2)
+        wait_until_ready(url, proc, tmp_path / "operator.log")
         yield Shore(url, proc, redis)
     finally:
         proc.terminate()

@@ -16,6 +16,7 @@ import pytest
 from wow_cli.stack.ports import free_port
 
 from tests.support.projects import clip, project
+from tests.support.serving import wait_until_ready
 
 pytestmark = pytest.mark.integration
 TOKEN = {"Authorization": "Bearer test-token-123"}
@@ -41,15 +42,12 @@ def _worker(
     with open(tmp_path / f"{name}.log", "wb") as log:
         proc = subprocess.Popen([sys.executable, "-m", f"wow_{service}"], env=env, stdout=log, stderr=log)
     url = f"http://127.0.0.1:{port}"
-    deadline = time.monotonic() + 30
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"{url}/readyz", timeout=1).status_code == 200:
-                return proc, url
-        except httpx.HTTPError:
-            time.sleep(0.1)
-    proc.kill()
-    raise AssertionError((tmp_path / f"{name}.log").read_text())
+    try:
+        wait_until_ready(url, proc, tmp_path / f"{name}.log")
+    except AssertionError:
+        proc.kill()
+        raise
+    return proc, url
 
 
 @pytest.fixture
