@@ -107,31 +107,38 @@ def view(data: Path, vid: str) -> VesselView:
 
 def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     data = stack
+    phase = _phases()
     until("every vessel online", lambda: len(telemetry(data, "/v1/fleet", FleetView).vessels) == VESSELS, 60)
+    phase("online")
     content_hash = (
         wow(data, "stage", "--data-dir", str(data), "--vessels", str(VESSELS)).strip().splitlines()[-1]
     )
 
+    phase("staged")
     # Preflight refuses a show that has not flown in SITL, before anything else.
     job = console(data, f"sim {content_hash} lake-moderate", SimJob, timeout_s=600)
     assert job.state == "done" and job.result is not None and job.result.passed, job
     closest, limit = job.result.min_separation_m, job.result.min_separation_limit_m
     assert job.result.vessels == VESSELS and closest is not None and closest >= limit
 
+    phase("validated in SITL")
     upload = console(data, f"upload {content_hash}", UploadReport)
     assert upload.ok and {v.show_hash for v in upload.vessels} == {content_hash}
     slot_of = {v.vessel_id: v.slot_id for v in upload.vessels}
     transit = console(data, f"to-start {content_hash} 0.8", ToStartReport)
     assert sorted(transit.accepted) == sorted(slot_of)
 
+    phase("uploaded, sent to start")
     wait_s = transit.arrive_gps_time_s - _gps_now() + 60
     assert console(data, f"preflight {content_hash} {wait_s:.0f}", PreflightReport, timeout_s=wait_s + 60).ok
+    phase("preflight")
     start = console(data, f"start {content_hash} 5", StartReport)
     assert sorted(start.accepted) == sorted(slot_of)
     until("the show to start", lambda: _gps_now() > start.start_gps_time_s + 2, 30)
     running = telemetry(data, "/v1/fleet", FleetView)
     assert all(v.telemetry is not None and v.telemetry.mode is VesselMode.RUNNING for v in running.vessels)
 
+    phase("started")
     # One vessel's receiver clock runs half a second ahead: the shore flags it on its own, within 2 s.
     skewed, cut, dark = "vessel-03", "vessel-05", "vessel-02"
     before = _gps_now()
@@ -147,6 +154,7 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
         flagged is not None and flagged - written <= 2.0 + 0.5
     )  # 0.5 s: how often the vessel reads the file
 
+    phase("clock skew flagged")
     # One vessel loses its link for 60 s: the shore sees it go, it keeps flying, and it comes back.
     seq_before = _seq(data, cut)
     cut_at = _gps_now()
@@ -174,10 +182,12 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     assert back.telemetry.seq > seq_before + 550  # it kept running (and counting) through the blackout
     assert back.deviation is not None and back.deviation.position_m < 0.5  # and it kept performing
 
+    phase("link cut and back")
     # kill -9 of every part of the shore, and of one boat's agent, while the show runs.
     victim = "vessel-07"
     _kill_everything_once(data, victim=victim)
 
+    phase("kills")
     # Abort, for the whole fleet: every boat answers for itself.
     aborted = console(data, "abort all", CommandReport)
     assert {o.vessel_id for o in aborted.outcomes} == set(slot_of)
@@ -195,6 +205,7 @@ def test_the_whole_show_flow_on_eight_sitl_vessels(stack: Path) -> None:
     states = {o.vessel_id: o.state for o in aborted.outcomes}
     assert states.pop(victim) in ("acked", "rejected") and set(states.values()) == {"acked"}, aborted.outcomes
 
+    phase("aborted")
     report = RunReport.model_validate_json(wow(data, "report", "--data-dir", str(data), "--json"))
     assert set(report.vessels) == set(slot_of)
     assert all(s.samples > 100 for v, s in report.vessels.items() if v != victim)  # it left the show
@@ -307,6 +318,18 @@ def _back_since(v: VesselView, since_gps_s: float) -> bool:
     """Online again and heard from after a GPS time: the restarted process, not the dead one's last word."""
     online = v.status is not None and v.status.availability == "online"
     return online and v.last_seen_gps_s is not None and v.last_seen_gps_s > since_gps_s
+
+
+def _phases() -> Callable[[str], None]:
+    """Prints how long each step took, so a slow run's CI log says where its time went."""
+    last = [time.monotonic()]
+
+    def phase(name: str) -> None:
+        now = time.monotonic()
+        print(f"\nphase {name}: {now - last[0]:.1f} s", flush=True)
+        last[0] = now
+
+    return phase
 
 
 def _gps_now() -> float:
