@@ -11,6 +11,20 @@ fi
 uv() { if command -v uv >/dev/null 2>&1; then command uv "$@"; else python3 -m uv "$@"; fi; }
 
 uv sync --all-packages --frozen --quiet
+# Bytecode compiled once per lock, as the service image does (deploy/Dockerfile.service). uv installs
+# without .pyc files, and where PYTHONDONTWRITEBYTECODE is set (as on our CI machines) Python never writes
+# them: every process, each service, CLI call and SITL boat, compiled numpy, scipy, pydantic and FastAPI
+# from source again (6.0 s against 2.1 s of imports on a slow 2-core machine).
+bytecode_stamp=.venv/.wow-bytecode.sha256
+bytecode_key=$(sha256sum uv.lock | cut -d' ' -f1)
+if [ ! -f "$bytecode_stamp" ] || [ "$(cat "$bytecode_stamp")" != "$bytecode_key" ]; then
+  echo "bootstrap: compiling the environment's bytecode (once per lock) …" >&2
+  uv sync --all-packages --frozen --quiet --compile-bytecode
+  echo "$bytecode_key" > "$bytecode_stamp"
+fi
+# The workspace's own packages are editable installs, outside the environment: compiled here, only what
+# changed since the last run. A module that does not compile fails the setup here, by name.
+uv run --no-sync python -m compileall -q -j 0 proto/src services/*/src vessel-agent/src >/dev/null
 # numba's kernels compiled once, by one process, before anything runs in parallel (wow_audio.kernels).
 kernels_stamp=.venv/.wow-kernels.sha256
 kernels_key=$(cat uv.lock services/audio/src/wow_audio/rhythm/beats.py | sha256sum | cut -d' ' -f1)
