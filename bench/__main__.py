@@ -20,6 +20,7 @@ BENCHES = [
     "commands",
     "assign_stall",
     "cli_start",
+    "process_start",
     "studio",
 ]
 
