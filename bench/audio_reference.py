@@ -41,12 +41,7 @@ def reference_analyze(path: Path) -> dict[str, Any]:
         bands[name] = env / env.max() if env.max() > 0 else env
     chroma = librosa.feature.chroma_stft(S=power, sr=sr, tuning=0.0)
     mfcc = librosa.feature.mfcc(S=mel_db, n_mfcc=13)
-    k = int(np.clip(round(len(y) / sr / 20.0), 2, 12))
-    sections = np.array([0.0])
-    if len(beats) >= 2 * k:
-        stacked = np.vstack([librosa.util.normalize(chroma, axis=0), librosa.util.normalize(mfcc, axis=1)])
-        bounds = librosa.segment.agglomerative(librosa.util.sync(stacked, beats, aggregate=np.mean), k)
-        sections = np.unique(librosa.frames_to_time(np.r_[0, beats][bounds], sr=sr, hop_length=HOP))
+    sections = reference_sections(chroma, mfcc, beats, len(y) / sr, sr)
     return {
         "tempo_bpm": float(np.atleast_1d(tempo)[0]),
         "beats_s": librosa.frames_to_time(beats, sr=sr, hop_length=HOP),
@@ -59,3 +54,21 @@ def reference_analyze(path: Path) -> dict[str, Any]:
         "bands": bands,
         "sections_s": sections,
     }
+
+
+SECTION_SPAN_S = 20.0
+"""About one section per this many seconds, between 2 and 12 sections."""
+
+
+def reference_sections(
+    chroma: np.ndarray, mfcc: np.ndarray, beat_frames: np.ndarray, duration_s: float, sr: int
+) -> np.ndarray:
+    """Section starts [s]: librosa's agglomerative segmentation of beat-synchronous chroma + MFCC into a
+    number of sections set by the track's length, as librosa's segmentation example does."""
+    k = int(np.clip(round(duration_s / SECTION_SPAN_S), 2, 12))
+    if len(beat_frames) < 2 * k:
+        return np.array([0.0])
+    stacked = np.vstack([librosa.util.normalize(chroma, axis=0), librosa.util.normalize(mfcc, axis=1)])
+    synced = librosa.util.sync(stacked, np.asarray(beat_frames).tolist(), aggregate=np.mean)
+    bounds = librosa.segment.agglomerative(synced, k)
+    return np.unique(librosa.frames_to_time(np.r_[0, beat_frames][bounds], sr=sr, hop_length=HOP))

@@ -12,8 +12,14 @@ from wow_audio.rhythm import RhythmResult
 
 F32 = npt.NDArray[np.float32]
 F64 = npt.NDArray[np.float64]
-SECTION_SPAN_S = 20.0
-"""About one section per this many seconds, between 2 and 12 sections."""
+SECTION_KERNEL_S = 8.0
+"""How far each side of a unit the novelty looks, and so the shortest section it starts [s]."""
+NOVELTY_MIN = 0.16
+"""The novelty a section boundary needs: within-minus-across similarity, of at most 2 [1]."""
+MIN_SECTION_BEATS = 16
+"""Fewer beats than this and sections are found on a fixed grid instead [1]."""
+UNGRIDDED_UNIT_S = 0.5
+"""The grid for a track without enough beats [s]."""
 
 
 def rhythm(feats: Features, onset_env: F32, r: RhythmResult, backend_name: str) -> None:
@@ -38,13 +44,77 @@ def rhythm(feats: Features, onset_env: F32, r: RhythmResult, backend_name: str) 
 
 
 def sections(chroma: F32, mfcc: F32, feats: Features) -> F64:
-    """Section starts [s]: agglomerative segmentation of beat-synchronous chroma + MFCC."""
-    beats = librosa.time_to_frames(feats.beats_s, sr=feats.sample_rate_hz, hop_length=HOP)
-    k = int(np.clip(round(feats.duration_s / SECTION_SPAN_S), 2, 12))
-    if len(beats) < 2 * k:
-        return np.array([0.0])
+    """Section starts [s; track time], always beginning with 0: where the music's timbre and harmony change.
+
+    Foote's novelty on a self-similarity matrix of beat-synchronous chroma + MFCC (on a half-second grid
+    where the track has no steady beat). A boundary needs a novelty peak of at least `NOVELTY_MIN`, so a
+    track without structure (a loop, a drone) is one section instead of a fixed number of arbitrary ones;
+    boundaries are at least a kernel half apart and from either end, so no section is shorter than about
+    `SECTION_KERNEL_S`.
+    """
+    units, unit_s = _units(feats)
+    units = units[(units > 0) & (units < chroma.shape[1])]
+    half = int(np.clip(round(SECTION_KERNEL_S / unit_s), 4, 64))
     stacked = np.vstack([librosa.util.normalize(chroma, axis=0), librosa.util.normalize(mfcc, axis=1)])
-    synced = librosa.util.sync(stacked, beats.tolist(), aggregate=np.mean)
-    bounds = librosa.segment.agglomerative(synced, k)
-    edges = np.r_[0, beats][bounds]
-    return np.unique(librosa.frames_to_time(edges, sr=feats.sample_rate_hz, hop_length=HOP))
+    # Whole units only: the part before the first beat and after the last is not one.
+    synced = librosa.util.sync(stacked, units.tolist(), aggregate=np.mean)[:, 1:-1]
+    if synced.shape[1] < 4 * half:
+        return np.array([0.0])
+    starts = units[boundary_units(synced, half)] / feats.frame_rate_hz
+    return np.concatenate([[0.0], starts]).astype(np.float64)
+
+
+def boundary_units(features: F32 | F64, half: int) -> npt.NDArray[np.intp]:
+    """Indices of the units (columns of features (d, n)) that start a new section: novelty peaks of at least
+    `NOVELTY_MIN`, at least `half` units apart and from either end."""
+    peaks, _ = find_peaks(novelty(_standardise(features), half), height=NOVELTY_MIN, distance=half)
+    return np.asarray(peaks, dtype=np.intp)
+
+
+def _units(feats: Features) -> tuple[npt.NDArray[np.int64], float]:
+    """Frame indices of the units sections are built from, and a unit's length [s]: the beats, or a
+    half-second grid for a track with too few of them to describe."""
+    beats = np.asarray(feats.beats_s, dtype=np.float64)
+    if len(beats) >= MIN_SECTION_BEATS:
+        unit_s = float(np.median(np.diff(beats)))
+        return np.round(beats * feats.frame_rate_hz).astype(np.int64), unit_s
+    grid = np.arange(0.0, feats.duration_s, UNGRIDDED_UNIT_S)
+    return np.round(grid * feats.frame_rate_hz).astype(np.int64), UNGRIDDED_UNIT_S
+
+
+def _standardise(x: F32 | F64) -> F64:
+    """Each feature to zero mean and unit variance over the track, so the similarity measures change, not
+    the level every unit shares."""
+    x = np.asarray(x, dtype=np.float64)
+    return np.asarray(
+        (x - x.mean(axis=1, keepdims=True)) / np.maximum(x.std(axis=1, keepdims=True), 1e-6), dtype=np.float64
+    )
+
+
+def novelty(features: F64, half: int) -> F64:
+    """Foote's novelty of unit features (d, n): at each unit, the mean cosine similarity within the `half`
+    units before it and within the `half` after, less that across the two, Gaussian-weighted; in [-2, 2].
+    Zero within `half` units of either end, where the kernel does not fit."""
+    unit = features / np.maximum(np.linalg.norm(features, axis=0, keepdims=True), 1e-12)
+    similarity = unit.T @ unit
+    # A unit's likeness to itself says nothing of change, and on a short kernel it would be most of the
+    # "within" weight: noise alone would reach the threshold.
+    np.fill_diagonal(similarity, 0.0)
+    n = similarity.shape[0]
+    out = np.zeros(n)
+    if n < 2 * half:
+        return out
+    windows = np.lib.stride_tricks.sliding_window_view(similarity, (2 * half, 2 * half))
+    # windows[i, i] is the square of the matrix whose centre is unit i + half.
+    out[half : n - half + 1] = np.einsum("iijk,jk->i", windows, _checkerboard(half))
+    return out
+
+
+def _checkerboard(half: int) -> F64:
+    """The kernel: +1 on the two diagonal quarters, -1 on the others, under a Gaussian taper, scaled so that
+    its product with a similarity matrix is the weighted mean within less the weighted mean across."""
+    taper = np.exp(-0.5 * ((np.arange(-half, half) + 0.5) / (half / 2)) ** 2)
+    weight = np.outer(taper, taper)
+    sign = np.ones((2 * half, 2 * half))
+    sign[:half, half:] = sign[half:, :half] = -1.0
+    return np.asarray(weight * sign / weight.sum() * 2.0, dtype=np.float64)
