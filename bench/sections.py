@@ -18,6 +18,7 @@ shorter than 4 s, loops given any boundary, and the section step's time per item
 from __future__ import annotations
 
 import argparse
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -175,7 +176,7 @@ def build(splits: list[str], count: int, seed: int) -> list[Item]:
 def run(splits: list[str], count: int, seed: int) -> None:
     items = build(splits, count, seed)
     print(f"sections: {count} medleys and {len(items) - count} loops ({', '.join(splits)}), seed {seed}")
-    print(f"machine: {machine()}")
+    print(f"date: {time.strftime('%Y-%m-%d %H:%M %Z')}, machine: {machine()}")
     prepared = [inputs(i) for i in items]
     sides: dict[str, Callable[[Inputs], F64]] = {"reference": reference, "ours": ours}
     times = interleaved({name: _over(fn, prepared) for name, fn in sides.items()})

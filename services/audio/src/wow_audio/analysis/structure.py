@@ -67,6 +67,8 @@ def sections(chroma: F32, mfcc: F32, feats: Features) -> F64:
 def boundary_units(features: F32 | F64, half: int) -> npt.NDArray[np.intp]:
     """Indices of the units (columns of features (d, n)) that start a new section: novelty peaks of at least
     `NOVELTY_MIN`, at least `half` units apart and from either end."""
+    if features.shape[1] < 2 * half:
+        return np.zeros(0, dtype=np.intp)
     peaks, _ = find_peaks(novelty(_standardise(features), half), height=NOVELTY_MIN, distance=half)
     return np.asarray(peaks, dtype=np.intp)
 
