@@ -15,9 +15,27 @@ def test_a_confined_process_runs_under_the_caps() -> None:
         confined.confine(proc.pid, 7)
         limits = Path(f"/proc/{proc.pid}/limits").read_text()
         proc.kill()
+    _assert_capped(limits, 7)
+
+
+def test_the_caps_hold_from_the_codecs_first_instruction() -> None:
+    """The codec reads its own limits as it starts: no window in which a file is parsed uncapped."""
+    ran = confined.run_confined(["cat", "/proc/self/limits"], 9)
+    assert ran.returncode == 0
+    _assert_capped(ran.stdout.decode(), 9)
+
+
+def test_without_a_prlimit_command_the_caps_are_set_after_the_spawn(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(confined.shutil, "which", lambda _name: None)
+    monkeypatch.setattr(confined, "MEMORY_BYTES", 256 << 20)
+    hog = "import time; time.sleep(0.5); b = bytearray(1 << 30)"
+    assert confined.run_confined([sys.executable, "-c", hog], 30).returncode != 0
+
+
+def _assert_capped(limits: str, cpu_s: int) -> None:
     caps = {
         "Max address space": confined.MEMORY_BYTES,
-        "Max cpu time": 7,
+        "Max cpu time": cpu_s,
         "Max file size": confined.OUTPUT_BYTES,
     }
     for name, cap in caps.items():

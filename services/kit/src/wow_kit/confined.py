@@ -1,14 +1,16 @@
 """Run a codec (ffmpeg) on bytes a client sent, under caps, so a hostile file fails its request and not
 the host.
 
-The caps are set from outside right after the spawn (`resource.prlimit`, Linux): a `preexec_fn` is not safe
-in a threaded server, and the microseconds before the caps apply are spent in the codec's own start-up, not
-in the file. Elsewhere only the timeout holds.
+The caps are in place before the codec's first instruction: util-linux's `prlimit` sets them on itself and
+then execs the codec (a `preexec_fn` would do the same but is not safe in a threaded server). Where there is
+no `prlimit` command they are set from outside right after the spawn (`resource.prlimit`), which leaves the
+codec's start-up uncapped; elsewhere only the timeout holds.
 """
 
 from __future__ import annotations
 
 import resource
+import shutil
 import subprocess
 from dataclasses import dataclass
 
@@ -27,11 +29,14 @@ class Ran:
 
 
 def run_confined(cmd: list[str], timeout_s: int, stdin: bytes | None = None) -> Ran:
-    """Run cmd under `confine`'s caps (its CPU time capped at timeout_s too), feeding it stdin; a run past
+    """Run cmd under `caps` (its CPU time capped at timeout_s too), feeding it stdin; a run past
     timeout_s [s] is killed and raises subprocess.TimeoutExpired."""
     feed = subprocess.PIPE if stdin is not None else subprocess.DEVNULL
-    with subprocess.Popen(cmd, stdin=feed, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
-        confine(proc.pid, timeout_s)
+    wrapper = shutil.which("prlimit")
+    argv = [wrapper, *prlimit_args(timeout_s), "--", *cmd] if wrapper else cmd
+    with subprocess.Popen(argv, stdin=feed, stdout=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
+        if wrapper is None:
+            confine(proc.pid, timeout_s)
         try:
             out, err = proc.communicate(stdin, timeout=timeout_s)
         except subprocess.TimeoutExpired:
@@ -41,13 +46,23 @@ def run_confined(cmd: list[str], timeout_s: int, stdin: bytes | None = None) -> 
     return Ran(proc.returncode, out, err)
 
 
+def caps(cpu_s: int) -> dict[int, int]:
+    """The caps, by resource: address space (MEMORY_BYTES), CPU time [s] and file size (OUTPUT_BYTES)."""
+    return {resource.RLIMIT_AS: MEMORY_BYTES, resource.RLIMIT_CPU: cpu_s, resource.RLIMIT_FSIZE: OUTPUT_BYTES}
+
+
+def prlimit_args(cpu_s: int) -> list[str]:
+    """`caps` as options of util-linux's prlimit(1), soft and hard alike."""
+    names = {resource.RLIMIT_AS: "as", resource.RLIMIT_CPU: "cpu", resource.RLIMIT_FSIZE: "fsize"}
+    return [f"--{names[which]}={cap}:{cap}" for which, cap in caps(cpu_s).items()]
+
+
 def confine(pid: int, cpu_s: int) -> None:
-    """Cap a process's address space (MEMORY_BYTES), CPU time [s] and file size (OUTPUT_BYTES)."""
+    """Set `caps` on a running process, from outside."""
     if not hasattr(resource, "prlimit"):
         return
-    caps = {resource.RLIMIT_AS: MEMORY_BYTES, resource.RLIMIT_CPU: cpu_s, resource.RLIMIT_FSIZE: OUTPUT_BYTES}
     try:
-        for which, cap in caps.items():
+        for which, cap in caps(cpu_s).items():
             resource.prlimit(pid, which, (cap, cap))
     except ProcessLookupError:
         pass  # it has already exited: nothing left to cap
