@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -26,7 +27,7 @@ def test_the_caps_hold_from_the_codecs_first_instruction() -> None:
 
 
 def test_without_a_prlimit_command_the_caps_are_set_after_the_spawn(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(confined.shutil, "which", lambda _name: None)
+    monkeypatch.setattr(shutil, "which", lambda _name: None)
     monkeypatch.setattr(confined, "MEMORY_BYTES", 256 << 20)
     hog = "import time; time.sleep(0.5); b = bytearray(1 << 30)"
     assert confined.run_confined([sys.executable, "-c", hog], 30).returncode != 0
