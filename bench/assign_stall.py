@@ -27,13 +27,14 @@ from pathlib import Path
 import httpx
 import numpy as np
 from fastapi import FastAPI, Request, Response
+from wow_cli.stack.ports import free_port
 from wow_kit.apart import answer_apart
 from wow_kit.heavy import warm_apart
 from wow_operator.assign import assign
 from wow_proto.operator import Assignment, AssignRequest
 
 from bench.common import REPEAT, report
-from bench.ingest import _free_port
+from tests.support.serving import wait_until_ready
 
 N = 2000
 BURST = 3
@@ -111,7 +112,7 @@ def _burst(url: str, side: str, body: bytes) -> tuple[list[float], list[float]]:
 
 
 def run() -> None:
-    port = _free_port()
+    port = free_port()
     url = f"http://127.0.0.1:{port}"
     root = Path(__file__).resolve().parents[1]
     argv = [
@@ -126,7 +127,7 @@ def run() -> None:
     ]
     proc = subprocess.Popen(argv, cwd=root, env=os.environ | {"PYTHONPATH": str(root)})
     try:
-        _wait(url)
+        wait_until_ready(url, proc, path="/healthz")
         body = _body()
         idle_done = threading.Event()
         timer = threading.Timer(3.0, idle_done.set)
@@ -145,18 +146,6 @@ def run() -> None:
         proc.terminate()
         proc.wait(20)
     _report(idle, probes, took)
-
-
-def _wait(url: str) -> None:
-    deadline = time.monotonic() + 90
-    while time.monotonic() < deadline:
-        try:
-            if httpx.get(f"{url}/healthz", timeout=1).status_code == 200:
-                return
-        except httpx.HTTPError:
-            pass
-        time.sleep(0.2)
-    raise RuntimeError("the bench app did not start")
 
 
 def _report(idle: list[float], probes: dict[str, list[float]], took: dict[str, list[float]]) -> None:

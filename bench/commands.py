@@ -18,12 +18,13 @@ from pathlib import Path
 
 import httpx
 import numpy as np
+from wow_cli.stack.ports import free_port
 from wow_kit.settings import DEV_SIGNING_KEY
 from wow_proto.commands import LightsOffArgs, LightsOnArgs
 from wow_proto.operator import CommandReport, CommandRequest
 
 from bench.common import REPEAT, private_broker, report
-from bench.ingest import TOKEN, _free_port, _mqtt, _ready, _serve, _stop
+from bench.ingest import TOKEN, _mqtt, _ready, _serve, _stop
 
 VESSEL = "bench-01"
 AUTH = {"Authorization": f"Bearer {TOKEN}", "Content-Type": "application/json"}
@@ -86,11 +87,11 @@ def _run() -> None:
     n = int(os.environ.get("WOW_BENCH_COMMANDS", "300"))
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp)
-        port = _free_port()
+        port = free_port()
         procs = [_serve("wow_operator", f"bench-op-{port}", port, data), _agent(data)]
         url = f"http://127.0.0.1:{port}"
         try:
-            _ready(url)
+            _ready(procs[0], "wow_operator", port, data)
             time.sleep(3.0)  # the agent connects and subscribes
             with httpx.Client(timeout=10) as client:
                 ours(client, url, 20)  # the same warm-up for both paths

@@ -36,6 +36,7 @@ import httpx
 import numpy as np
 import paho.mqtt.client as paho
 from paho.mqtt.enums import CallbackAPIVersion
+from wow_cli.stack.ports import free_port
 from wow_proto import topics
 from wow_proto.events import Event
 from wow_proto.examples import project, telemetry
@@ -47,6 +48,7 @@ from wow_proto.timebase import gps_from_unix
 from wow_vessel.sim import testshow
 
 from bench.common import REPEAT, machine, private_broker, report
+from tests.support.serving import wait_until_ready
 
 
 def _mqtt() -> str:
@@ -61,12 +63,6 @@ SHOW_START_GPS_S = 1_450_000_000.0
 """[s; GPS time]"""
 FLIP_S = 0.5
 """How long the probe's battery stays low, then high [s]."""
-
-
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
 
 
 def _serve(module: str, prefix: str, port: int, data: Path, **extra: str) -> subprocess.Popen[bytes]:
@@ -85,18 +81,17 @@ def _serve(module: str, prefix: str, port: int, data: Path, **extra: str) -> sub
             **extra,
         }.items()
     }
-    log = (data / f"{module}-{port}.log").open("wb")
+    log = _log(data, module, port).open("wb")
     return subprocess.Popen([sys.executable, "-m", module], env=env, stdout=log, stderr=log)
 
 
-def _ready(url: str, timeout_s: float = 60) -> None:
-    deadline = time.monotonic() + timeout_s
-    while time.monotonic() < deadline:
-        with contextlib.suppress(httpx.HTTPError):
-            if httpx.get(f"{url}/readyz", timeout=1).json().get("ready"):
-                return
-        time.sleep(0.2)
-    raise RuntimeError(f"{url} never became ready")
+def _log(data: Path, module: str, port: int) -> Path:
+    return data / f"{module}-{port}.log"
+
+
+def _ready(proc: subprocess.Popen[bytes], module: str, port: int, data: Path) -> None:
+    """Wait for a service `_serve` started, or fail with its log."""
+    wait_until_ready(f"http://127.0.0.1:{port}", proc, _log(data, module, port))
 
 
 @contextlib.contextmanager
@@ -105,15 +100,16 @@ def _stack(show_raw: bytes, workers: int) -> Iterator[list[str]]:
     prefix = f"bench-{uuid.uuid4().hex[:8]}"
     with tempfile.TemporaryDirectory() as tmp:
         data = Path(tmp)
-        store_port = _free_port()
+        store_port = free_port()
         procs = [_serve("wow_showstore", prefix, store_port, data)]
         store = f"http://127.0.0.1:{store_port}"
-        ports = [_free_port() for _ in range(workers)]
+        ports = [free_port() for _ in range(workers)]
         procs += [_serve("wow_telemetry", prefix, p, data, SHOWSTORE_URL=store) for p in ports]
         urls = [f"http://127.0.0.1:{p}" for p in ports]
         try:
-            for url in [store, *urls]:
-                _ready(url)
+            _ready(procs[0], "wow_showstore", store_port, data)
+            for proc, port in zip(procs[1:], ports, strict=True):
+                _ready(proc, "wow_telemetry", port, data)
             auth = {"Authorization": f"Bearer {TOKEN}"}
             doc = project().model_copy(update={"id": str(uuid.uuid4())})
             httpx.post(
