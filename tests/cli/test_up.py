@@ -111,6 +111,7 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
         assert body["service"] == "gateway"
         assert _vessels_online(tmp_path, 2) == {"vessel-01", "vessel-02"}  # the SITL fleet joined the broker
         _assert_secrets_stay_secret(tmp_path, children)
+        _assert_a_restart_refuses_no_one(tmp_path, children)
     finally:
         # Ctrl-C, and at once the SIGTERM a wrapper (make, timeout) forwards: one clean stop, no traceback.
         proc.send_signal(signal.SIGINT)
@@ -127,6 +128,18 @@ def test_wow_up_serves_every_readyz_and_stops_cleanly(tmp_path: Path) -> None:
     time.sleep(0.5)
     orphans = [pid for pid in children if _alive(pid)]
     assert not orphans, f"left behind: {orphans}"
+
+
+def _assert_a_restart_refuses_no_one(data_dir: Path, children: set[int]) -> None:
+    """kill -9 of a service: `wow up` holds its listening socket, so a request sent while it is dead waits
+    for the restarted one instead of being refused."""
+    url = json.loads((data_dir / "stack.json").read_text())["urls"]["showstore"]
+    victim = next(pid for pid in children if "-m wow_showstore" in _cmdline(pid))
+    os.kill(victim, signal.SIGKILL)
+    while _alive(victim):
+        time.sleep(0.01)
+    with urllib.request.urlopen(f"{url}/healthz", timeout=120) as resp:  # noqa: S310 - loopback URL
+        assert resp.status == 200
 
 
 def _cmdline(pid: int) -> str:

@@ -117,6 +117,7 @@ def run_up(opts: UpOptions, ready_timeout_s: float = READY_TIMEOUT_S) -> int:
         console.print("stopping …")
         (opts.data_dir.resolve() / STACK_FILE).unlink(missing_ok=True)
         sup.stop_all()
+        plan.close()
         console.print("stopped.")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import gc
+import socket
 from collections.abc import Callable
 
 import uvicorn
@@ -23,4 +24,7 @@ def serve(factory: Callable[[ServiceSettings], FastAPI], settings_cls: type[Serv
     # a collection the service's own garbage triggers pauses the event loop for a fraction as long.
     gc.collect()
     gc.freeze()
-    uvicorn.Server(config).run()
+    # A socket the supervisor holds: the port cannot be lost between its choice and the bind, and a client
+    # that calls while the service restarts waits in the backlog instead of being refused.
+    inherited = [socket.socket(fileno=settings.listen_fd)] if settings.listen_fd is not None else None
+    uvicorn.Server(config).run(sockets=inherited)

@@ -23,6 +23,11 @@ class ServiceSettings(BaseSettings):
     dev_mode: bool = Field(default=False, description="Allow the built-in dev secrets")
     host: str = "127.0.0.1"
     port: int = Field(default=8000, ge=0, le=65535)
+    listen_fd: int | None = Field(
+        default=None,
+        ge=0,
+        description="A listening socket inherited from the supervisor (wow up), served instead of `port`",
+    )
     root_path: str = Field(default="", description="Path prefix when served behind the gateway")
     mqtt_url: str | None = Field(default="mqtt://127.0.0.1:1883", description="None disables MQTT")
     mqtt_username: str | None = None

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import socket
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -11,7 +12,7 @@ from wow_proto.ids import vessel_ids
 
 from wow_cli.stack.acl import SHORE_USER
 from wow_cli.stack.credentials import StackCredentials, load_or_create, write_secret
-from wow_cli.stack.ports import pick_port
+from wow_cli.stack.ports import listener, pick_port
 from wow_cli.stack.servers import ServerPlan, plan_broker, plan_redis, with_password
 from wow_cli.stack.services import GATEWAY, SERVICES
 from wow_cli.stack.supervisor import ProcessSpec, always_ready, http_ready
@@ -54,6 +55,13 @@ class StackPlan:
     broker_flavour: str = "external"
     redis_flavour: str = "external"
     creds: StackCredentials | None = None
+    listeners: list[socket.socket] = field(default_factory=list)
+    """The services' listening sockets, held for as long as the stack runs (`close`)."""
+
+    def close(self) -> None:
+        for sock in self.listeners:
+            sock.close()
+        self.listeners.clear()
 
 
 def plan_stack(opts: UpOptions) -> StackPlan:
@@ -76,22 +84,29 @@ def plan_stack(opts: UpOptions) -> StackPlan:
     plan.redis_flavour = redis.flavour if redis else "external"
     plan.infra = [s.spec for s in (broker, redis) if s is not None]
     upstreams: dict[str, str] = {}
-    ports = {svc.name: pick_port(svc.port, taken) for svc in SERVICES}
+    socks = {svc.name: listener(svc.port, taken) for svc in SERVICES}
+    plan.listeners += socks.values()
+    ports = {name: int(sock.getsockname()[1]) for name, sock in socks.items()}
     for svc in SERVICES:
         port = ports[svc.name]
         env = _service_env(
             svc.env_prefix, port=port, plan=plan, creds=creds, data_dir=data / svc.name, mqtt_auth=mqtt_auth
         )
+        env[svc.env_prefix + "LISTEN_FD"] = str(socks[svc.name].fileno())
         for neighbour in ("audio", "showstore", "telemetry"):  # each service reads the ones it needs
             env[f"{svc.env_prefix}{neighbour.upper()}_URL"] = f"http://127.0.0.1:{ports[neighbour]}"
         argv = [sys.executable, "-m", svc.module]
         ready = http_ready(f"http://127.0.0.1:{port}/readyz")
-        plan.services.append(ProcessSpec(svc.name, argv, ready, env, data / "logs" / f"{svc.name}.log"))
+        log = data / "logs" / f"{svc.name}.log"
+        inherit = (socks[svc.name].fileno(),)
+        plan.services.append(ProcessSpec(svc.name, argv, ready, env, log, pass_fds=inherit))
         upstreams[svc.name] = f"http://127.0.0.1:{port}"
         plan.urls[svc.name] = f"http://127.0.0.1:{port}"
     plan.services += _vessels(opts, plan, data, creds, mqtt_auth)
-    gw_port = pick_port(opts.gateway_port, taken)
-    plan.services.append(_gateway(gw_port, upstreams, opts, data, creds))
+    gw_sock = listener(opts.gateway_port, taken, host=opts.host)
+    plan.listeners.append(gw_sock)
+    gw_port = int(gw_sock.getsockname()[1])
+    plan.services.append(_gateway(gw_sock, upstreams, opts, data, creds))
     plan.urls = {
         "studio": f"http://127.0.0.1:{gw_port}/",
         **plan.urls,
@@ -179,12 +194,14 @@ def _service_env(
 
 
 def _gateway(
-    port: int, upstreams: dict[str, str], opts: UpOptions, data: Path, creds: StackCredentials
+    sock: socket.socket, upstreams: dict[str, str], opts: UpOptions, data: Path, creds: StackCredentials
 ) -> ProcessSpec:
     p = GATEWAY.env_prefix
+    port = int(sock.getsockname()[1])
     env = {
         p + "DEV_MODE": "true",
         p + "PORT": str(port),
+        p + "LISTEN_FD": str(sock.fileno()),
         p + "HOST": opts.host,
         p + "UPSTREAMS": json.dumps(upstreams),
         p + "BODY_LIMITS_MB": json.dumps(BODY_LIMITS_MB),
@@ -195,6 +212,5 @@ def _gateway(
     if opts.web_dir:
         env[p + "WEB_DIR"] = str(opts.web_dir)
     argv = [sys.executable, "-m", GATEWAY.module]
-    return ProcessSpec(
-        "gateway", argv, http_ready(f"http://127.0.0.1:{port}/readyz"), env, data / "logs" / "gateway.log"
-    )
+    ready = http_ready(f"http://127.0.0.1:{port}/readyz")
+    return ProcessSpec("gateway", argv, ready, env, data / "logs" / "gateway.log", pass_fds=(sock.fileno(),))

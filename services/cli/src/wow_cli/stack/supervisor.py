@@ -87,6 +87,8 @@ class ProcessSpec:
     run_as: str | None = None
     """An unprivileged account to start the child as (when we are root): it is that user from its first
     instruction, and still dies with us (a process that drops privileges itself loses PR_SET_PDEATHSIG)."""
+    pass_fds: tuple[int, ...] = ()
+    """Descriptors the child inherits: a service's listening socket, held here across its restarts."""
 
 
 class StartError(RuntimeError):
@@ -122,19 +124,20 @@ class Supervisor:
     def _launch(self, spec: ProcessSpec) -> subprocess.Popen[bytes]:
         env = {**os.environ, **spec.env}
         if spec.log_path is None:
-            return self._spawn(spec.argv, env, subprocess.DEVNULL, spec.run_as)
+            return self._spawn(spec, env, subprocess.DEVNULL)
         spec.log_path.parent.mkdir(parents=True, exist_ok=True)
         # Logs may hold what a process printed about its peers: readable by the stack's owner only.
         fd = os.open(spec.log_path, os.O_WRONLY | os.O_CREAT | os.O_APPEND, 0o600)
         os.fchmod(fd, 0o600)
         with os.fdopen(fd, "ab") as out:
-            return self._spawn(spec.argv, env, out, spec.run_as)
+            return self._spawn(spec, env, out)
 
     @staticmethod
-    def _spawn(argv: list[str], env: dict[str, str], out: Any, run_as: str | None) -> subprocess.Popen[bytes]:
+    def _spawn(spec: ProcessSpec, env: dict[str, str], out: Any) -> subprocess.Popen[bytes]:
         # The child switches user before preexec_fn runs, so the death signal it sets there survives.
+        run_as = spec.run_as
         return subprocess.Popen(
-            argv,
+            spec.argv,
             env=env,
             stdout=out,
             stderr=subprocess.STDOUT,
@@ -144,6 +147,7 @@ class Supervisor:
             user=run_as,
             group=_group_of(run_as),
             extra_groups=[] if run_as else None,
+            pass_fds=spec.pass_fds,
         )
 
     def wait_ready(
