@@ -13,7 +13,7 @@ def _port(sock: socket.socket) -> int:
 
 
 def test_the_preferred_port_when_free_and_unclaimed() -> None:
-    preferred, taken = free_port(), set()
+    preferred, taken = free_port(), set[int]()
     with listener(preferred, taken) as sock:
         assert _port(sock) == preferred and taken == {preferred}
         # It accepts at once: a client that calls before the server's first start waits in the backlog.
