@@ -1,5 +1,5 @@
 import { describe, expect, it } from "vitest";
-import { barBeatAt, changeFromBar, dragBeat, effectiveReference, gridBeats, gridFromBeats, meterOf, metersFromSections, nudge, parseMeter, scaleTempo, setFirstDownbeat, signatureOf, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
+import { barBeatAt, changeFromBar, dragBeat, effectiveReference, FAST_BEAT_BPM, gridBeats, gridFromBeats, maybeDoubled, meterOf, metersFromSections, nudge, parseMeter, scaleTempo, setFirstDownbeat, signatureOf, steadyGrid, tapTempo, type GridMap } from "../src/timeline/grid";
 import { rhythmTargets } from "../src/timeline/audio-ref";
 import { gridTargets } from "../src/timeline/musical";
 
@@ -138,5 +138,12 @@ describe("the beat grid", () => {
     expect(g.segments[1]!.start_s).toBeCloseTo(beats[14]!); // the first downbeat of the second section
     const made = gridBeats(g, 15);
     close(made.beatsS.filter((t) => t >= 0.5 - 1e-9 && t <= beats.at(-1)! + 1e-9), beats, 1e-6);
+  });
+
+  it("points at ½ tempo only for the analysis' own grid at a fast tempo", () => {
+    expect(maybeDoubled(FAST_BEAT_BPM + 60, false)).toBe(true);
+    expect(maybeDoubled(FAST_BEAT_BPM, false)).toBe(true);
+    expect(maybeDoubled(FAST_BEAT_BPM - 1, false)).toBe(false);
+    expect(maybeDoubled(224, true)).toBe(false); // the artist set this grid: their call stands
   });
 });

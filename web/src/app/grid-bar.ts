@@ -10,6 +10,7 @@ import {
   dragBeat,
   gridFromBeats,
   type GridMap,
+  maybeDoubled,
   type Meter,
   nudge,
   parseMeter,
@@ -69,7 +70,7 @@ export class GridBar {
       h("span", { text: "BPM" }),
       meter,
       btn("From this bar", "grid-change", () => this.changeHere(Number(bpm.value), meter.value), "New tempo and meter from the bar at the playhead"),
-      btn("½ tempo", "grid-half", () => this.scale(0.5), "Half time: every other beat, bars twice as long (the analysis took a subdivision for the beat)"),
+      (this.halfButton = btn("½ tempo", "grid-half", () => this.scale(0.5), "Half time: every other beat, bars twice as long (the analysis took a subdivision for the beat)")),
       btn("2× tempo", "grid-double", () => this.scale(2), "Double time: a beat between every two (the analysis took every other beat)"),
       btn("Tap (T)", "grid-tap", () => this.tap(performance.now()), "Tap the beat: the tempo of the bar at the playhead follows"),
       btn("MIDI tempo map…", "grid-midi", () => midi.click(), "Import the tempo map your DAW exports"),
@@ -82,6 +83,7 @@ export class GridBar {
     this.meterInput = meter;
   }
 
+  private halfButton: HTMLButtonElement | null = null;
   private readonly bpmInput: HTMLInputElement;
   private readonly meterInput: HTMLInputElement;
 
@@ -103,7 +105,10 @@ export class GridBar {
     const k = ref ? ref.beatsS.findIndex((t) => t > at) - 1 : -1;
     const local = ref && k >= 0 && k + 1 < ref.beatsS.length ? 60 / (ref.beatsS[k + 1]! - ref.beatsS[k]!) : ref?.tempoBpm ?? 0;
     const meter = this.meterAt(ref, k);
-    info.textContent = `${source} · ${here ? `bar ${here.bar} beat ${here.beat}` : "before bar 1"} · ${local.toFixed(1)} BPM · ${signatureOf(meter)}`;
+    const doubt = ref !== null && ref.steady !== false && maybeDoubled(ref.tempoBpm, grid != null);
+    const hint = doubt ? " · fast: if the beat you tap is half this, use ½ tempo" : "";
+    info.textContent = `${source} · ${here ? `bar ${here.bar} beat ${here.beat}` : "before bar 1"} · ${local.toFixed(1)} BPM · ${signatureOf(meter)}${hint}`;
+    this.halfButton?.classList.toggle("suggest", doubt);
     if (document.activeElement !== this.bpmInput) this.bpmInput.value = local ? local.toFixed(1) : "120";
     if (document.activeElement !== this.meterInput) this.meterInput.value = signatureOf(meter);
   }

@@ -206,6 +206,17 @@ export function scaleTempo(grid: GridMap, factor: 2 | 0.5): GridMap | null {
   return { ...grid, source: "manual", segments, anchors };
 }
 
+/** An analysed tempo at or above this may be the subdivision, not the beat [1/min]: of the 524 scored
+ *  tracks reported this fast, about half were at twice their true tempo, mostly drum-kit grooves tracked on
+ *  the hi-hat's eighths (bench/RESULTS.md, "Rhythm, fifteenth run"). The tracker cannot yet tell which; the
+ *  artist can, by ear. */
+export const FAST_BEAT_BPM = 160;
+
+/** Whether to point the artist at *½ tempo*: the analysis' own grid (not one they set) at a fast tempo. */
+export function maybeDoubled(tempoBpm: number, artistsGrid: boolean): boolean {
+  return !artistsGrid && tempoBpm >= FAST_BEAT_BPM;
+}
+
 /** Bar 1 moved to tS: the grid shifts so its first downbeat lands there. */
 export function setFirstDownbeat(grid: GridMap, durationS: number, tS: number): GridMap {
   const made = gridBeats(grid, durationS);
