@@ -58,6 +58,7 @@ export class GridBar {
     click.onchange = () => void this.importFile(click, "click");
     const bpm = h("input", { type: "number", min: "20", max: "400", step: "0.1", "data-testid": "grid-bpm", title: "Tempo [beats a minute; a 6/8 beat is a dotted quarter]" }) as HTMLInputElement;
     const meter = h("input", { type: "text", size: "4", "data-testid": "grid-meter", title: "Time signature: 3/4, 4/4, 5/4, 6/8, 7/8, 12/8 (a bare 3 is 3/4)" }) as HTMLInputElement;
+    const half = btn("½ tempo", "grid-half", () => this.scale(0.5), "Half time: every other beat, bars twice as long (the analysis took a subdivision for the beat)");
     this.el = h(
       "div",
       { class: "grid-bar", "data-testid": "grid-bar", hidden: true },
@@ -70,7 +71,7 @@ export class GridBar {
       h("span", { text: "BPM" }),
       meter,
       btn("From this bar", "grid-change", () => this.changeHere(Number(bpm.value), meter.value), "New tempo and meter from the bar at the playhead"),
-      (this.halfButton = btn("½ tempo", "grid-half", () => this.scale(0.5), "Half time: every other beat, bars twice as long (the analysis took a subdivision for the beat)")),
+      half,
       btn("2× tempo", "grid-double", () => this.scale(2), "Double time: a beat between every two (the analysis took every other beat)"),
       btn("Tap (T)", "grid-tap", () => this.tap(performance.now()), "Tap the beat: the tempo of the bar at the playhead follows"),
       btn("MIDI tempo map…", "grid-midi", () => midi.click(), "Import the tempo map your DAW exports"),
@@ -81,9 +82,10 @@ export class GridBar {
     );
     this.bpmInput = bpm;
     this.meterInput = meter;
+    this.halfButton = half;
   }
 
-  private halfButton: HTMLButtonElement | null = null;
+  private readonly halfButton: HTMLButtonElement;
   private readonly bpmInput: HTMLInputElement;
   private readonly meterInput: HTMLInputElement;
 
@@ -108,7 +110,7 @@ export class GridBar {
     const doubt = ref !== null && ref.steady !== false && maybeDoubled(ref.tempoBpm, grid != null);
     const hint = doubt ? " · fast: if the beat you tap is half this, use ½ tempo" : "";
     info.textContent = `${source} · ${here ? `bar ${here.bar} beat ${here.beat}` : "before bar 1"} · ${local.toFixed(1)} BPM · ${signatureOf(meter)}${hint}`;
-    this.halfButton?.classList.toggle("suggest", doubt);
+    this.halfButton.classList.toggle("suggest", doubt);
     if (document.activeElement !== this.bpmInput) this.bpmInput.value = local ? local.toFixed(1) : "120";
     if (document.activeElement !== this.meterInput) this.meterInput.value = signatureOf(meter);
   }
